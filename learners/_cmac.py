@@ -7,7 +7,11 @@ Filters (paper Fig. 2): filter k reads input component ``comp[k]`` and maps it t
 * ``FK_DIST``     a distance/speed in [0, 1] into n_c equal cells;
 * ``FK_DIST_OFF`` the same into n_c + 1 cells offset by half a cell;
 * ``FK_ANGLE``    an angle in [0, 2pi) into n_c circular cells with a boundary at 0;
-* ``FK_ANGLE_ROT`` the same rotated by half a cell, so 359.9 deg and 0 deg share a cell.
+* ``FK_ANGLE_ROT`` the same rotated by half a cell, so 359.9 deg and 0 deg share a cell;
+* ``FK_POLAR``    a (distance, angle) pair, components ``comp[k]`` and ``comp[k] + 1``, on the
+  grid of ``FK_DIST`` x ``FK_ANGLE`` cells (n_c * n_c): the paper's "filters combining
+  distance and angle input components" (section 4, Discussion), a reading of issue 9;
+* ``FK_POLAR_OFF`` the same pair on the ``FK_DIST_OFF`` x ``FK_ANGLE_ROT`` grid ((n_c + 1) * n_c).
 
 World model per filter k (all dense arrays allocated once by the wrapper; ``C`` = max cells + 1,
 the last cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0):
@@ -40,6 +44,8 @@ FK_DIST = 1
 FK_DIST_OFF = 2
 FK_ANGLE = 3
 FK_ANGLE_ROT = 4
+FK_POLAR = 5
+FK_POLAR_OFF = 6
 
 TWO_PI = 2.0 * math.pi
 
@@ -81,7 +87,14 @@ def filter_cell(x, kind, n_c):
 def active_cells(x, comp, kind, n_c, cells):
     """cells int64 (z,) := the active cell of every filter for input x float64 (d,)."""
     for k in range(comp.shape[0]):
-        cells[k] = filter_cell(x[comp[k]], kind[k], n_c)
+        fk = kind[k]
+        c = comp[k]
+        if fk == FK_POLAR:
+            cells[k] = filter_cell(x[c], FK_DIST, n_c) * n_c + filter_cell(x[c + 1], FK_ANGLE, n_c)
+        elif fk == FK_POLAR_OFF:
+            cells[k] = filter_cell(x[c], FK_DIST_OFF, n_c) * n_c + filter_cell(x[c + 1], FK_ANGLE_ROT, n_c)
+        else:
+            cells[k] = filter_cell(x[c], fk, n_c)
 
 
 @njit(**SK.NO_NRT)

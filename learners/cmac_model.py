@@ -16,7 +16,7 @@ from omegaconf import DictConfig
 
 from learners import _cmac as CK
 from learners.base import Learner, per_team
-from learners.cmac import make_filters
+from learners.cmac import DESIGNS, make_filters
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
 from soccer.sim import Match
@@ -49,7 +49,8 @@ class CMACModel(Learner):
                  train_games: int):
         super().__init__(cfg, match, side, rng, train_games)
         ts = match.team_size
-        self.filters = make_filters(ts, int(cfg.n_c))
+        self.filters = make_filters(ts, int(cfg.n_c), str(cfg.filters))
+        self.q_init = float(cfg.q_init)
         z = self.filters.z
         C = self.filters.max_cells + 1  # + the terminal cell of goal transitions
         A = SK.N_ACTIONS
@@ -66,6 +67,7 @@ class CMACModel(Learner):
             self.lp[index] = reading_code(cfg, key)
         self.Q = np.zeros((z, C, A))
         self.V = np.zeros((z, C))
+        self._init_values()
         self.Delta = np.zeros((z, C))
         self.n_ia = np.zeros((z, C, A))
         self.n_iaj = np.zeros((z, C, A, C))
@@ -89,10 +91,22 @@ class CMACModel(Learner):
             raise ValueError(f"learner.restart.rule: {self.restart_rule!r} is not allowed "
                              f"(allowed: {' | '.join(RESTART_RULES)})")
 
+    def _init_values(self) -> None:
+        """Q = V = q_init (the paper: 0) in every cell but the terminal one (V = 0 there).
+        Untried pairs keep their initial Q: the Q-update only touches tried (cell, action)."""
+        self.Q.fill(self.q_init)
+        self.V.fill(self.q_init)
+        self.Q[:, -1, :] = 0.0
+        self.V[:, -1] = 0.0
+
     @classmethod
     def check_config(cls, cfg: DictConfig) -> None:
         for key in READINGS:
             reading_code(cfg, key)
+        if str(cfg.filters) not in DESIGNS:
+            raise ValueError(f"learner.filters: {cfg.filters!r} is not allowed (allowed: {' | '.join(DESIGNS)})")
+        if not isinstance(cfg.q_init, (int, float)) or isinstance(cfg.q_init, bool):
+            raise ValueError(f"learner.q_init: {cfg.q_init!r} is not allowed (allowed: a number)")
         if str(cfg.restart.rule) not in RESTART_RULES:
             raise ValueError(f"learner.restart.rule: {cfg.restart.rule!r} is not allowed "
                              f"(allowed: {' | '.join(RESTART_RULES)})")
@@ -134,9 +148,9 @@ class CMACModel(Learner):
         return self._play(match, opponent, U, False, traj)
 
     def reset(self) -> None:
-        for a in (self.Q, self.V, self.Delta, self.n_ia, self.n_iaj, self.r_iaj, self.succ_n, self.pred_n,
-                  self.lst, self.wil):
+        for a in (self.Delta, self.n_ia, self.n_iaj, self.r_iaj, self.succ_n, self.pred_n, self.lst, self.wil):
             a.fill(0)
+        self._init_values()
         self.hpos.fill(-1)
         self.hsize.fill(0)
 

@@ -49,19 +49,22 @@ def _goals_per_game(cell: Cell | None, test_games: int, against: bool) -> float:
 
 
 def table(rows: list[dict], test_games: int, seed: int = 0, n_boot: int = 1000) -> tuple[list[dict], dict]:
-    """One dict per reading (COLUMNS) and the learning curves (reading -> (games, mean points))."""
+    """One dict per reading and team size (COLUMNS; 3-player rows are labelled "reading [3 players]")
+    and the 1-player learning curves (reading -> (games, mean points))."""
     rng = np.random.default_rng(seed)
-    by_reading: dict[str, list[dict]] = defaultdict(list)
+    by_reading: dict[tuple[int, str], list[dict]] = defaultdict(list)
     for r in rows:
-        by_reading[r["reading"]].append(r)
+        by_reading[(r["team_size"], r["reading"])].append(r)
     out, curves = [], {}
-    for reading in sorted(by_reading, key=lambda x: (x != "default", x)):
-        grid = {(k[2], k[3]): v for k, v in cells(by_reading[reading]).items() if k[1] == 1}
+    for ts, reading in sorted(by_reading, key=lambda x: (x[0], x[1] != "default", x[1])):
+        group = by_reading[(ts, reading)]
+        grid = {(k[2], k[3]): v for k, v in cells(group).items()}
         train = defaultdict(list)
-        for r in by_reading[reading]:
+        for r in group:
             if r["learner"] == "cmac_model" and r["opponent_pr"] == 1.0:
                 train[r["run_id"]] = r["train_goals_for_mean"]
-        row = {"reading": reading,
+        label = reading if ts == 1 else f"{reading} [{ts} players]"
+        row = {"reading": label,
                "good_vs_still": _goals_per_game(grid.get(("still", 0.0)), test_games, True),
                "good_vs_random": _goals_per_game(grid.get(("random", 0.0)), test_games, True),
                "good_vs_forward": _goals_per_game(grid.get(("forward", 0.0)), test_games, True)}
@@ -75,7 +78,7 @@ def table(rows: list[dict], test_games: int, seed: int = 0, n_boot: int = 1000) 
                 row[f"cmac_{tag}_best"] = f"{b['goals_for']:.1f}-{b['goals_against']:.1f}"
                 row["seeds"] = cm.n
                 checks[f"{tag}_mean"] = mean
-                if pr == 1.0:
+                if pr == 1.0 and ts == 1:  # the figure is the 1-player study's
                     curves[reading] = (cm.games, cm.points.mean(0))
             if rnd is not None:
                 row[f"random_{tag}_points"] = f"{rnd.points[:, -1].mean():.2f}"

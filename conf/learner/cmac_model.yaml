@@ -20,3 +20,5 @@ combine: mean          # Q(x, a): mean over all filters (paper) | tried: over fi
 v_untried: include     # V_k(c) = max over all actions, untried Q = 0 | exclude: over tried actions
 goal: terminal         # a goal transition: terminal | bootstrap (from the kick-off state)
 last_step: transition  # the game's last transition: transition | terminal | drop
+q_init: 0.0            # paper: Q-values are initially zero (untried pairs keep it; > 0 = optimistic)
+filters: single        # paper: two filters per input component | polar: 2-D (distance, angle) filters

@@ -80,3 +80,34 @@ def test_max_random_ties_uniform_and_exploration():
     assert CK.max_random(qv, 0.95, 0.0, 0.9) == 0  # coin >= P_max: random action floor(u * 4)
     assert CK.max_random(qv, 0.95, 0.99, 0.9) == 3
     assert CK.max_random(np.array([0.0, 0.0, 1.0, 0.0]), 0.3, 0.7, 1.0) == 2
+
+
+@pytest.mark.parametrize("team_size,z", [(1, 20), (3, 28)])
+def test_polar_design_pairs_each_distance_with_its_angle(team_size, z):
+    f = make_filters(team_size, 20, "polar")
+    assert f.z == z
+    kinds = list(f.kind)
+    assert kinds.count(CK.FK_BOOL) == 6 and kinds.count(CK.FK_DIST) == 1 and kinds.count(CK.FK_DIST_OFF) == 1
+    polar = f.comp[f.kind == CK.FK_POLAR]
+    assert list(polar) == [3, 5, 7, 9, 11] + list(range(14, 14 + 2 * (2 * team_size - 1), 2))
+    assert list(f.comp[f.kind == CK.FK_DIST]) == [13]  # the ball speed stays a 1-D filter
+    assert set(f.ncells[f.kind == CK.FK_POLAR]) == {400} and set(f.ncells[f.kind == CK.FK_POLAR_OFF]) == {420}
+
+
+def test_polar_cells_by_hand():
+    """Ball at distance 0.53, angle 359.9 deg (components 7, 8): the grid cell is
+    dist_cell * n_c + angle_cell on both grids."""
+    f = make_filters(1, 20, "polar")
+    x = np.zeros(16)
+    x[7], x[8] = 0.53, math.radians(359.9)
+    cells = f.cells(x)
+    k = int(np.flatnonzero((f.comp == 7) & (f.kind == CK.FK_POLAR))[0])
+    k_off = int(np.flatnonzero((f.comp == 7) & (f.kind == CK.FK_POLAR_OFF))[0])
+    assert cells[k] == 10 * 20 + 19  # distance cell 10, angle cell 19 (boundary at 0)
+    assert cells[k_off] == 11 * 20 + 0  # offset distance cell 11, rotated angle cell 0
+    assert np.all(cells < f.ncells)
+
+
+def test_bad_filter_design():
+    with pytest.raises(ValueError, match=r"learner\.filters: 'hex' is not allowed \(allowed: single \| polar\)"):
+        make_filters(1, 20, "hex")

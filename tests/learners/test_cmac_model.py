@@ -266,3 +266,41 @@ def test_restart_window_rule():
 def test_bad_reading_value_names_the_key():
     with pytest.raises(ValueError, match=r"learner\.ties: 'sideways' is not allowed \(allowed: random \| first\)"):
         learner(ties="sideways")
+
+
+def test_optimistic_q_init_reading():
+    """Untried pairs keep Q = q_init and V starts at q_init (terminal V = 0); a tried pair's Q is
+    the model's backup of its successors' (optimistic) values; a reset restores the start."""
+    lrn, m = learner(q_init=1.0)
+    term = lrn.Q.shape[1] - 1
+    assert np.all(lrn.Q[:, :term] == 1.0) and np.all(lrn.V[:, :term] == 1.0)
+    assert np.all(lrn.Q[:, term] == 0.0) and np.all(lrn.V[:, term] == 0.0)
+    lrn.train_game(m, Opponent(1.0), m.uniforms(np.random.default_rng(4)))
+    untried = lrn.n_ia == 0
+    assert untried.any() and np.all(lrn.Q[untried & (np.arange(lrn.Q.shape[1]) < term)[None, :, None]] == 1.0)
+    tried = lrn.Q[lrn.n_ia > 0]
+    assert np.all(tried <= 1.0 + 1e-12) and np.all(tried >= -1.0 - 1e-12)
+    assert np.any(tried < 1.0)  # discounting makes tried pairs less optimistic than untried ones
+    assert np.all(lrn.V[:, term] == 0.0)
+    lrn.reset()
+    assert np.all(lrn.Q[:, :term] == 1.0) and np.all(lrn.V[:, term] == 0.0) and lrn.n_ia.sum() == 0
+
+
+def test_default_q_init_is_the_papers_zero():
+    lrn, _ = learner()
+    assert lrn.q_init == 0.0 and not lrn.Q.any() and not lrn.V.any()
+
+
+def test_polar_filters_reading_plays_and_learns():
+    lrn, m = learner(filters="polar")
+    assert lrn.filters.z == 20 and lrn.Q.shape[1] == 21 * 20 + 1
+    lrn.train_game(m, Opponent(1.0), m.uniforms(np.random.default_rng(5)))
+    assert lrn.n_ia.sum() == 300 * 20
+
+
+@pytest.mark.parametrize("key,value,allowed", [("filters", "hex", "single | polar"), ("q_init", "high", "a number")])
+def test_bad_filter_design_or_q_init_names_the_key(key, value, allowed):
+    from orchestration.config import validate
+
+    with pytest.raises(ValueError, match=rf"learner\.{key}: '{value}' is not allowed \(allowed: {allowed}\)"):
+        validate(compose([f"learner.{key}={value}"]))

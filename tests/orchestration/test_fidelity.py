@@ -35,3 +35,14 @@ def test_table_facts_points_and_consistency(tmp_path):
     write(out, curves, tmp_path)
     assert (tmp_path / "fidelity_curves.png").stat().st_size > 1000
     assert "| default |" in (tmp_path / "fidelity_table.md").read_text()
+
+
+def test_three_player_rows_are_their_own_and_stay_off_the_figure():
+    rows = rows_for("default", "cmac_model", 1.0, [(0, 0)] * 3)
+    three = rows_for("default", "cmac_model", 1.0, [(4, 1)] * 3)
+    for r in three:
+        r["team_size"], r["run_id"] = 3, r["run_id"] + "t3"
+    out, curves = table(rows + three, test_games=10, n_boot=100)
+    assert [r["reading"] for r in out] == ["default", "default [3 players]"]
+    assert out[1]["cmac_opp1_points"].startswith("2.00") and out[0]["cmac_opp1_points"].startswith("1.00")
+    assert list(curves) == ["default"]
