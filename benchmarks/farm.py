@@ -1,9 +1,14 @@
 """Cost of the farm (:mod:`orchestration.farm`): CPU overhead of running trials as Ray tasks
 tracked in MLflow, and how the wall time scales with the cores.
 
-The grid: ``GRID_PRS`` opponents x ``SEEDS`` seeds of the CMAC model, 3 players, protocol=smoke
-with whole 5000-step games (``BASE``; each trial takes a few seconds of CPU). It runs three
-times, each in a fresh interpreter (:func:`benchmarks.registry.run_in_subprocess`):
+The grid (``BASE``): the CMAC model, 1 player, on the paper protocol (200 training games, 20
+test phases of 20 games, whole 5000-step games), against ``GRID_PRS`` opponents x ``SEEDS``
+seeds: the smallest sweep of the paper's grid a user runs (one configuration's 20 trials, here
+split over two opponents so that the queue spans configurations), about 3 minutes of trial CPU.
+The farm has a fixed cost of some seconds (starting Ray, importing Ray and MLflow, creating the
+store, one interpreter per worker), so a grid of a few seconds of trials measures that fixed
+cost rather than the farm; the split into ``driver``/``workers``/``system`` below shows it. It runs three times, each in a fresh
+interpreter (:func:`benchmarks.registry.run_in_subprocess`):
 
 * ``plain``: the trials one after another with :func:`orchestration.trial.run_trial` in one
   process, no Ray, no MLflow;
@@ -45,18 +50,19 @@ import time
 
 from benchmarks.registry import at_least, at_most, benchmark, run_in_subprocess
 
-BASE = ["protocol=smoke", "learner=cmac_model", "team.size=3", "protocol.t_end=null",
-        "protocol.learners.cmac_model.train_games=12", "protocol.learners.cmac_model.test_every=6"]
+BASE = ["protocol=paper", "learner=cmac_model", "team.size=1"]
 QUICK_BASE = ["protocol=smoke", "learner=cmac_model", "team.size=1", "protocol.t_end=100",
               "protocol.learners.cmac_model.train_games=2", "protocol.learners.cmac_model.test_every=1"]
 GRID_PRS = (1.0, 0.5)
-SEEDS = 2
+SEEDS = 10
+QUICK_SEEDS = 2
 
 
 def _configs(overrides: list[str], extra: list[str]):
     from orchestration.config import compose, validate
 
-    cfgs = [compose(overrides + [f"opponent.pr={pr}", f"seeds={SEEDS}"] + extra) for pr in GRID_PRS]
+    seeds = QUICK_SEEDS if overrides == QUICK_BASE else SEEDS
+    cfgs = [compose(overrides + [f"opponent.pr={pr}", f"seeds={seeds}"] + extra) for pr in GRID_PRS]
     for c in cfgs:
         validate(c)
     return cfgs

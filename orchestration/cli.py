@@ -70,10 +70,17 @@ def run_configs(cfgs: list[DictConfig]) -> list[dict]:
     return [{"records": r} for r in result.records]
 
 
+def _label(cfg: DictConfig, key: str) -> str:
+    return str(cfg.protocol.name) if key == "protocol" else str(cfg.reading)
+
+
 def print_summary(cfgs: list[DictConfig], result) -> None:
     table = Table(title=f"{result.done} trials run, {result.skipped} resumed, {result.failed} failed "
                         f"in {result.wall_s:.0f} s (MLflow experiment {cfgs[0].mlflow.experiment!r})")
-    for col in ("learner", "opp. Pr", "team", "seeds", "final points (mean)", "best score (mean)"):
+    # a sweep over readings (issue 9) or protocols needs them to tell its rows apart
+    extra = [key for key in ("reading", "protocol") if len({str(_label(c, key)) for c in cfgs}) > 1
+             or (key == "reading" and str(cfgs[0].reading) != "default")]
+    for col in (*extra, "learner", "opp. Pr", "team", "seeds", "final points (mean)", "best score (mean)"):
         table.add_column(col)
     for cfg, sums in zip(cfgs, result.summaries):
         done = [x for x in sums if x is not None]
@@ -81,5 +88,5 @@ def print_summary(cfgs: list[DictConfig], result) -> None:
         if done:
             mean = {k: sum(x[k] for x in done) / len(done) for k in ("final_points", "best_goals_for", "best_goals_against")}
             cells = (f"{mean['final_points']:.2f}", f"{mean['best_goals_for']:.1f}-{mean['best_goals_against']:.1f}")
-        table.add_row(cfg.learner.name, f"{cfg.opponent.pr:g}", str(cfg.team.size), f"{len(done)}/{len(sums)}", *cells)
+        table.add_row(*(str(_label(cfg, k)) for k in extra), cfg.learner.name, f"{cfg.opponent.pr:g}", str(cfg.team.size), f"{len(done)}/{len(sums)}", *cells)
     Console().print(table)
