@@ -68,7 +68,7 @@ class ReportConf:
     seed: int = MISSING
     bootstrap: int = MISSING
     replay: bool = MISSING
-    reading: str = MISSING
+    reading: Any = MISSING  # a reading, or a list of them shown side by side
 
 
 @dataclass

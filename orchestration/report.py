@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from orchestration.tracking import check_tracking_uri, quiet_mlflow_logs
 
@@ -170,7 +170,7 @@ def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Pat
     learners += sorted({k[2] for k in grid if k[0] == protocol and k[1] == team_size} - set(learners))
     fig, axes = plt.subplots(1, len(prs), figsize=(3.2 * len(prs), 3.4), sharey=True, squeeze=False)
     drawn = {"panels": [], "lines": {}, "missing": []}
-    colors = {ln: ("grey" if ln == "random" else f"C{i}") for i, ln in enumerate(learners)}
+    colors = {ln: ("grey" if method(ln) == "random" else f"C{i}") for i, ln in enumerate(learners)}
     for ax, pr in zip(axes[0], prs):
         drawn["panels"].append(pr)
         ax.set_title(f"Opponent({pr:g})")
@@ -186,12 +186,12 @@ def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Pat
                 continue
             mean, lo, hi = bootstrap_band(cell.points, rng, n_boot)
             target = ax
-            if ln == "pipe" and len(learners) > 1:  # PIPE plays 5x more games: its own x scale (top)
+            if method(ln) == "pipe" and len(learners) > 1:  # PIPE plays 5x more games: its own x scale (top)
                 twin = twin or ax.twiny()
                 target = twin
                 twin.set_xlabel("PIPE training games", color=colors[ln], fontsize=8)
                 twin.tick_params(axis="x", colors=colors[ln], labelsize=7)
-            style = "--" if ln == "random" else "-"  # the baseline, not a method of the paper
+            style = "--" if method(ln) == "random" else "-"  # the baseline, not a method of the paper
             (line,) = target.plot(cell.games, mean, style, marker="o", ms=3, color=colors[ln], label=f"{ln} (n={cell.n})")
             target.fill_between(cell.games, lo, hi, color=colors[ln], alpha=0.2, linewidth=0)
             lines.append(line)
@@ -234,13 +234,13 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
     rows = []
     ref = reference.get(team_size, {})
     learners = sorted({k[2] for k in grid if k[0] == protocol and k[1] == team_size} | set(ref),
-                      key=lambda x: (LEARNER_ORDER.index(x) if x in LEARNER_ORDER else 99, x))
+                      key=lambda x: (LEARNER_ORDER.index(method(x)) if method(x) in LEARNER_ORDER else 99, x))
     prs = sorted({k[3] for k in grid if k[1] == team_size} | set(PAPER_PRS), reverse=True)
     for ln in learners:
         for pr in prs:
             cell = grid.get((protocol, team_size, ln, pr))
-            base = grid.get((protocol, team_size, "random", pr))
-            paper = ref.get(ln, {}).get(pr)
+            base = baseline_for(grid, protocol, team_size, ln, pr)
+            paper = ref.get(method(ln), {}).get(pr)
             row = {"learner": ln, "opponent_pr": pr, "seeds": cell.n if cell else 0, "ours": "missing",
                    "best_games": "", "goals_for": "", "goals_against": "", "final_points": "", "vs_random": "",
                    "paper": f"{paper[0]:g}-{paper[1]:g}" if paper is not None else "", "verdict": ""}
@@ -251,7 +251,7 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
                 row.update(ours=f"{b['goals_for']:.1f}-{b['goals_against']:.1f}", best_games=b["games"],
                            goals_for=b["goals_for"], goals_against=b["goals_against"],
                            final_points=round(b["final_points"], 3))
-                if base is not None and ln != "random":
+                if base is not None and method(ln) != "random":
                     row["vs_random"] = versus_baseline(cell, base, rng, n_boot)
             if paper is not None:
                 claim = outcome(*paper)
@@ -289,7 +289,7 @@ def code_version() -> str:
 def build(rows: list[dict], out: Path, seed: int, n_boot: int) -> dict:
     """Write every report file for ``rows`` into ``out``; returns a summary (for tests)."""
     rng = np.random.default_rng(seed)
-    grid = {k: v for k, v in cells(rows).items() if k[2] not in FACT_TEAMS}
+    grid = {k: v for k, v in cells(rows).items() if method(k[2]) not in FACT_TEAMS}
     reference = load_reference()
     write_csv(rows, out / "phases.csv")
     summary = {"figures": {}, "tables": {}, "missing": []}
@@ -339,15 +339,51 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path) -> N
     (out / "report.html").write_text("\n".join(parts))
 
 
+def report_readings(value) -> list[str]:
+    """``report.reading``: one reading name, or a list of them (side by side)."""
+    names = [value] if isinstance(value, str) else list(value) if isinstance(value, (list, ListConfig)) else None
+    if not names or not all(isinstance(n, str) and n for n in names):
+        raise ValueError(f"report.reading: {value!r} is not allowed (allowed: a reading name, or a list of them)")
+    return names
+
+
+def side_by_side(rows: list[dict], readings: list[str]) -> list[dict]:
+    """The rows of ``readings``; with more than one, every learner of a reading after the first
+    is labelled ``"learner [reading]"`` so that figures draw it as its own line and tables as
+    its own rows (its baseline: ``"random [reading]"`` if that reading ran one, else ``random``)."""
+    out = []
+    for r in rows:
+        if r["reading"] not in readings:
+            continue
+        if len(readings) > 1 and r["reading"] != readings[0]:
+            r = dict(r, learner=f"{r['learner']} [{r['reading']}]")
+        out.append(r)
+    return out
+
+
+def method(label: str) -> str:
+    """The learner of a (possibly reading-labelled) row: ``"cmac_model [polar]"`` -> ``"cmac_model"``."""
+    return label.split(" [", 1)[0]
+
+
+def baseline_for(grid: dict, protocol: str, team_size: int, label: str, pr: float):
+    """The random baseline cell that ``label`` is compared with (same reading, else the first)."""
+    own = grid.get((protocol, team_size, "random" + label[len(method(label)):], pr))
+    return own if own is not None else grid.get((protocol, team_size, "random", pr))
+
+
 def run_report(cfg: DictConfig) -> Path:
     """The stage: collect, build everything in a temporary folder, move it into ``report.dir``
     (so a failure leaves nothing half-written), log it to MLflow, print the tables."""
     from rich.console import Console
 
-    rows = [r for r in collect(cfg.mlflow.tracking_uri, cfg.mlflow.experiment) if r["reading"] == cfg.report.reading]
-    if not rows:
-        raise ValueError(f"report.reading: no finished trials of reading {cfg.report.reading!r} in experiment "
-                         f"{cfg.mlflow.experiment!r}")
+    readings = report_readings(cfg.report.reading)
+    rows = side_by_side(collect(cfg.mlflow.tracking_uri, cfg.mlflow.experiment), readings)
+    present = {r["reading"] for r in rows}
+    for reading in readings:
+        if reading not in present:
+            raise ValueError(f"report.reading: no finished trials of reading {reading!r} in experiment "
+                             f"{cfg.mlflow.experiment!r}")
     target = Path(cfg.report.dir).resolve()
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".report-", dir=target.parent))
@@ -382,7 +418,7 @@ def best_replay(cfg: DictConfig, rows: list[dict], out: Path) -> dict | None:
 
     last: dict[str, dict] = {}
     for r in rows:
-        if r["learner"] in FACT_TEAMS or r["learner"] == "random":
+        if method(r["learner"]) in FACT_TEAMS or method(r["learner"]) == "random":
             continue
         if r["run_id"] not in last or r["games"] > last[r["run_id"]]["games"]:
             last[r["run_id"]] = r

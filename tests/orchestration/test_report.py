@@ -121,3 +121,34 @@ def test_empty_gives_clear_message(tmp_path, setup):
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "mlflow" in lines[0], res.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_side_by_side_readings(mlflow_uri, tmp_path):
+    """report.reading=[default,paper_fit]: the second reading's learners are their own lines and
+    rows, compared with the shared random baseline and the paper's numbers."""
+    exp = write_synthetic(mlflow_uri)
+    c = MlflowClient(mlflow_uri)
+    eid = c.get_experiment_by_name(exp).experiment_id
+    for seed, (gf, ga) in enumerate([(9, 0), (8, 1), (7, 0)]):
+        run = c.create_run(eid, tags={"kind": "trial", "learner": "cmac_model", "opponent_pr": "1", "team_size": "1",
+                                      "seed": str(seed), "protocol": "paper", "reading": "paper_fit",
+                                      "trial_key": f"fit{seed}"})
+        c.log_batch(run.info.run_id, metrics=[Metric("test_points", 2, 0, 20), Metric("test_goals_for", gf, 0, 20),
+                                              Metric("test_goals_against", ga, 0, 20)])
+        c.set_terminated(run.info.run_id, "FINISHED")
+    cfg = compose([f"mlflow.tracking_uri={mlflow_uri}", f"mlflow.experiment={exp}", "stage=report",
+                   f"report.dir={tmp_path}/rep", "report.bootstrap=100", "report.replay=false",
+                   "report.reading=[default,paper_fit]"])
+    out = run_report(cfg)
+    import json
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert "cmac_model [paper_fit]" in summary["figures"]["figure3"]["lines"]["1.0"]
+    rows = {(r["learner"], r["opponent_pr"]): r for r in summary["tables"]["table1"]}
+    fit = rows[("cmac_model [paper_fit]", 1.0)]
+    assert fit["ours"] == "8.0-0.3" and fit["paper"] == "85-2" and fit["vs_random"] == "beats random"
+    assert rows[("cmac_model", 1.0)]["ours"] == "7.0-3.0"  # the default reading's row is unchanged
+    one = compose([f"mlflow.tracking_uri={mlflow_uri}", f"mlflow.experiment={exp}", "report.reading=nothing_here",
+                   f"report.dir={tmp_path}/rep2"])
+    with pytest.raises(ValueError, match="report.reading: no finished trials of reading 'nothing_here'"):
+        run_report(one)
