@@ -439,11 +439,12 @@ def step(pos, ori, ball, ist, home, params, actions, u, order):
             if i != shooter and _touches_ball(pos, i, ball, params):
                 ist[I_OWNER] = i
                 g = _place_owned_ball(pos, ori, ball, i, params)
-        elif params[P_STEAL] != 0.0:
-            thief = _nearest_toucher(pos, ball, params, -1, 1 - owner // ts)
-            if thief >= 0:
-                ist[I_OWNER] = thief
-                g = _place_owned_ball(pos, ori, ball, thief, params)
+        elif params[P_STEAL] != 0.0 and team != owner // ts and _touches_ball(pos, i, ball, params):
+            # Like pick-up, only the acting player takes the ball: were every touching
+            # opponent checked after every action, the old owner (left touching the ball now in
+            # front of the thief) would take it straight back within the same step.
+            ist[I_OWNER] = i
+            g = _place_owned_ball(pos, ori, ball, i, params)
         if g != 0:
             _score(pos, ori, ball, ist, home, g)
             ist[I_T] += 1

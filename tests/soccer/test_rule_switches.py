@@ -79,11 +79,19 @@ def test_steal_on_touch_owner_carries_the_ball_into_an_opponent(rig, steal):
     r.place(0, 1.0, 1.0, 0.0)
     r.give(0)
     r.place(1, 1.22, 1.0, PI)  # standing still; the carried ball reaches 1.125
-    # The touch is checked after every action, so the opponent acts first here: otherwise,
-    # acting after the steal, it would leave the new owner (player 0 is 0.095 from the ball
-    # now in front of player 1) touching it, and the ball would go straight back.
+    # Only the acting player steals: the owner walking the ball into the opponent keeps it
+    # this step; the opponent takes it at its own action of the next step.
     r.step({0: GO}, order=[1, 0])
+    assert r.owner == 0
+    r.step({}, order=[0, 1])
     assert r.owner == (1 if steal else 0)
+    if steal:
+        # the old owner, touching the ball now in front of the thief, takes it back at its own
+        # next action: between two touching players the ball changes hands at most once per
+        # action, to whoever of them acts
+        np.testing.assert_allclose(r.m.ball[:2], [1.22 - 0.1, 1.0], atol=1e-12)
+        r.step({}, order=[1, 0])
+        assert r.owner == 0
 
 
 def test_steal_on_touch_never_takes_from_a_team_mate(rig):
