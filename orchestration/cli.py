@@ -81,7 +81,7 @@ def print_summary(cfgs: list[DictConfig], result) -> None:
     extra = [key for key in ("reading", "protocol") if len({str(_label(c, key)) for c in cfgs}) > 1
              or (key == "reading" and str(cfgs[0].reading) != "default")]
     for col in (*extra, "learner", "opp. Pr", "team", "seeds", "final points (mean)", "best score (mean)"):
-        table.add_column(col)
+        table.add_column(col, no_wrap=col in ("reading", "protocol", "learner"))  # names stay whole
     for cfg, sums in zip(cfgs, result.summaries):
         done = [x for x in sums if x is not None]
         cells = ("-", "-")
