@@ -30,6 +30,7 @@ FACTS = {
     "F3": "vs Opponent(0) the CMAC model mostly ties or wins: mean final points >= 0.5",
     "F4": "the good program scores >= 20 goals a game against a still team and < 1 against a forward one",
 }
+BASELINE = "random team (default rules)"  # the learning curves' reference line
 COLUMNS = ("reading", "good_vs_still", "good_vs_random", "good_vs_forward", "cmac_opp1_points", "cmac_opp1_best",
            "random_opp1_points", "cmac_opp1_train_goals", "cmac_opp0_points", "cmac_opp0_best", "random_opp0_points",
            "seeds", "consistent")
@@ -80,6 +81,8 @@ def table(rows: list[dict], test_games: int, seed: int = 0, n_boot: int = 1000) 
                 checks[f"{tag}_mean"] = mean
                 if pr == 1.0 and ts == 1:  # the figure is the 1-player study's
                     curves[reading] = (cm.games, cm.points.mean(0))
+            if rnd is not None and pr == 1.0 and ts == 1 and reading == "default":
+                curves[BASELINE] = (rnd.games, rnd.points.mean(0))
             if rnd is not None:
                 row[f"random_{tag}_points"] = f"{rnd.points[:, -1].mean():.2f}"
             if cm is not None and rnd is not None and pr == 1.0:
@@ -120,7 +123,7 @@ def write(rows_out: list[dict], curves: dict, folder: Path, best: int = 5) -> No
     body = "".join("| " + " | ".join(str(r[c]) for c in COLUMNS) + " |\n" for r in rows_out)
     legend = "\n".join(f"- {k}: {v}" for k, v in FACTS.items())
     (folder / "fidelity_table.md").write_text(head + body + "\n" + legend + "\n")
-    final = {k: v[1][-1] for k, v in curves.items()}
+    final = {k: v[1][-1] for k, v in curves.items() if k != BASELINE}
     chosen = sorted(final, key=final.get, reverse=True)[:best]
     if "default" in curves and "default" not in chosen:
         chosen.append("default")
@@ -128,6 +131,9 @@ def write(rows_out: list[dict], curves: dict, folder: Path, best: int = 5) -> No
     for name in chosen:
         games, pts = curves[name]
         ax.plot(games, pts, marker="o", ms=3, label=name, lw=2.5 if name == "default" else 1.5)
+    if BASELINE in curves:
+        games, pts = curves[BASELINE]
+        ax.plot(games, pts, "--", color="grey", label=BASELINE)
     ax.set_xlabel("training games")
     ax.set_ylabel("mean points over seeds")
     ax.set_ylim(-0.05, 2.05)

@@ -1,6 +1,6 @@
 """The fidelity study's table (issue 9) on synthetic rows with known numbers."""
 
-from orchestration.fidelity import table, write
+from orchestration.fidelity import BASELINE, table, write
 
 
 def rows_for(reading, learner, pr, per_seed, train=0.5):
@@ -32,6 +32,7 @@ def test_table_facts_points_and_consistency(tmp_path):
     assert by["good"]["cmac_opp1_best"] == "5.0-0.0" and by["default"]["random_opp1_points"] == "0.75"
     assert by["good"]["consistent"] == "F1, F2, F3, F4"
     assert by["default"]["consistent"] == "F3, F4"  # a draw is not better than random (0.75) with 95%
+    assert set(curves) == {"default", "good", BASELINE}  # the default rules' random team: the reference line
     write(out, curves, tmp_path)
     assert (tmp_path / "fidelity_curves.png").stat().st_size > 1000
     assert "| default |" in (tmp_path / "fidelity_table.md").read_text()
@@ -45,4 +46,4 @@ def test_three_player_rows_are_their_own_and_stay_off_the_figure():
     out, curves = table(rows + three, test_games=10, n_boot=100)
     assert [r["reading"] for r in out] == ["default", "default [3 players]"]
     assert out[1]["cmac_opp1_points"].startswith("2.00") and out[0]["cmac_opp1_points"].startswith("1.00")
-    assert list(curves) == ["default"]
+    assert list(curves) == ["default"]  # no random rows here: no baseline line
