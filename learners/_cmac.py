@@ -97,19 +97,30 @@ def active_cells(x, comp, kind, n_c, cells):
             cells[k] = filter_cell(x[c], fk, n_c)
 
 
+assert SK.N_ACTIONS == 4  # q_values spells out one accumulator per action
+
+
 @njit(**SK.NO_NRT)
 def q_values(Q, cells, out):
-    """out float64 (A,) := Q(x, a) = sum_k Q_k(f_k, a) / z (paper section 3)."""
+    """out float64 (A = 4,) := Q(x, a) = sum_k Q_k(f_k, a) / z (paper section 3).
+
+    The sums run in registers, in filter order: summed in ``out``, the compiler must store and
+    reload it at every filter (it cannot rule out that ``out`` aliases Q)."""
     z = cells.shape[0]
-    A = out.shape[0]
-    for a in range(A):
-        out[a] = 0.0
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
     for k in range(z):
         c = cells[k]
-        for a in range(A):
-            out[a] += Q[k, c, a]
-    for a in range(A):
-        out[a] /= z
+        s0 += Q[k, c, 0]
+        s1 += Q[k, c, 1]
+        s2 += Q[k, c, 2]
+        s3 += Q[k, c, 3]
+    out[0] = s0 / z
+    out[1] = s1 / z
+    out[2] = s2 / z
+    out[3] = s3 / z
 
 
 @njit(**SK.NO_NRT)

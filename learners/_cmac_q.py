@@ -76,7 +76,14 @@ action loops unroll), P = players of the learning team):
 
 Performance notes: the local update and V are closures inside the kernels (numba inlines
 closures, while a call per cell of a function taking arrays costs more than the update
-itself). With only 10-11 cells per filter the plain form is not much slower than the lazy one
+itself). Action selection sums the filters' Q-values in registers
+(:func:`learners._cmac.q_values`). Tried and dropped, since they measured no
+faster: a local update of the traced action only (replacing traces leave one non-zero trace
+per cell; the 4-wide row update is one vector operation, an index load is not cheaper), and
+summing the next step's Q-values inside the filter loop (a sum kept in an array goes through
+memory at every filter). What the learning step's time is spent on is mostly address
+arithmetic: with 9 array arguments of up to 4 dimensions the compiler keeps shapes and strides
+on the stack and reloads them at every filter. With only 10-11 cells per filter the plain form is not much slower than the lazy one
 (``python -m benchmarks --only learner.cmac_q`` reports the ratio); the lazy form is the one
 whose cost does not grow with the live traces, as the paper's appendix and SPEC ask.
 """
@@ -227,9 +234,8 @@ def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl
             al = rate(n)
             alpha[k, c, a_t] = al
             Q[k, c, a_t] += al * e_prime
-            for a in range(A):
-                E[p, k, c, a] = 0.0
-            E[p, k, c, a_t] = inv_phi
+            for a in range(A):  # replacing (one select per action: a zeroing loop becomes a memset call)
+                E[p, k, c, a] = inv_phi if a == a_t else 0.0
             dl[p, k, c] = Dl[p, k]  # (already so unless e_t = 0)
         # player p's new cell is current for q <= p; bring in the players processed after p
         if not terminal:

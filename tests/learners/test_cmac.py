@@ -111,3 +111,16 @@ def test_polar_cells_by_hand():
 def test_bad_filter_design():
     with pytest.raises(ValueError, match=r"learner\.filters: 'hex' is not allowed \(allowed: single \| polar\)"):
         make_filters(1, 20, "hex")
+
+
+def test_q_values_is_the_filter_mean_bit_for_bit():
+    """The register sums give exactly the plain mean: sums in filter order, then / z."""
+    rng = np.random.default_rng(8)
+    Q = rng.normal(size=(48, 11, 4)) * 10.0 ** rng.integers(-8, 3, (48, 11, 4))
+    cells = rng.integers(0, 11, 48)
+    got = np.zeros(4)
+    CK.q_values(Q, cells, got)
+    want = np.zeros(4)
+    for k in range(48):
+        want += Q[k, cells[k]]
+    assert got.tobytes() == (want / 48).tobytes()
