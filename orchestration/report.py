@@ -404,7 +404,7 @@ def run_report(cfg: DictConfig) -> Path:
     for name in summary["tables"]:
         console.print((target / f"{name}.md").read_text(), markup=False, highlight=False, soft_wrap=True)
     for m in summary["missing"]:
-        console.print(f"missing: {m}", highlight=False)
+        console.print(f"missing: {m}", highlight=False, markup=False)
     console.print(f"report: {target / 'report.html'}", highlight=False)
     return target
 
