@@ -19,6 +19,7 @@ mlflow:
   tracking_uri: sqlite:///mlflow.db
   experiment: soccer
   policies: final          # policy artifacts of each child run: final | every_phase | none
+  flush_s: 5.0             # streamed test phases reach MLflow in batches at most this many seconds apart
 report:                    # stage=report
   dir: report              # output folder (replaced as a whole when the report is rebuilt)
   seed: 0                  # seed of the bootstrap confidence bands
@@ -38,6 +39,7 @@ ray:
   num_cpus: null           # local Ray only: cores to use (null: all)
   object_store_mb: 256     # local Ray only: trials pass small records, not arrays
   max_retries: 3           # a trial whose worker or node dies is retried this often
+  poll_s: 1.0              # the driver collects streamed test phases at least this often (one actor call each)
 
 hydra:
   run:

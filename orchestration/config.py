@@ -49,6 +49,7 @@ class MlflowConf:
     tracking_uri: str = MISSING
     experiment: str = MISSING
     policies: str = MISSING
+    flush_s: float = MISSING
 
 
 @dataclass
@@ -77,6 +78,7 @@ class RayConf:
     num_cpus: Optional[int] = None
     object_store_mb: int = MISSING
     max_retries: int = MISSING
+    poll_s: float = MISSING
 
 
 @dataclass
@@ -142,6 +144,9 @@ def validate(cfg: DictConfig) -> None:
         raise ValueError(f"learner: {cfg.learner.name!r} is not allowed (allowed: {' | '.join(LEARNERS)})")
     if cfg.mlflow.policies not in POLICY_KEEP:
         raise ValueError(f"mlflow.policies: {cfg.mlflow.policies!r} is not allowed (allowed: {' | '.join(POLICY_KEEP)})")
+    for key, value in (("mlflow.flush_s", cfg.mlflow.flush_s), ("ray.poll_s", cfg.ray.poll_s)):
+        if not value > 0:
+            raise ValueError(f"{key}: {value!r} is not allowed (allowed: a number of seconds > 0)")
     check_team_size(cfg.team.size)
     check_pr(cfg.opponent.pr)
     learner_class(cfg.learner.name).check_config(cfg.learner)

@@ -53,6 +53,21 @@ class SweepResult:
     failures: list[str] = field(default_factory=list)
 
 
+class Inbox:
+    """The sweep's event queue (a Ray actor on the driver's node): tasks ``put`` events
+    without waiting for an answer, the driver takes all of them with one ``drain`` call."""
+
+    def __init__(self):
+        self.events: list = []
+
+    def put(self, event) -> None:
+        self.events.append(event)
+
+    def drain(self) -> list:
+        out, self.events = self.events, []
+        return out
+
+
 def _worker_trial(cfg_container: dict, seed: int, queue, keep_policies: str = "none"
                   ) -> tuple[str, dict, tuple[float, float]]:
     """Body of a Ray task: announce the attempt, run the trial, stream its test phases.
@@ -66,7 +81,7 @@ def _worker_trial(cfg_container: dict, seed: int, queue, keep_policies: str = "n
     attempt = uuid.uuid4().hex[:12]
 
     def send(event) -> None:
-        queue.actor.put_nowait.remote(event)
+        queue.put.remote(event)
 
     started = time.time()
     send(("start", key, attempt, os.getpid()))
@@ -126,7 +141,6 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
     (one line) for an unreachable ``ray.address`` or an unusable ``mlflow.tracking_uri``
     before anything is written."""
     import ray
-    from ray.util.queue import Empty, Queue
     from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
     check_sweep(cfgs)
@@ -162,11 +176,12 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
     result.skipped = sum(t.state == "skipped" for t in trials)
 
     node = ray.get_runtime_context().get_node_id()
-    queue = Queue(actor_options={"num_cpus": 0,
-                                 "scheduling_strategy": NodeAffinitySchedulingStrategy(node, soft=False)})
+    queue = ray.remote(Inbox).options(
+        num_cpus=0, scheduling_strategy=NodeAffinitySchedulingStrategy(node, soft=False)).remote()
     task = ray.remote(_worker_trial).options(num_cpus=1, max_retries=int(first.ray.max_retries),
                                             retry_exceptions=False)
     keep = str(first.mlflow.policies)
+    poll_s, flush_s = float(first.ray.poll_s), float(first.mlflow.flush_s)  # (each poll: one actor call)
     pending = {task.remote(containers[t.index], t.seed, queue, keep): t for t in by_key.values()}
     display = _Progress(len(trials), result.skipped, enabled=progress)
     spans: list[tuple[float, float]] = []
@@ -188,21 +203,14 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
             t.logged.add(payload["games"])
 
     def drain() -> None:
-        while True:
-            try:
-                events = queue.get_nowait_batch(queue.qsize())
-            except Empty:
-                return
-            if not events:
-                return
-            for ev in events:
-                handle(ev)
+        for ev in ray.get(queue.drain.remote()):
+            handle(ev)
 
     previous = _stop_on_sigterm()
     try:
         last_flush = time.monotonic()
         while pending:
-            ready, _ = ray.wait(list(pending), num_returns=1, timeout=0.5)
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=poll_s)
             drain()
             for ref in ready:
                 t = pending.pop(ref)
@@ -226,7 +234,7 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
                     t.state = "failed"
                     result.failed += 1
                     result.failures.append(f"{cfgs[t.index].learner.name} seed {t.seed}: {str(exc).splitlines()[-1]}")
-            if time.monotonic() - last_flush > 1.0:
+            if time.monotonic() - last_flush > flush_s:
                 tracker.flush()
                 last_flush = time.monotonic()
             display.update(trials)
@@ -249,7 +257,7 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
         tracker.end_run(run_id, FINISHED if ok else FAILED)
     display.update(trials)
     display.close()
-    ray.kill(queue.actor)
+    ray.kill(queue)
     result.wall_s = time.perf_counter() - t0
     result.max_running = max_overlap(spans)
     return result

@@ -157,6 +157,8 @@ def launch(args, cwd, timeout=180, **popen):
     (["mlflow.tracking_uri=sqlite:////no/such/folder/mlflow.db"], "mlflow.tracking_uri"),
     (["-m", "learner=cmac_model,nope"], "learner"),
     (["-m", "opponent.pr=0,2"], "opponent.pr"),
+    (["mlflow.flush_s=0"], "mlflow.flush_s"),
+    (["ray.poll_s=-1"], "ray.poll_s"),
 ])
 def test_bad_input_one_line_nothing_written(tmp_path, args, key):
     res = launch([*args, "protocol=smoke"], tmp_path)
