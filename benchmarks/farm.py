@@ -31,6 +31,10 @@ Figures:
   one interpreter per worker), so it shrinks relative to longer sweeps;
   ``farm.ray2.workers_extra_cpu_pct`` is the task workers' CPU over the plain trials' CPU
   (what each trial costs more in a worker, its share of the workers' start-up included).
+* ``farm.ray1.*``: the same CPU figures for the one-worker run, whose trials run one at a time
+  like the plain ones (in ``ray2`` two trials share the machine's caches and memory bandwidth,
+  which makes each a little slower: part of ``ray2.workers_extra_cpu_pct`` is that, not the
+  farm); its Ray daemons run twice as long.
 * ``farm.ray2.start_s``: wall seconds to start the local Ray.
 * ``farm.ray1.sweep_wall_s``, ``farm.ray2.sweep_wall_s``: wall seconds of ``run_sweep`` after
   Ray is up (``SweepResult.wall_s``); ``farm.scaling_2_over_1`` is their ratio (target >= 1.8
@@ -183,6 +187,12 @@ def farm(*, quick: bool = False) -> dict[str, float]:
         "farm.ray2.sweep_wall_s": ray2["sweep_wall_s"],
         "farm.ray1.start_s": ray1["start_s"],
         "farm.ray1.sweep_wall_s": ray1["sweep_wall_s"],
+        "farm.ray1.cpu_s": ray1["cpu_s"],
+        "farm.ray1.driver_cpu_s": ray1["driver_cpu_s"],
+        "farm.ray1.workers_cpu_s": ray1["workers_cpu_s"],
+        "farm.ray1.system_cpu_s": ray1["system_cpu_s"],
+        "farm.ray1.overhead_cpu_pct": 100.0 * (ray1["cpu_s"] - plain["cpu_s"]) / plain["cpu_s"],
+        "farm.ray1.workers_extra_cpu_pct": 100.0 * (ray1["workers_cpu_s"] / plain["trials_cpu_s"] - 1.0),
         "farm.overhead_cpu_s": ray2["cpu_s"] - plain["cpu_s"],
         "farm.overhead_cpu_pct": 100.0 * (ray2["cpu_s"] - plain["cpu_s"]) / plain["cpu_s"],
         "farm.ray2.workers_extra_cpu_pct": 100.0 * (ray2["workers_cpu_s"] / plain["trials_cpu_s"] - 1.0),
