@@ -29,12 +29,12 @@ def test_tree_cpu_counts_live_children():
 
 def test_plain_worker_runs_the_grid():
     out = run_in_subprocess("benchmarks.farm:plain_worker", {"overrides": F.QUICK_BASE})
-    assert out["trials"] == len(F.GRID_PRS) * F.SEEDS and out["cpu_s"] > 0 and out["wall_s"] > 0
+    assert out["trials"] == len(F.GRID_PRS) * F.QUICK_SEEDS and out["cpu_s"] > 0 and out["wall_s"] > 0
 
 
 @pytest.mark.slow
 def test_ray_worker_runs_the_grid_through_the_farm():
     out = run_in_subprocess("benchmarks.farm:ray_worker", {"overrides": F.QUICK_BASE, "num_cpus": 2})
-    assert out["trials"] == len(F.GRID_PRS) * F.SEEDS and out["max_running"] >= 1
+    assert out["trials"] == len(F.GRID_PRS) * F.QUICK_SEEDS and out["max_running"] >= 1
     assert out["workers_cpu_s"] > 0 and out["system_cpu_s"] > 0 and out["driver_cpu_s"] > 0
     assert out["cpu_s"] == pytest.approx(out["workers_cpu_s"] + out["system_cpu_s"] + out["driver_cpu_s"])
