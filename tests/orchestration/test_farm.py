@@ -99,11 +99,12 @@ def test_resume_runs_only_missing_trials_and_fails_stale_runs(ray_local, mlflow_
 
 
 def test_phases_stream_while_trial_runs(ray_local, mlflow_uri):
-    # ~40 phases over several seconds: the driver flushes metrics every second while it runs
+    # ~40 phases over several seconds; the driver polls and flushes faster than its defaults
+    # (1 s, 5 s) so that streaming shows within so short a trial
     # (3 players: a 1-player CMAC model game of 1500 steps takes only ~10 ms)
     cfgs = configs(mlflow_uri, [["learner=cmac_model", "team.size=3"]], "seeds=1", "protocol.t_end=1000",
                    "protocol.learners.cmac_model.train_games=40", "protocol.learners.cmac_model.test_every=1",
-                   "protocol.test_games=1")
+                   "protocol.test_games=1", "mlflow.flush_s=0.5", "ray.poll_s=0.2")
     out = {}
     th = threading.Thread(target=lambda: out.setdefault("r", run_sweep(cfgs, progress=False)))
     th.start()
