@@ -41,7 +41,10 @@ Figures:
   on 2 cores) and ``farm.scaling_2_over_1_with_start`` the same with Ray's start-up included.
 
 Ray runs its workers at niceness 15, so any other load on the machine slows the Ray runs and
-not the plain one: read these figures with the load average of the table's caption.
+not the plain one: read these figures with the load average of the table's caption. On the
+2-core development VM the CPU time of one and the same trial varies by about +-10% from run to
+run even on a quiet machine (seed 1 of the paper protocol: 6.4, 8.2, 7.0 s in one process),
+which is more than the 5% target itself: compare several runs, not one.
 ``--quick`` runs only the plain process on a tiny grid (starting Ray takes several seconds);
 tests/benchmarks runs the Ray worker on that grid in a slow test.
 """
