@@ -7,8 +7,8 @@ seeds: the smallest sweep of the paper's grid a user runs (one configuration's 2
 split over two opponents so that the queue spans configurations), about 3 minutes of trial CPU.
 The farm has a fixed cost of some seconds (starting Ray, importing Ray and MLflow, creating the
 store, one interpreter per worker), so a grid of a few seconds of trials measures that fixed
-cost rather than the farm; the split into ``driver``/``workers``/``system`` below shows it. It runs three times, each in a fresh
-interpreter (:func:`benchmarks.registry.run_in_subprocess`):
+cost rather than the farm; the split into ``driver``/``workers``/``system`` below shows it.
+It runs three times, each in a fresh interpreter (:func:`benchmarks.registry.run_in_subprocess`):
 
 * ``plain``: the trials one after another with :func:`orchestration.trial.run_trial` in one
   process, no Ray, no MLflow;
@@ -57,19 +57,19 @@ import time
 
 from benchmarks.registry import at_least, at_most, benchmark, run_in_subprocess
 
-BASE = ["protocol=paper", "learner=cmac_model", "team.size=1"]
-QUICK_BASE = ["protocol=smoke", "learner=cmac_model", "team.size=1", "protocol.t_end=100",
-              "protocol.learners.cmac_model.train_games=2", "protocol.learners.cmac_model.test_every=1"]
 GRID_PRS = (1.0, 0.5)
 SEEDS = 10
 QUICK_SEEDS = 2
+BASE = ["protocol=paper", "learner=cmac_model", "team.size=1", f"seeds={SEEDS}"]
+QUICK_BASE = ["protocol=smoke", "learner=cmac_model", "team.size=1", "protocol.t_end=100",
+              "protocol.learners.cmac_model.train_games=2", "protocol.learners.cmac_model.test_every=1",
+              f"seeds={QUICK_SEEDS}"]
 
 
 def _configs(overrides: list[str], extra: list[str]):
     from orchestration.config import compose, validate
 
-    seeds = QUICK_SEEDS if overrides == QUICK_BASE else SEEDS
-    cfgs = [compose(overrides + [f"opponent.pr={pr}", f"seeds={seeds}"] + extra) for pr in GRID_PRS]
+    cfgs = [compose(overrides + [f"opponent.pr={pr}"] + extra) for pr in GRID_PRS]
     for c in cfgs:
         validate(c)
     return cfgs

@@ -83,7 +83,8 @@ per cell; the 4-wide row update is one vector operation, an index load is not ch
 summing the next step's Q-values inside the filter loop (a sum kept in an array goes through
 memory at every filter). What the learning step's time is spent on is mostly address
 arithmetic: with 9 array arguments of up to 4 dimensions the compiler keeps shapes and strides
-on the stack and reloads them at every filter. With only 10-11 cells per filter the plain form is not much slower than the lazy one
+on the stack and reloads them at every filter. With only 10-11 cells per filter the plain form
+is not much slower than the lazy one
 (``python -m benchmarks --only learner.cmac_q`` reports the ratio); the lazy form is the one
 whose cost does not grow with the live traces, as the paper's appendix and SPEC ask.
 """

@@ -16,7 +16,7 @@ from omegaconf import DictConfig
 
 from learners import _cmac as CK
 from learners.base import Learner, per_team
-from learners.cmac import DESIGNS, make_filters
+from learners.cmac import make_filters
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
 from soccer.sim import Match
@@ -103,8 +103,7 @@ class CMACModel(Learner):
     def check_config(cls, cfg: DictConfig) -> None:
         for key in READINGS:
             reading_code(cfg, key)
-        if str(cfg.filters) not in DESIGNS:
-            raise ValueError(f"learner.filters: {cfg.filters!r} is not allowed (allowed: {' | '.join(DESIGNS)})")
+        make_filters(1, int(cfg.n_c), str(cfg.filters))  # its one-line errors for learner.n_c / .filters
         if not isinstance(cfg.q_init, (int, float)) or isinstance(cfg.q_init, bool):
             raise ValueError(f"learner.q_init: {cfg.q_init!r} is not allowed (allowed: a number)")
         if str(cfg.restart.rule) not in RESTART_RULES:
