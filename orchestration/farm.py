@@ -11,6 +11,7 @@ FINISHED child per trial. Ctrl-C cancels the queue and leaves no run RUNNING.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import socket
@@ -140,13 +141,19 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
     ``cfgs`` must be validated (:func:`orchestration.config.validate`). Raises ValueError
     (one line) for an unreachable ``ray.address`` or an unusable ``mlflow.tracking_uri``
     before anything is written."""
-    import ray
-    from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
-
     check_sweep(cfgs)
     first = cfgs[0]
     check_tracking_uri(first.mlflow.tracking_uri)
     connect_ray(first.ray)
+    with _deferred_stop() as stop:
+        return _sweep(cfgs, stop, progress)
+
+
+def _sweep(cfgs: list[DictConfig], stop: threading.Event, progress: bool = False) -> SweepResult:
+    import ray
+    from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+    first = cfgs[0]
     t0 = time.perf_counter()
     tracker = Tracker(first.mlflow.tracking_uri, first.mlflow.experiment)
     tracker.mark_stale_runs()
@@ -206,10 +213,11 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
         for ev in ray.get(queue.drain.remote()):
             handle(ev)
 
-    previous = _stop_on_sigterm()
     try:
         last_flush = time.monotonic()
         while pending:
+            if stop.is_set():  # the one place a stop is taken: no MLflow call is half done
+                raise KeyboardInterrupt
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=poll_s)
             drain()
             for ref in ready:
@@ -241,16 +249,9 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
     except KeyboardInterrupt:
         for ref in pending:
             ray.cancel(ref, force=True)
-        for t in trials:
-            if t.state == "running" and t.run_id is not None:
-                tracker.end_run(t.run_id, KILLED)
-        for run_id in parents.values():
-            tracker.end_run(run_id, KILLED)
+        tracker.end_open_runs(KILLED)
         display.close()
         raise
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
     tracker.flush()
     for i, run_id in parents.items():
         ok = all(t.state in ("done", "skipped") for t in trials if t.index == i)
@@ -263,16 +264,24 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
     return result
 
 
-def _stop_on_sigterm():
-    """SIGTERM (``kill``, a scheduler's stop) ends the sweep like Ctrl-C: cancel the queue and
-    leave no run RUNNING. Only the main thread can install handlers; returns the old one."""
+@contextlib.contextmanager
+def _deferred_stop():
+    """Ctrl-C (SIGINT) and SIGTERM (``kill``, a scheduler's stop) set the yielded event
+    instead of raising wherever the driver happens to be: an exception inside an MLflow call
+    could leave a run created but unknown to the sweep, so RUNNING for good. The sweep loop
+    takes the stop between calls (within ``ray.poll_s``). Only the main thread can install
+    handlers; elsewhere the event is never set and signals keep their old meaning."""
+    stop = threading.Event()
     if threading.current_thread() is not threading.main_thread():
-        return None
-
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-
-    return signal.signal(signal.SIGTERM, handler)
+        yield stop
+        return
+    previous = {sig: signal.signal(sig, lambda signum, frame: stop.set())
+                for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def max_overlap(spans: list[tuple[float, float]]) -> int:

@@ -90,6 +90,7 @@ class Tracker:
         self.experiment_id = exp.experiment_id if exp else self.client.create_experiment(experiment)
         self._buffer: dict[str, list] = defaultdict(list)
         self._points: dict[str, dict[str, dict[int, int]]] = defaultdict(dict)
+        self._open: set[str] = set()  # runs this writer set RUNNING and has not ended
 
     # ---- queries -------------------------------------------------------------------------
     def _search(self, filter_string: str) -> list:
@@ -122,6 +123,7 @@ class Tracker:
         if found:
             run_id = found[0].info.run_id
             self.client.update_run(run_id, status=RUNNING)
+            self._open.add(run_id)
             for r in self._search(f"tags.mlflow.parentRunId = '{run_id}' and attributes.status = '{FINISHED}'"):
                 self._points[run_id][r.data.tags["trial_key"]] = {
                     int(m.step): int(m.value) for m in self.client.get_metric_history(r.info.run_id, "test_points")}
@@ -133,6 +135,7 @@ class Tracker:
             "kind": "config", "config_key": key, "learner": cfg.learner.name,
             "opponent_pr": f"{float(cfg.opponent.pr):g}", "team_size": str(cfg.team.size),
             "protocol": cfg.protocol.name, "reading": cfg.reading})
+        self._open.add(run.info.run_id)
         self._log_params(run.info.run_id, trial_config(cfg))
         return run.info.run_id
 
@@ -150,6 +153,7 @@ class Tracker:
             "opponent_pr": f"{float(cfg.opponent.pr):g}", "team_size": str(cfg.team.size),
             "seed": str(seed), "trial_key": trial_key, "attempt": attempt, "protocol": cfg.protocol.name,
             "reading": cfg.reading})
+        self._open.add(run.info.run_id)
         self._log_params(run.info.run_id, trial_config(cfg), {"seed": seed})
         return run.info.run_id
 
@@ -194,6 +198,7 @@ class Tracker:
         self.client.log_batch(run_id, metrics=[Metric(k, float(v), ts, 0) for k, v in summary.items()])
         self.client.log_dict(run_id, record, "trial.json")
         self.client.set_terminated(run_id, FINISHED)
+        self._open.discard(run_id)
         self._points[parent_id][record["trial_key"]] = {p["games"]: p["points"] for p in phases}
         self._log_points_mean(parent_id)
 
@@ -212,6 +217,12 @@ class Tracker:
     def end_run(self, run_id: str, status: str) -> None:
         self.flush()
         self.client.set_terminated(run_id, status)
+        self._open.discard(run_id)
+
+    def end_open_runs(self, status: str) -> None:
+        """End every run this writer left RUNNING (a stopped sweep: parents and trials)."""
+        for run_id in sorted(self._open):
+            self.end_run(run_id, status)
 
 
 SUMMARY_KEYS = ("final_points", "best_goals_for", "best_goals_against", "best_goal_difference", "restarts_total")

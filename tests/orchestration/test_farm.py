@@ -13,7 +13,8 @@ import pytest
 from mlflow.tracking import MlflowClient
 
 from orchestration.config import compose, validate
-from orchestration.farm import run_sweep
+from orchestration.farm import _deferred_stop, _sweep, run_sweep
+from orchestration.tracking import Tracker
 from orchestration.trial import run_trial
 
 REPO = Path(__file__).resolve().parents[2]
@@ -140,6 +141,40 @@ def test_streaming_never_oversubscribes_the_cores(ray_local, mlflow_uri):
     result = run_sweep(cfgs, progress=False)
     assert result.done == 6
     assert 1 <= result.max_running <= ray_local.cluster_resources()["CPU"]
+
+
+def test_a_stop_never_raises_inside_an_mlflow_call():
+    """Ctrl-C and SIGTERM only set the stop event while a sweep runs; old handlers come back."""
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        with _deferred_stop() as stop:
+            os.kill(os.getpid(), sig)
+            time.sleep(0.05)  # a signal is handled between bytecodes: no KeyboardInterrupt here
+            assert stop.is_set()
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+
+
+def test_stop_while_a_trial_run_is_being_created_leaves_nothing_running(ray_local, mlflow_uri, monkeypatch):
+    """The race CI once hit: the stop arrives while the driver creates a trial's child run.
+    Every run the sweep created ends KILLED, and a rerun completes the sweep."""
+    cfgs = configs(mlflow_uri, [["learner=random"]], "seeds=3")
+    stop = threading.Event()
+    create = Tracker.start_child
+
+    def start_child_then_stop(self, *args):
+        run_id = create(self, *args)
+        stop.set()  # as if Ctrl-C came in during create_run / log_batch
+        return run_id
+
+    monkeypatch.setattr(Tracker, "start_child", start_child_then_stop)
+    with pytest.raises(KeyboardInterrupt):
+        _sweep(cfgs, stop)
+    assert runs(mlflow_uri, "trial") and not runs(mlflow_uri, status="RUNNING")
+    assert {r.info.status for r in runs(mlflow_uri, "config")} == {"KILLED"}
+    monkeypatch.undo()
+    result = run_sweep(cfgs, progress=False)
+    assert result.done + result.skipped == 3
+    assert len(runs(mlflow_uri, "trial", "FINISHED")) == 3 and not runs(mlflow_uri, status="RUNNING")
 
 
 def launch(args, cwd, timeout=180, **popen):
