@@ -31,6 +31,15 @@ Figures:
   one interpreter per worker), so it shrinks relative to longer sweeps;
   ``farm.ray2.workers_extra_cpu_pct`` is the task workers' CPU over the plain trials' CPU
   (what each trial costs more in a worker, its share of the workers' start-up included).
+* ``farm.fixed_cpu_s``: the farm's fixed cost, ``ray2`` minus ``plain`` on the near-empty
+  ``QUICK_BASE`` grid (4 trials of 2 games of 100 steps): starting Ray's daemons and
+  workers, importing Ray and MLflow, creating the store, the workers' imports and numba cache
+  loads. ``farm.marginal_overhead_cpu_pct``: what the farm adds beyond that, in percent of the
+  grid's trial CPU, ``((ray2 - ray2 on QUICK_BASE) - (plain - plain on QUICK_BASE)) / (plain -
+  plain on QUICK_BASE)`` (per-trial MLflow records, streamed phases, Ray's daemons while the
+  sweep runs, two trials sharing the machine); ``farm.grid_cpu_s_for_5pct``: the grid's trial
+  CPU from which the whole overhead is <= 5% (``100 * fixed / (5 - marginal)``; absent
+  if the marginal overhead itself is 5% or more).
 * ``farm.ray1.*``: the same CPU figures for the one-worker run, whose trials run one at a time
   like the plain ones (in ``ray2`` two trials share the machine's caches and memory bandwidth,
   which makes each a little slower: part of ``ray2.workers_extra_cpu_pct`` is that, not the
@@ -181,6 +190,12 @@ def farm(*, quick: bool = False) -> dict[str, float]:
         return out
     ray2 = run_in_subprocess("benchmarks.farm:ray_worker", {"overrides": overrides, "num_cpus": 2}, env=env)
     ray1 = run_in_subprocess("benchmarks.farm:ray_worker", {"overrides": overrides, "num_cpus": 1}, env=env)
+    # the same two runs on the near-empty QUICK_BASE grid: what the farm costs before any trial
+    plain0 = run_in_subprocess("benchmarks.farm:plain_worker", {"overrides": QUICK_BASE}, env=env)
+    ray0 = run_in_subprocess("benchmarks.farm:ray_worker", {"overrides": QUICK_BASE, "num_cpus": 2}, env=env)
+    fixed = ray0["cpu_s"] - plain0["cpu_s"]
+    grid = plain["cpu_s"] - plain0["cpu_s"]
+    marginal = 100.0 * ((ray2["cpu_s"] - ray0["cpu_s"]) - grid) / grid
     out.update({
         "farm.ray2.cpu_s": ray2["cpu_s"],
         "farm.ray2.driver_cpu_s": ray2["driver_cpu_s"],
@@ -199,8 +214,12 @@ def farm(*, quick: bool = False) -> dict[str, float]:
         "farm.overhead_cpu_s": ray2["cpu_s"] - plain["cpu_s"],
         "farm.overhead_cpu_pct": 100.0 * (ray2["cpu_s"] - plain["cpu_s"]) / plain["cpu_s"],
         "farm.ray2.workers_extra_cpu_pct": 100.0 * (ray2["workers_cpu_s"] / plain["trials_cpu_s"] - 1.0),
+        "farm.fixed_cpu_s": fixed,
+        "farm.marginal_overhead_cpu_pct": marginal,
         "farm.scaling_2_over_1": ray1["sweep_wall_s"] / ray2["sweep_wall_s"],
         "farm.scaling_2_over_1_with_start": ((ray1["start_s"] + ray1["sweep_wall_s"])
                                              / (ray2["start_s"] + ray2["sweep_wall_s"])),
     })
+    if marginal < 5.0:  # else no grid is big enough
+        out["farm.grid_cpu_s_for_5pct"] = 100.0 * fixed / (5.0 - marginal)
     return out

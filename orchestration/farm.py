@@ -23,6 +23,7 @@ from typing import Optional
 
 from omegaconf import DictConfig, OmegaConf
 
+from orchestration.inbox import Inbox
 from orchestration.tracking import FAILED, FINISHED, KILLED, SUMMARY_KEYS, Tracker, check_tracking_uri, trial_summary
 from orchestration.trial import run_trial, trial_key
 
@@ -52,21 +53,6 @@ class SweepResult:
     wall_s: float = 0.0
     max_running: int = 0  # most trials that ran at the same time (worker clocks)
     failures: list[str] = field(default_factory=list)
-
-
-class Inbox:
-    """The sweep's event queue (a Ray actor on the driver's node): tasks ``put`` events
-    without waiting for an answer, the driver takes all of them with one ``drain`` call."""
-
-    def __init__(self):
-        self.events: list = []
-
-    def put(self, event) -> None:
-        self.events.append(event)
-
-    def drain(self) -> list:
-        out, self.events = self.events, []
-        return out
 
 
 def _worker_trial(cfg_container: dict, seed: int, queue, keep_policies: str = "none"

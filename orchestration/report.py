@@ -32,7 +32,7 @@ import numpy as np
 import yaml
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from orchestration.tracking import check_tracking_uri, quiet_mlflow_logs
+from orchestration.tracking import check_tracking_uri, quiet_mlflow_logs, run_behaviour
 
 REFERENCE = Path(__file__).with_name("paper_reference.yaml")
 PAPER_PRS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -65,8 +65,15 @@ def collect(tracking_uri: str, experiment: str) -> list[dict]:
         token = page.token
         if not token:
             break
-    rows = []
+    # a trial rerun under a newer BEHAVIOUR has two finished runs: the newer one counts
+    newest: dict[str, object] = {}
     for r in runs:
+        key = r.data.tags.get("trial_key", r.info.run_id)
+        if key not in newest or ((run_behaviour(r), r.info.start_time)
+                                 > (run_behaviour(newest[key]), newest[key].info.start_time)):
+            newest[key] = r
+    rows = []
+    for r in newest.values():
         tags = r.data.tags
         hist = {name: {int(m.step): m.value for m in client.get_metric_history(r.info.run_id, name)}
                 for name in ("test_points", "test_goals_for", "test_goals_against")}
@@ -77,6 +84,7 @@ def collect(tracking_uri: str, experiment: str) -> list[dict]:
                          "goals_for": int(hist["test_goals_for"][games]),
                          "goals_against": int(hist["test_goals_against"][games]),
                          "points": int(hist["test_points"][games]), "reading": tags.get("reading", "default"),
+                         "behaviour": run_behaviour(r),
                          "train_goals_for_mean": r.data.metrics.get("train_goals_for_mean", float("nan")),
                          "run_id": r.info.run_id})
     if not rows:
@@ -225,10 +233,35 @@ def versus_baseline(cell: Cell, base: Cell, rng: np.random.Generator, n_boot: in
     return "not distinguishable"
 
 
+def compare_with_paper(paper: tuple[float, float], diffs: np.ndarray, rng: np.random.Generator, n_boot: int,
+                       level: float = 0.95) -> str:
+    """The verdict of one table cell: does our best phase agree with the paper's best score?
+
+    ``paper``: the paper's (goals for, goals against); ``diffs``: float (seeds,), each seed's
+    goal difference at our best phase. "agrees" needs the same outcome (wins / draws / loses, by
+    the seed mean) and the paper's goal difference inside our ``level`` percentile-bootstrap
+    interval of the seed mean; the same outcome with the paper's difference outside it is
+    "direction agrees, size differs" (85-2 against our 2.6-0.1 is not a reproduction)."""
+    claim = outcome(*paper)
+    paper_diff = float(paper[0]) - float(paper[1])
+    mean = float(diffs.mean())
+    boots = diffs[rng.integers(0, len(diffs), (n_boot, len(diffs)))].mean(axis=1)
+    lo, hi = (float(x) for x in np.quantile(boots, [(1 - level) / 2, 1 - (1 - level) / 2]))
+    ours = outcome(mean, 0.0)
+    if ours != claim:
+        agreement = "differs"
+    elif min(lo, mean) <= paper_diff <= max(hi, mean):
+        agreement = "agrees"
+    else:
+        agreement = "direction agrees, size differs"
+    return (f"paper {claim} by {paper_diff:+g}; ours {ours} by {mean:+.1f} "
+            f"[{lo:+.1f}, {hi:+.1f}]: {agreement}")
+
+
 def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference: dict,
                rng: np.random.Generator | None = None, n_boot: int = 1000) -> list[dict]:
     """Rows of Table 1/2: per learner x opponent Pr the best seed-mean score, the paper's value,
-    whether the paper's claim (wins / draws / loses) holds, final points, and (where the
+    whether it agrees with the paper's (:func:`compare_with_paper`), final points, and (where the
     ``random`` baseline ran) whether the learner beats it with 95% confidence."""
     rng = rng if rng is not None else np.random.default_rng(0)
     rows = []
@@ -244,19 +277,19 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
             row = {"learner": ln, "opponent_pr": pr, "seeds": cell.n if cell else 0, "ours": "missing",
                    "best_games": "", "goals_for": "", "goals_against": "", "final_points": "", "vs_random": "",
                    "paper": f"{paper[0]:g}-{paper[1]:g}" if paper is not None else "", "verdict": ""}
-            ours = None
+            diffs = None
             if cell is not None:
                 b = best_phase(cell)
-                ours = outcome(b["goals_for"], b["goals_against"])
+                k = int(np.flatnonzero(cell.games == b["games"])[0])
+                diffs = cell.goals_for[:, k] - cell.goals_against[:, k]
                 row.update(ours=f"{b['goals_for']:.1f}-{b['goals_against']:.1f}", best_games=b["games"],
                            goals_for=b["goals_for"], goals_against=b["goals_against"],
                            final_points=round(b["final_points"], 3))
                 if base is not None and method(ln) != "random":
                     row["vs_random"] = versus_baseline(cell, base, rng, n_boot)
             if paper is not None:
-                claim = outcome(*paper)
-                row["verdict"] = (f"paper {claim}; ours missing" if ours is None else
-                                  f"paper {claim}; ours {ours} ({'agrees' if ours == claim else 'differs'})")
+                row["verdict"] = (f"paper {outcome(*paper)}; ours missing" if diffs is None else
+                                  compare_with_paper(paper, diffs, rng, n_boot))
             rows.append(row)
     return rows
 
@@ -292,7 +325,7 @@ def build(rows: list[dict], out: Path, seed: int, n_boot: int) -> dict:
     grid = {k: v for k, v in cells(rows).items() if method(k[2]) not in FACT_TEAMS}
     reference = load_reference()
     write_csv(rows, out / "phases.csv")
-    summary = {"figures": {}, "tables": {}, "missing": []}
+    summary = {"figures": {}, "tables": {}, "missing": [], "behaviours": sorted({r["behaviour"] for r in rows})}
     protocols = sorted({k[0] for k in grid})
     for protocol in protocols:
         suffix = "" if len(protocols) == 1 else f"_{protocol}"
@@ -320,7 +353,8 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path) -> N
              "td,th{border:1px solid #ccc;padding:2px 6px;font-size:13px}</style></head><body>",
              f"<h1>Reproduction report: Wiering, Salustowicz &amp; Schmidhuber (1999)</h1>"
              f"<p>MLflow: {html.escape(cfg.mlflow.tracking_uri)}, experiment <b>{html.escape(cfg.mlflow.experiment)}</b>; "
-             f"code version {html.escape(code_version())}.</p>"]
+             f"code version {html.escape(code_version())}; trial behaviour version(s) "
+             f"{', '.join(str(b) for b in summary['behaviours'])} (orchestration.trial.BEHAVIOUR).</p>"]
     for name in summary["figures"]:
         parts.append(f"<h2>{name}</h2><img src='{name}.png' style='max-width:100%'>")
     if summary.get("replay"):

@@ -3,7 +3,7 @@
 Only the driver process writes. Records: one parent run per configuration (learner,
 opponent.pr, team.size, protocol and every other key of the resolved configuration), one child
 run per trial (tag ``mlflow.parentRunId``). Child tags ``learner``, ``opponent_pr``,
-``team_size``, ``seed``, ``trial_key``; child metrics ``test_points``, ``test_goals_for``,
+``team_size``, ``seed``, ``trial_key``, ``behaviour``; child metrics ``test_points``, ``test_goals_for``,
 ``test_goals_against``, ``restarts`` with step = training games completed; parent metric
 ``points_mean`` (over the seeds finished so far) per step. Params: the resolved configuration,
 flattened.
@@ -22,7 +22,7 @@ from urllib.parse import urlparse
 
 from omegaconf import DictConfig, OmegaConf
 
-from orchestration.trial import trial_config
+from orchestration.trial import BEHAVIOUR, trial_config
 
 FINISHED, FAILED, KILLED, RUNNING = "FINISHED", "FAILED", "KILLED", "RUNNING"
 
@@ -103,9 +103,10 @@ class Tracker:
                 return runs
 
     def finished_trials(self) -> dict[str, object]:
-        """trial_key -> the FINISHED child run (resume skips these trials)."""
+        """trial_key -> the FINISHED child run of the current :data:`BEHAVIOUR` (resume skips
+        these trials; one finished under an older version runs again)."""
         runs = self._search(f"attributes.status = '{FINISHED}' and tags.kind = 'trial'")
-        return {r.data.tags["trial_key"]: r for r in runs}
+        return {r.data.tags["trial_key"]: r for r in runs if run_behaviour(r) == BEHAVIOUR}
 
     def mark_stale_runs(self) -> int:
         """Runs left RUNNING by an interrupted driver are marked FAILED; returns how many."""
@@ -151,7 +152,8 @@ class Tracker:
         run = self.client.create_run(self.experiment_id, run_name=f"seed {seed}", tags={
             "kind": "trial", "mlflow.parentRunId": parent_id, "learner": cfg.learner.name,
             "opponent_pr": f"{float(cfg.opponent.pr):g}", "team_size": str(cfg.team.size),
-            "seed": str(seed), "trial_key": trial_key, "attempt": attempt, "protocol": cfg.protocol.name,
+            "seed": str(seed), "trial_key": trial_key, "behaviour": str(BEHAVIOUR), "attempt": attempt,
+            "protocol": cfg.protocol.name,
             "reading": cfg.reading})
         self._open.add(run.info.run_id)
         self._log_params(run.info.run_id, trial_config(cfg), {"seed": seed})
@@ -223,6 +225,12 @@ class Tracker:
         """End every run this writer left RUNNING (a stopped sweep: parents and trials)."""
         for run_id in sorted(self._open):
             self.end_run(run_id, status)
+
+
+def run_behaviour(run) -> int:
+    """The :data:`orchestration.trial.BEHAVIOUR` a trial run was made with (runs from before
+    the tag existed: 1)."""
+    return int(run.data.tags.get("behaviour", "1"))
 
 
 SUMMARY_KEYS = ("final_points", "best_goals_for", "best_goals_against", "best_goal_difference", "restarts_total")

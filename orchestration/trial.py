@@ -23,6 +23,13 @@ from soccer.opponents import Opponent
 from soccer.sim import Match
 
 
+# The version of what a trial computes. Bump it in the commit that changes the record some
+# (configuration, seed) produces (a simulator rule, a learner's arithmetic, a stream's draws):
+# resume then reruns the trials finished under an older version, and the report prefers the
+# newer record of a trial. tests/orchestration/test_behaviour.py fails until it is bumped.
+BEHAVIOUR = 1
+
+
 def points(goals_for: int, goals_against: int) -> int:
     """2 for a win, 1 for a tie, 0 for a loss (paper section 4)."""
     return 2 if goals_for > goals_against else (1 if goals_for == goals_against else 0)
@@ -44,7 +51,7 @@ def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None
               keep_policies: str = "none") -> dict:
     """Train and test one team; returns the result record.
 
-    Record: ``seed``, ``learner``, ``opponent_pr``, ``team_size``, ``trial_key``, ``phases``
+    Record: ``seed``, ``behaviour`` (:data:`BEHAVIOUR`), ``learner``, ``opponent_pr``, ``team_size``, ``trial_key``, ``phases``
     (one dict per test phase: ``games`` trained so far, ``goals_for``, ``goals_against``
     summed over the phase's test games, ``points``, ``restarts`` so far), ``train`` (goals
     for/against of every training game, int lists), ``restarts``, ``wall_s``.
@@ -98,6 +105,7 @@ def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None
     return {
         "seed": int(seed),
         "trial_key": key,
+        "behaviour": BEHAVIOUR,
         "learner": cfg.learner.name,
         "opponent_pr": float(cfg.opponent.pr),
         "team_size": int(cfg.team.size),

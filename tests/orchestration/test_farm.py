@@ -14,8 +14,9 @@ from mlflow.tracking import MlflowClient
 
 from orchestration.config import compose, validate
 from orchestration.farm import _deferred_stop, _sweep, run_sweep
+from orchestration.report import collect
 from orchestration.tracking import Tracker
-from orchestration.trial import run_trial
+from orchestration.trial import BEHAVIOUR, run_trial
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -97,6 +98,23 @@ def test_resume_runs_only_missing_trials_and_fails_stale_runs(ray_local, mlflow_
     by_seed = {r.data.tags["seed"]: r.data.metrics for r in runs(mlflow_uri, "trial", "FINISHED")}
     for s, rec in enumerate(whole.records[0]):
         assert by_seed[str(s)]["final_points"] == rec["phases"][-1]["points"]
+
+
+def test_resume_reruns_trials_of_an_older_behaviour(ray_local, mlflow_uri):
+    """A trial finished by older code (tag behaviour < BEHAVIOUR) runs again; the report
+    counts only the newer record of it."""
+    grid = [["learner=random", "opponent.pr=1"]]
+    run_sweep(configs(mlflow_uri, grid, "seeds=2"), progress=False)
+    c = MlflowClient(mlflow_uri)
+    old = next(r for r in runs(mlflow_uri, "trial") if r.data.tags["seed"] == "0")
+    assert old.data.tags["behaviour"] == str(BEHAVIOUR)
+    c.set_tag(old.info.run_id, "behaviour", str(BEHAVIOUR - 1))
+    result = run_sweep(configs(mlflow_uri, grid, "seeds=2"), progress=False)
+    assert result.done == 1 and result.skipped == 1
+    seed0 = [r for r in runs(mlflow_uri, "trial", "FINISHED") if r.data.tags["seed"] == "0"]
+    assert len(seed0) == 2
+    rows = collect(mlflow_uri, "t")
+    assert {r["run_id"] for r in rows if r["seed"] == 0} == {r.info.run_id for r in seed0} - {old.info.run_id}
 
 
 def test_phases_stream_while_trial_runs(ray_local, mlflow_uri):

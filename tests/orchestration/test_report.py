@@ -10,7 +10,7 @@ from mlflow.entities import Metric
 from mlflow.tracking import MlflowClient
 
 from orchestration.config import compose
-from orchestration.report import best_phase, bootstrap_band, build, cells, collect, run_report
+from orchestration.report import best_phase, bootstrap_band, build, cells, collect, compare_with_paper, run_report
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -62,6 +62,18 @@ def test_collect_and_hand_computed_means(mlflow_uri):
     assert b["games"] == 100 and b["goals_for"] == pytest.approx(4.0) and b["goals_against"] == pytest.approx(2.0)
 
 
+@pytest.mark.parametrize("paper,diffs,expected", [
+    ((85, 2), [80, 90, 85], "paper wins by +83; ours wins by +85.0 [+80.0, +90.0]: agrees"),
+    ((85, 2), [2, 3, 2.8], "paper wins by +83; ours wins by +2.6 [+2.0, +3.0]: direction agrees, size differs"),
+    ((27, 1), [-8, -9, -7], "paper wins by +26; ours loses by -8.0 [-9.0, -7.0]: differs"),
+    ((0, 0), [0, 0], "paper draws by +0; ours draws by +0.0 [+0.0, +0.0]: agrees"),
+])
+def test_verdict_needs_the_paper_score_inside_our_interval(paper, diffs, expected):
+    # a bootstrap of 3 (or 2) seeds: its 95% interval spans (nearly) min..max of the seeds
+    got = compare_with_paper(paper, np.array(diffs, float), np.random.default_rng(0), 4000)
+    assert got == expected
+
+
 def test_bootstrap_band_brackets_mean_and_is_seeded():
     vals = np.array([[0, 2, 1], [2, 2, 0], [1, 0, 2], [2, 1, 1.0]])
     m, lo, hi = bootstrap_band(vals, np.random.default_rng(0), 500)
@@ -82,8 +94,10 @@ def test_build_figures_and_tables(mlflow_uri, tmp_path):
     assert ("pipe", 0.0) in fig["missing"]
     table = {(r["learner"], r["opponent_pr"]): r for r in summary["tables"]["table1"]}
     assert table[("cmac_model", 1.0)]["ours"] == "7.0-3.0" and table[("cmac_model", 1.0)]["paper"] == "85-2"
-    assert table[("cmac_model", 1.0)]["verdict"] == "paper wins; ours wins (agrees)"
-    assert table[("cmac_model", 0.0)]["verdict"] == "paper loses; ours loses (agrees)"
+    # best phase 20: seed goal differences 8 and 0 -> +4.0, bootstrap interval [0, 8]; paper +83
+    assert table[("cmac_model", 1.0)]["verdict"] == "paper wins by +83; ours wins by +4.0 [+0.0, +8.0]: direction agrees, size differs"
+    assert table[("cmac_model", 0.0)]["verdict"] == "paper loses by -145; ours loses by -9.0 [-9.0, -9.0]: direction agrees, size differs"
+    assert table[("pipe", 0.0)]["verdict"] == "paper loses; ours missing"
     assert table[("cmac_q", 1.0)]["ours"] == "missing"
     # final points: random 0, 0, 0; cmac_model 2, 1 -> beats it; pipe 2, 0, 1 -> not distinguishable
     assert table[("cmac_model", 1.0)]["vs_random"] == "beats random"

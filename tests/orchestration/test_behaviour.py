@@ -1,0 +1,51 @@
+"""The trials' behaviour version (orchestration.trial.BEHAVIOUR) moves with what they compute.
+
+Each fingerprint hashes one short trial's whole record (test phases, training goals) and its
+final policy arrays. A code change that alters any of them must bump ``BEHAVIOUR`` (so resume
+reruns the trials finished by the older code, and the report prefers the newer records) and
+record the new fingerprints here under the new version. A change that should not alter
+results (a speed-up, a refactor) must leave them as they are."""
+
+import hashlib
+import json
+
+import numpy as np
+import pytest
+
+from learners.base import unpack_policy
+from orchestration.config import compose, validate
+from orchestration.trial import BEHAVIOUR, run_trial
+
+LEARNERS = ("cmac_model", "cmac_q", "pipe", "random")
+
+# BEHAVIOUR -> "learner/team size" -> fingerprint of seed 3
+FINGERPRINTS = {
+    1: {},
+}
+
+
+def fingerprint(learner: str, team: int, t_end: int = 1000) -> str:
+    cfg = compose(["protocol=smoke", f"protocol.t_end={t_end}", f"learner={learner}", f"team.size={team}"])
+    validate(cfg)
+    record = run_trial(cfg, 3, keep_policies="final")
+    h = hashlib.sha256(json.dumps({"phases": record["phases"], "train": record["train"],
+                                   "restarts": record["restarts"]}, sort_keys=True).encode())
+    for name, arr in sorted(unpack_policy(record["policies"]["final"]).items()):
+        arr = np.ascontiguousarray(arr)
+        h.update(f"{name}{arr.dtype.str}{arr.shape}".encode())
+        h.update(arr.tobytes())
+    return h.hexdigest()[:16]
+
+
+def test_fingerprints_match_the_behaviour_version():
+    assert BEHAVIOUR in FINGERPRINTS, f"record FINGERPRINTS[{BEHAVIOUR}] for orchestration.trial.BEHAVIOUR"
+    got = {f"{ln}/{team}": fingerprint(ln, team) for ln in LEARNERS for team in (1, 3)}
+    assert got == FINGERPRINTS[BEHAVIOUR], (
+        "trial results changed: if intended, bump orchestration.trial.BEHAVIOUR and record "
+        f"FINGERPRINTS[{BEHAVIOUR} + 1] = {got}; if not, the change broke determinism or a method")
+
+
+@pytest.mark.parametrize("learner", LEARNERS)
+def test_fingerprint_sees_a_one_step_change(learner):
+    """The fingerprint is sensitive: one step more per game changes it."""
+    assert fingerprint(learner, 1) != fingerprint(learner, 1, t_end=1001)
