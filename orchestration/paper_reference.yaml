@@ -6,6 +6,9 @@
 # over the 20 test games of the best test phase, averaged over 20 simulations).
 # Keys: team size -> learner -> opponent Pr -> [goals for, goals against].
 source: "Wiering, Salustowicz & Schmidhuber 1999, Tables 1 and 2"
+# what one test phase of the tables is: 20 test games of 5000 steps (section 4). The report
+# compares the size of a score only with phases of the same shape.
+test_phase: {test_games: 20, game_steps: 5000}
 tables:
   1:
     cmac_model: {1.0: [85, 2], 0.75: [68, 3], 0.5: [27, 1], 0.25: [6, 15], 0.0: [1, 146]}

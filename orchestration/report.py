@@ -27,6 +27,7 @@ import tempfile
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import yaml
@@ -75,6 +76,7 @@ def collect(tracking_uri: str, experiment: str) -> list[dict]:
     rows = []
     for r in newest.values():
         tags = r.data.tags
+        shape = phase_shape(r.data.params)
         hist = {name: {int(m.step): m.value for m in client.get_metric_history(r.info.run_id, name)}
                 for name in ("test_points", "test_goals_for", "test_goals_against")}
         for games in sorted(hist["test_points"]):
@@ -84,13 +86,25 @@ def collect(tracking_uri: str, experiment: str) -> list[dict]:
                          "goals_for": int(hist["test_goals_for"][games]),
                          "goals_against": int(hist["test_goals_against"][games]),
                          "points": int(hist["test_points"][games]), "reading": tags.get("reading", "default"),
-                         "behaviour": run_behaviour(r),
+                         "behaviour": run_behaviour(r), **shape,
                          "train_goals_for_mean": r.data.metrics.get("train_goals_for_mean", float("nan")),
                          "run_id": r.info.run_id})
     if not rows:
         raise ValueError(f"mlflow.experiment: {experiment!r} has no finished trials in {tracking_uri}")
     rows.sort(key=lambda x: tuple(x[c] for c in COLUMNS))
     return rows
+
+
+def phase_shape(params: dict) -> dict:
+    """``test_games`` per test phase and ``game_steps`` per game of a trial run, from its
+    params (None where the run does not have them)."""
+    def number(key):
+        value = params.get(key)
+        return None if value in (None, "None", "null", "") else int(float(value))
+
+    steps = number("protocol.t_end")
+    return {"test_games": number("protocol.test_games"),
+            "game_steps": steps if steps is not None else number("sim.t_end")}
 
 
 def write_csv(rows: list[dict], path: Path, columns=COLUMNS) -> None:
@@ -124,6 +138,7 @@ class Cell:
     goals_for: np.ndarray
     goals_against: np.ndarray
     seeds: list
+    shape: Optional[tuple] = None  # (test games per phase, steps per game) if all rows agree
 
     @property
     def n(self) -> int:
@@ -142,7 +157,10 @@ def cells(rows: list[dict]) -> dict[tuple, Cell]:
         order = sorted(seeds)
         mat = {c: np.array([[seeds[s][g][c] for g in common] for s in order], np.float64)
                for c in ("points", "goals_for", "goals_against")}
-        out[key] = Cell(np.array(common), mat["points"], mat["goals_for"], mat["goals_against"], order)
+        shapes = {(r.get("test_games"), r.get("game_steps")) for phases in seeds.values() for r in phases.values()}
+        shape = shapes.pop() if len(shapes) == 1 else None
+        out[key] = Cell(np.array(common), mat["points"], mat["goals_for"], mat["goals_against"], order,
+                        shape if shape is not None and None not in shape else None)
     return out
 
 
@@ -163,6 +181,12 @@ def load_reference() -> dict:
     with open(REFERENCE) as f:
         ref = yaml.safe_load(f)
     return {int(ts): {ln: {float(pr): v for pr, v in d.items()} for ln, d in t.items()} for ts, t in ref["tables"].items()}
+
+
+def paper_test_phase() -> dict:
+    """The shape of the paper's test phase: ``test_games`` per phase, ``game_steps`` per game."""
+    with open(REFERENCE) as f:
+        return yaml.safe_load(f)["test_phase"]
 
 
 # ---- figures ----------------------------------------------------------------------------------
@@ -234,20 +258,25 @@ def versus_baseline(cell: Cell, base: Cell, rng: np.random.Generator, n_boot: in
 
 
 def compare_with_paper(paper: tuple[float, float], diffs: np.ndarray, rng: np.random.Generator, n_boot: int,
-                       level: float = 0.95) -> str:
+                       level: float = 0.95, unlike: str = "") -> str:
     """The verdict of one table cell: does our best phase agree with the paper's best score?
 
     ``paper``: the paper's (goals for, goals against); ``diffs``: float (seeds,), each seed's
     goal difference at our best phase. "agrees" needs the same outcome (wins / draws / loses, by
     the seed mean) and the paper's goal difference inside our ``level`` percentile-bootstrap
     interval of the seed mean; the same outcome with the paper's difference outside it is
-    "direction agrees, size differs" (85-2 against our 2.6-0.1 is not a reproduction)."""
+    "direction agrees, size differs" (85-2 against our 2.6-0.1 is not a reproduction).
+    ``unlike``: why our test phases differ in shape from the paper's (then sizes are not
+    compared, only directions)."""
     claim = outcome(*paper)
     paper_diff = float(paper[0]) - float(paper[1])
     mean = float(diffs.mean())
     boots = diffs[rng.integers(0, len(diffs), (n_boot, len(diffs)))].mean(axis=1)
     lo, hi = (float(x) for x in np.quantile(boots, [(1 - level) / 2, 1 - (1 - level) / 2]))
     ours = outcome(mean, 0.0)
+    if unlike:
+        return (f"paper {claim} by {paper_diff:+g}; ours {ours} by {mean:+.1f}: direction "
+                f"{'agrees' if ours == claim else 'differs'} (size not compared: {unlike})")
     if ours != claim:
         agreement = "differs"
     elif min(lo, mean) <= paper_diff <= max(hi, mean):
@@ -258,12 +287,24 @@ def compare_with_paper(paper: tuple[float, float], diffs: np.ndarray, rng: np.ra
             f"[{lo:+.1f}, {hi:+.1f}]: {agreement}")
 
 
+def unlike_paper(cell: Cell, paper_phase: dict) -> str:
+    """"" if the cell's test phases have the paper's shape, else why not."""
+    if cell.shape is None:
+        return "test phase shape unknown"
+    games, steps = cell.shape
+    if (games, steps) == (paper_phase["test_games"], paper_phase["game_steps"]):
+        return ""
+    return (f"{games} test games of {steps} steps per phase, the paper "
+            f"{paper_phase['test_games']} of {paper_phase['game_steps']}")
+
+
 def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference: dict,
                rng: np.random.Generator | None = None, n_boot: int = 1000) -> list[dict]:
     """Rows of Table 1/2: per learner x opponent Pr the best seed-mean score, the paper's value,
     whether it agrees with the paper's (:func:`compare_with_paper`), final points, and (where the
     ``random`` baseline ran) whether the learner beats it with 95% confidence."""
     rng = rng if rng is not None else np.random.default_rng(0)
+    paper_phase = paper_test_phase()
     rows = []
     ref = reference.get(team_size, {})
     learners = sorted({k[2] for k in grid if k[0] == protocol and k[1] == team_size} | set(ref),
@@ -289,7 +330,8 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
                     row["vs_random"] = versus_baseline(cell, base, rng, n_boot)
             if paper is not None:
                 row["verdict"] = (f"paper {outcome(*paper)}; ours missing" if diffs is None else
-                                  compare_with_paper(paper, diffs, rng, n_boot))
+                                  compare_with_paper(paper, diffs, rng, n_boot,
+                                                     unlike=unlike_paper(cell, paper_phase)))
             rows.append(row)
     return rows
 

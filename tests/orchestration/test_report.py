@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from mlflow.entities import Metric
+from mlflow.entities import Metric, Param
 from mlflow.tracking import MlflowClient
 
 from orchestration.config import compose
@@ -34,6 +34,9 @@ def write_synthetic(uri, experiment="synthetic"):
     for (learner, pr, seed), phases in SYNTH.items():
         run = c.create_run(exp, tags={"kind": "trial", "learner": learner, "opponent_pr": f"{pr:g}", "team_size": "1",
                                       "seed": str(seed), "protocol": "paper", "trial_key": f"{learner}{pr}{seed}"})
+        # the paper's test phase (20 games of 5000 steps), but pipe's runs play 10 per phase
+        c.log_batch(run.info.run_id, params=[Param("protocol.test_games", "10" if learner == "pipe" else "20"),
+                                             Param("protocol.t_end", "None"), Param("sim.t_end", "5000")])
         ms = []
         for games, gf, ga in phases:
             pts = 2 if gf > ga else (1 if gf == ga else 0)
@@ -98,6 +101,9 @@ def test_build_figures_and_tables(mlflow_uri, tmp_path):
     assert table[("cmac_model", 1.0)]["verdict"] == "paper wins by +83; ours wins by +4.0 [+0.0, +8.0]: direction agrees, size differs"
     assert table[("cmac_model", 0.0)]["verdict"] == "paper loses by -145; ours loses by -9.0 [-9.0, -9.0]: direction agrees, size differs"
     assert table[("pipe", 0.0)]["verdict"] == "paper loses; ours missing"
+    # pipe: best phase 100, seed means 4.0-2.0; its phases are not the paper's: direction only
+    assert table[("pipe", 1.0)]["verdict"] == ("paper wins by +207; ours wins by +2.0: direction agrees "
+                                               "(size not compared: 10 test games of 5000 steps per phase, the paper 20 of 5000)")
     assert table[("cmac_q", 1.0)]["ours"] == "missing"
     # final points: random 0, 0, 0; cmac_model 2, 1 -> beats it; pipe 2, 0, 1 -> not distinguishable
     assert table[("cmac_model", 1.0)]["vs_random"] == "beats random"
