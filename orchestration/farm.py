@@ -255,14 +255,21 @@ def _deferred_stop():
     """Ctrl-C (SIGINT) and SIGTERM (``kill``, a scheduler's stop) set the yielded event
     instead of raising wherever the driver happens to be: an exception inside an MLflow call
     could leave a run created but unknown to the sweep, so RUNNING for good. The sweep loop
-    takes the stop between calls (within ``ray.poll_s``). Only the main thread can install
+    takes the stop between calls (within ``ray.poll_s``). A second signal raises
+    KeyboardInterrupt at once (a driver stuck on a lost cluster can still be stopped; the
+    next run marks what it left RUNNING as FAILED). Only the main thread can install
     handlers; elsewhere the event is never set and signals keep their old meaning."""
     stop = threading.Event()
     if threading.current_thread() is not threading.main_thread():
         yield stop
         return
-    previous = {sig: signal.signal(sig, lambda signum, frame: stop.set())
-                for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def handler(signum, frame):
+        if stop.is_set():
+            raise KeyboardInterrupt
+        stop.set()
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield stop
     finally:

@@ -162,13 +162,17 @@ def test_streaming_never_oversubscribes_the_cores(ray_local, mlflow_uri):
 
 
 def test_a_stop_never_raises_inside_an_mlflow_call():
-    """Ctrl-C and SIGTERM only set the stop event while a sweep runs; old handlers come back."""
+    """Ctrl-C and SIGTERM only set the stop event while a sweep runs (a second one raises);
+    old handlers come back."""
     before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
     for sig in (signal.SIGINT, signal.SIGTERM):
         with _deferred_stop() as stop:
             os.kill(os.getpid(), sig)
             time.sleep(0.05)  # a signal is handled between bytecodes: no KeyboardInterrupt here
             assert stop.is_set()
+            with pytest.raises(KeyboardInterrupt):  # the second one does not wait
+                os.kill(os.getpid(), sig)
+                time.sleep(0.05)
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
 
 
