@@ -8,7 +8,9 @@ split over two opponents so that the queue spans configurations), about 3 minute
 The farm has a fixed cost of some seconds (starting Ray, importing Ray and MLflow, creating the
 store, one interpreter per worker), so a grid of a few seconds of trials measures that fixed
 cost rather than the farm; the split into ``driver``/``workers``/``system`` below shows it.
-It runs three times, each in a fresh interpreter (:func:`benchmarks.registry.run_in_subprocess`):
+It runs the grid three times, each in a fresh interpreter
+(:func:`benchmarks.registry.run_in_subprocess`), then ``plain`` and ``ray2`` once more on the
+near-empty ``QUICK_BASE`` grid (for the fixed cost):
 
 * ``plain``: the trials one after another with :func:`orchestration.trial.run_trial` in one
   process, no Ray, no MLflow;
