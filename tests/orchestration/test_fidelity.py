@@ -1,6 +1,14 @@
 """The fidelity study's table (issue 9) on synthetic rows with known numbers."""
 
+import itertools
+import re
+import shlex
+from pathlib import Path
+
+from orchestration.config import compose, validate
 from orchestration.fidelity import BASELINE, table, write
+
+REPO = Path(__file__).resolve().parents[2]
 
 
 def rows_for(reading, learner, pr, per_seed, train=0.5):
@@ -47,3 +55,40 @@ def test_three_player_rows_are_their_own_and_stay_off_the_figure():
     assert [r["reading"] for r in out] == ["default", "default [3 players]"]
     assert out[1]["cmac_opp1_points"].startswith("2.00") and out[0]["cmac_opp1_points"].startswith("1.00")
     assert list(curves) == ["default"]  # no random rows here: no baseline line
+
+
+def study_jobs(script: Path) -> list[list[str]]:
+    """Every job (one override list each) that the study script's ``python launch.py`` lines
+    run: shell variables substituted, ``-m`` comma lists expanded."""
+    env: dict[str, str] = {}
+    jobs = []
+    for line in script.read_text().splitlines():
+        line = line.strip()
+        if not line or line.startswith("#") or line.startswith(("set ", "cd ")):
+            continue
+        line = re.sub(r"\$(\w+)", lambda m: env[m.group(1)], line)
+        assignment = re.fullmatch(r'(\w+)="?([^"]*)"?', line)
+        if assignment:
+            env[assignment.group(1)] = assignment.group(2)
+            continue
+        words = shlex.split(line)
+        assert words[:2] == ["python", "launch.py"], line
+        words = words[2:]
+        if words[0] != "-m":
+            jobs.append(words)
+            continue
+        choices = [[f"{k}={v}" for v in vals.split(",")] if not vals.startswith("[") else [w]
+                   for w in words[1:] for k, _, vals in [w.partition("=")]]
+        jobs += [list(combo) for combo in itertools.product(*choices)]
+    return jobs
+
+
+def test_the_study_script_runs_only_valid_configurations():
+    """docs/fidelity/study.sh, the study's one command: every job composes and validates."""
+    jobs = study_jobs(REPO / "docs" / "fidelity" / "study.sh")
+    sweeps = [j for j in jobs if not any(w.startswith("stage=") for w in j)]
+    # round 1: 17 readings x (2 + 3 + 1); round 2: 5 x 6, 3 players 6; confirmation 5 x 2 x 2;
+    # paper protocol 2 x 2 + 2
+    assert len(sweeps) == 17 * 6 + 5 * 6 + 6 + 20 + 6
+    for overrides in jobs:
+        validate(compose(overrides))
