@@ -262,29 +262,33 @@ def compare_with_paper(paper: tuple[float, float], diffs: np.ndarray, rng: np.ra
     """The verdict of one table cell: does our best phase agree with the paper's best score?
 
     ``paper``: the paper's (goals for, goals against); ``diffs``: float (seeds,), each seed's
-    goal difference at our best phase. "agrees" needs the same outcome (wins / draws / loses, by
-    the seed mean) and the paper's goal difference inside our ``level`` percentile-bootstrap
-    interval of the seed mean; the same outcome with the paper's difference outside it is
-    "direction agrees, size differs" (85-2 against our 2.6-0.1 is not a reproduction).
-    ``unlike``: why our test phases differ in shape from the paper's (then sizes are not
-    compared, only directions)."""
+    goal difference at our best phase; [lo, hi] the ``level`` percentile-bootstrap interval of
+    their mean. "agrees": the paper's goal difference lies in [lo, hi]; "direction agrees, size
+    differs": it does not, but [lo, hi] lies wholly on the paper's side of 0 (85-2 against our
+    2.6-0.1 is not a reproduction); "no clear direction": [lo, hi] holds 0 but not the paper's
+    difference; "differs": [lo, hi] lies wholly on the other side. ``unlike``: why our test
+    phases are not shaped like the paper's; then only the direction is compared."""
     claim = outcome(*paper)
     paper_diff = float(paper[0]) - float(paper[1])
     mean = float(diffs.mean())
     boots = diffs[rng.integers(0, len(diffs), (n_boot, len(diffs)))].mean(axis=1)
     lo, hi = (float(x) for x in np.quantile(boots, [(1 - level) / 2, 1 - (1 - level) / 2]))
-    ours = outcome(mean, 0.0)
+    lo, hi = min(lo, mean), max(hi, mean)
+    ours = "wins" if lo > 0 else ("loses" if hi < 0 else None)  # None: the interval holds 0
     if unlike:
-        return (f"paper {claim} by {paper_diff:+g}; ours {ours} by {mean:+.1f}: direction "
-                f"{'agrees' if ours == claim else 'differs'} (size not compared: {unlike})")
-    if ours != claim:
-        agreement = "differs"
-    elif min(lo, mean) <= paper_diff <= max(hi, mean):
-        agreement = "agrees"
+        direction = ("no clear direction" if ours is None and claim != "draws" else
+                     "direction agrees" if ours == claim or (ours is None and claim == "draws") else
+                     "direction differs")
+        verdict = f"{direction} (size not compared: {unlike})"
+    elif lo <= paper_diff <= hi:
+        verdict = "agrees"
+    elif ours == claim:
+        verdict = "direction agrees, size differs"
+    elif ours is None:
+        verdict = "no clear direction, size differs"
     else:
-        agreement = "direction agrees, size differs"
-    return (f"paper {claim} by {paper_diff:+g}; ours {ours} by {mean:+.1f} "
-            f"[{lo:+.1f}, {hi:+.1f}]: {agreement}")
+        verdict = "differs"
+    return f"paper {claim} by {paper_diff:+g}; ours {mean:+.1f} [{lo:+.1f}, {hi:+.1f}]: {verdict}"
 
 
 def unlike_paper(cell: Cell, paper_phase: dict) -> str:

@@ -66,10 +66,12 @@ def test_collect_and_hand_computed_means(mlflow_uri):
 
 
 @pytest.mark.parametrize("paper,diffs,expected", [
-    ((85, 2), [80, 90, 85], "paper wins by +83; ours wins by +85.0 [+80.0, +90.0]: agrees"),
-    ((85, 2), [2, 3, 2.8], "paper wins by +83; ours wins by +2.6 [+2.0, +3.0]: direction agrees, size differs"),
-    ((27, 1), [-8, -9, -7], "paper wins by +26; ours loses by -8.0 [-9.0, -7.0]: differs"),
-    ((0, 0), [0, 0], "paper draws by +0; ours draws by +0.0 [+0.0, +0.0]: agrees"),
+    ((85, 2), [80, 90, 85], "paper wins by +83; ours +85.0 [+80.0, +90.0]: agrees"),
+    ((85, 2), [2, 3, 2.8], "paper wins by +83; ours +2.6 [+2.0, +3.0]: direction agrees, size differs"),
+    ((85, 2), [-2, 3, 1], "paper wins by +83; ours +0.7 [-2.0, +3.0]: no clear direction, size differs"),
+    ((27, 1), [-8, -9, -7], "paper wins by +26; ours -8.0 [-9.0, -7.0]: differs"),
+    ((0, 0), [0, 0], "paper draws by +0; ours +0.0 [+0.0, +0.0]: agrees"),
+    ((0, 0), [1, -1], "paper draws by +0; ours +0.0 [-1.0, +1.0]: agrees"),
 ])
 def test_verdict_needs_the_paper_score_inside_our_interval(paper, diffs, expected):
     # a bootstrap of 3 (or 2) seeds: its 95% interval spans (nearly) min..max of the seeds
@@ -98,12 +100,13 @@ def test_build_figures_and_tables(mlflow_uri, tmp_path):
     table = {(r["learner"], r["opponent_pr"]): r for r in summary["tables"]["table1"]}
     assert table[("cmac_model", 1.0)]["ours"] == "7.0-3.0" and table[("cmac_model", 1.0)]["paper"] == "85-2"
     # best phase 20: seed goal differences 8 and 0 -> +4.0, bootstrap interval [0, 8]; paper +83
-    assert table[("cmac_model", 1.0)]["verdict"] == "paper wins by +83; ours wins by +4.0 [+0.0, +8.0]: direction agrees, size differs"
-    assert table[("cmac_model", 0.0)]["verdict"] == "paper loses by -145; ours loses by -9.0 [-9.0, -9.0]: direction agrees, size differs"
+    assert table[("cmac_model", 1.0)]["verdict"] == "paper wins by +83; ours +4.0 [+0.0, +8.0]: no clear direction, size differs"
+    assert table[("cmac_model", 0.0)]["verdict"] == "paper loses by -145; ours -9.0 [-9.0, -9.0]: direction agrees, size differs"
     assert table[("pipe", 0.0)]["verdict"] == "paper loses; ours missing"
-    # pipe: best phase 100, seed means 4.0-2.0; its phases are not the paper's: direction only
-    assert table[("pipe", 1.0)]["verdict"] == ("paper wins by +207; ours wins by +2.0: direction agrees "
-                                               "(size not compared: 10 test games of 5000 steps per phase, the paper 20 of 5000)")
+    # pipe: best phase 100, seed differences 7, -1, 0 (mean +2.0); its phases are not the
+    # paper's: direction only, and the interval holds 0
+    assert table[("pipe", 1.0)]["verdict"].endswith(
+        ": no clear direction (size not compared: 10 test games of 5000 steps per phase, the paper 20 of 5000)")
     assert table[("cmac_q", 1.0)]["ours"] == "missing"
     # final points: random 0, 0, 0; cmac_model 2, 1 -> beats it; pipe 2, 0, 1 -> not distinguishable
     assert table[("cmac_model", 1.0)]["vs_random"] == "beats random"
