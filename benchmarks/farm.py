@@ -34,7 +34,8 @@ Figures:
   ``farm.ray2.workers_extra_cpu_pct`` is the task workers' CPU over the plain trials' CPU
   (what each trial costs more in a worker, its share of the workers' start-up included).
 * ``farm.fixed_cpu_s``: the farm's fixed cost, ``ray2`` minus ``plain`` on the near-empty
-  ``QUICK_BASE`` grid (4 trials of 2 games of 100 steps): starting Ray's daemons and
+  ``QUICK_BASE`` grid (4 trials of 2 training games and 2 test phases of 2 games, of 100
+  steps each): starting Ray's daemons and
   workers, importing Ray and MLflow, creating the store, the workers' imports and numba cache
   loads. ``farm.marginal_overhead_cpu_pct``: what the farm adds beyond that, in percent of the
   grid's trial CPU, ``((ray2 - ray2 on QUICK_BASE) - (plain - plain on QUICK_BASE)) / (plain -

@@ -135,71 +135,75 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
         return _sweep(cfgs, stop, progress)
 
 
-def _sweep(cfgs: list[DictConfig], stop: threading.Event, progress: bool = False) -> SweepResult:
+def _sweep(cfgs: list[DictConfig], stop: _Stop, progress: bool = False) -> SweepResult:
     import ray
     from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
     first = cfgs[0]
     t0 = time.perf_counter()
     tracker = Tracker(first.mlflow.tracking_uri, first.mlflow.experiment)
-    tracker.mark_stale_runs()
-    finished = tracker.finished_trials()
-    containers = [OmegaConf.to_container(c, resolve=True) for c in cfgs]
     trials: list[Trial] = []
-    for i, c in enumerate(cfgs):
-        for s in range(int(c.seeds)):
-            seed = int(c.seed_base) + s
-            trials.append(Trial(i, seed, trial_key(c, seed)))
     parents: dict[int, str] = {}
-    by_key: dict[str, Trial] = {}
-    for t in trials:
-        if t.key in finished:
-            t.state = "skipped"
-        else:
-            by_key[t.key] = t
-        if t.index not in parents:
-            parents[t.index] = tracker.parent_run(cfgs[t.index])
-    result = SweepResult(records=[[None] * int(c.seeds) for c in cfgs],
-                         summaries=[[None] * int(c.seeds) for c in cfgs])
-    for t in trials:
-        if t.state == "skipped":
-            metrics = finished[t.key].data.metrics
-            result.summaries[t.index][t.seed - int(cfgs[t.index].seed_base)] = {
-                k: metrics.get(k, float("nan")) for k in SUMMARY_KEYS}
-    result.skipped = sum(t.state == "skipped" for t in trials)
-
-    node = ray.get_runtime_context().get_node_id()
-    queue = ray.remote(Inbox).options(
-        num_cpus=0, scheduling_strategy=NodeAffinitySchedulingStrategy(node, soft=False)).remote()
-    task = ray.remote(_worker_trial).options(num_cpus=1, max_retries=int(first.ray.max_retries),
-                                            retry_exceptions=False)
-    keep = str(first.mlflow.policies)
-    poll_s, flush_s = float(first.ray.poll_s), float(first.mlflow.flush_s)  # (each poll: one actor call)
-    pending = {task.remote(containers[t.index], t.seed, queue, keep): t for t in by_key.values()}
-    display = _Progress(len(trials), result.skipped, enabled=progress)
-    spans: list[tuple[float, float]] = []
-
-    def handle(event) -> None:
-        kind, key, attempt, payload = event
-        t = by_key.get(key)
-        if t is None or t.state in ("done", "failed"):
-            return
-        if kind == "start":
-            if t.run_id is not None:  # a retry: the earlier attempt's run is superseded
-                tracker.end_run(t.run_id, FAILED)
-            t.attempt = attempt
-            t.state = "running"
-            t.logged = set()
-            t.run_id = tracker.start_child(parents[t.index], cfgs[t.index], t.seed, key, attempt)
-        elif kind == "phase" and attempt == t.attempt and payload["games"] not in t.logged:
-            tracker.log_phase(t.run_id, payload)
-            t.logged.add(payload["games"])
-
-    def drain() -> None:
-        for ev in ray.get(queue.drain.remote()):
-            handle(ev)
-
+    pending: dict = {}
+    display: Optional[_Progress] = None
     try:
+        tracker.mark_stale_runs()
+        finished = tracker.finished_trials()
+        containers = [OmegaConf.to_container(c, resolve=True) for c in cfgs]
+        for i, c in enumerate(cfgs):
+            for s in range(int(c.seeds)):
+                seed = int(c.seed_base) + s
+                trials.append(Trial(i, seed, trial_key(c, seed)))
+        by_key: dict[str, Trial] = {}
+        for t in trials:
+            if t.key in finished:
+                t.state = "skipped"
+            else:
+                by_key[t.key] = t
+            if t.index not in parents:
+                if stop.is_set():  # (resuming a large store takes a while here)
+                    raise KeyboardInterrupt
+                parents[t.index] = tracker.parent_run(cfgs[t.index])
+        result = SweepResult(records=[[None] * int(c.seeds) for c in cfgs],
+                             summaries=[[None] * int(c.seeds) for c in cfgs])
+        for t in trials:
+            if t.state == "skipped":
+                metrics = finished[t.key].data.metrics
+                result.summaries[t.index][t.seed - int(cfgs[t.index].seed_base)] = {
+                    k: metrics.get(k, float("nan")) for k in SUMMARY_KEYS}
+        result.skipped = sum(t.state == "skipped" for t in trials)
+
+        node = ray.get_runtime_context().get_node_id()
+        queue = ray.remote(Inbox).options(
+            num_cpus=0, scheduling_strategy=NodeAffinitySchedulingStrategy(node, soft=False)).remote()
+        task = ray.remote(_worker_trial).options(num_cpus=1, max_retries=int(first.ray.max_retries),
+                                                retry_exceptions=False)
+        keep = str(first.mlflow.policies)
+        poll_s, flush_s = float(first.ray.poll_s), float(first.mlflow.flush_s)  # (each poll: one actor call)
+        pending = {task.remote(containers[t.index], t.seed, queue, keep): t for t in by_key.values()}
+        display = _Progress(len(trials), result.skipped, enabled=progress)
+        spans: list[tuple[float, float]] = []
+
+        def handle(event) -> None:
+            kind, key, attempt, payload = event
+            t = by_key.get(key)
+            if t is None or t.state in ("done", "failed"):
+                return
+            if kind == "start":
+                if t.run_id is not None:  # a retry: the earlier attempt's run is superseded
+                    tracker.end_run(t.run_id, FAILED)
+                t.attempt = attempt
+                t.state = "running"
+                t.logged = set()
+                t.run_id = tracker.start_child(parents[t.index], cfgs[t.index], t.seed, key, attempt)
+            elif kind == "phase" and attempt == t.attempt and payload["games"] not in t.logged:
+                tracker.log_phase(t.run_id, payload)
+                t.logged.add(payload["games"])
+
+        def drain() -> None:
+            for ev in ray.get(queue.drain.remote()):
+                handle(ev)
+
         last_flush = time.monotonic()
         while pending:
             if stop.is_set():  # the one place a stop is taken: no MLflow call is half done
@@ -232,39 +236,67 @@ def _sweep(cfgs: list[DictConfig], stop: threading.Event, progress: bool = False
                 tracker.flush()
                 last_flush = time.monotonic()
             display.update(trials)
-    except KeyboardInterrupt:
-        for ref in pending:
-            ray.cancel(ref, force=True)
-        tracker.end_open_runs(KILLED)
+        tracker.flush()
+        for i, run_id in parents.items():
+            ok = all(t.state in ("done", "skipped") for t in trials if t.index == i)
+            tracker.end_run(run_id, FINISHED if ok else FAILED)
+        if stop.is_set():  # stopped while the last trials were recorded: they are kept, and
+            raise KeyboardInterrupt  # the caller still learns of the stop (exit status 130)
+        display.update(trials)
         display.close()
+        ray.kill(queue)
+        result.wall_s = time.perf_counter() - t0
+        result.max_running = max_overlap(spans)
+    except KeyboardInterrupt:
+        stop.shield()  # a further signal must not cut the clean-up short
+        for ref in pending:
+            with contextlib.suppress(Exception):
+                ray.cancel(ref, force=True)
+        for i, run_id in parents.items():  # a configuration with every trial done stays FINISHED
+            if tracker.is_open(run_id) and all(t.state in ("done", "skipped") for t in trials if t.index == i):
+                tracker.end_run(run_id, FINISHED)
+        tracker.end_open_runs(KILLED)
+        if display is not None:
+            display.close()
         raise
-    tracker.flush()
-    for i, run_id in parents.items():
-        ok = all(t.state in ("done", "skipped") for t in trials if t.index == i)
-        tracker.end_run(run_id, FINISHED if ok else FAILED)
-    display.update(trials)
-    display.close()
-    ray.kill(queue)
-    result.wall_s = time.perf_counter() - t0
-    result.max_running = max_overlap(spans)
     return result
+
+
+class _Stop:
+    """A stop request from a signal (:func:`_deferred_stop`)."""
+
+    def __init__(self):
+        self.requested = False
+        self.shielded = False  # cleaning up after a stop: further signals are ignored
+
+    def set(self) -> None:
+        self.requested = True
+
+    def is_set(self) -> bool:
+        return self.requested
+
+    def shield(self) -> None:
+        self.shielded = True
 
 
 @contextlib.contextmanager
 def _deferred_stop():
-    """Ctrl-C (SIGINT) and SIGTERM (``kill``, a scheduler's stop) set the yielded event
+    """Ctrl-C (SIGINT) and SIGTERM (``kill``, a scheduler's stop) set the yielded stop
     instead of raising wherever the driver happens to be: an exception inside an MLflow call
-    could leave a run created but unknown to the sweep, so RUNNING for good. The sweep loop
-    takes the stop between calls (within ``ray.poll_s``). A second signal raises
+    could leave a run created but unknown to the sweep, so RUNNING for good. The sweep takes
+    the stop between calls (within ``ray.poll_s`` while trials run). A second signal raises
     KeyboardInterrupt at once (a driver stuck on a lost cluster can still be stopped; the
-    next run marks what it left RUNNING as FAILED). Only the main thread can install
-    handlers; elsewhere the event is never set and signals keep their old meaning."""
-    stop = threading.Event()
+    next run marks what it left RUNNING as FAILED), except during the clean-up after a stop.
+    Only the main thread can install handlers; elsewhere no stop is ever set and signals keep
+    their old meaning."""
+    stop = _Stop()
     if threading.current_thread() is not threading.main_thread():
         yield stop
         return
 
     def handler(signum, frame):
+        if stop.shielded:
+            return
         if stop.is_set():
             raise KeyboardInterrupt
         stop.set()

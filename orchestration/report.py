@@ -23,6 +23,7 @@ import html
 import json
 import shutil
 import subprocess
+import sys
 import tempfile
 from collections import defaultdict
 from dataclasses import dataclass
@@ -66,13 +67,21 @@ def collect(tracking_uri: str, experiment: str) -> list[dict]:
         token = page.token
         if not token:
             break
-    # a trial rerun under a newer BEHAVIOUR has two finished runs: the newer one counts
-    newest: dict[str, object] = {}
-    for r in runs:
-        key = r.data.tags.get("trial_key", r.info.run_id)
-        if key not in newest or ((run_behaviour(r), r.info.start_time)
-                                 > (run_behaviour(newest[key]), newest[key].info.start_time)):
-            newest[key] = r
+    # one run per cell and seed: a trial rerun under a newer BEHAVIOUR has two finished runs,
+    # and so has a cell run with two configurations the tags do not tell apart; the newest counts
+    newest: dict[tuple, object] = {}
+    others = 0
+    for r in sorted(runs, key=lambda r: (run_behaviour(r), r.info.start_time)):
+        t = r.data.tags
+        key = tuple(t.get(k, "") for k in ("protocol", "team_size", "learner", "opponent_pr", "reading", "seed"))
+        if key in newest and newest[key].data.tags.get("trial_key") != t.get("trial_key") \
+                and run_behaviour(newest[key]) == run_behaviour(r):
+            others += 1
+        newest[key] = r
+    if others:
+        print(f"warning: {others} finished trial run(s) share protocol, team, learner, opponent, reading and "
+              f"seed with a later run of another configuration; only the later counts (compare configurations "
+              f"as readings or in separate experiments)", file=sys.stderr)
     rows = []
     for r in newest.values():
         tags = r.data.tags
@@ -263,11 +272,13 @@ def compare_with_paper(paper: tuple[float, float], diffs: np.ndarray, rng: np.ra
 
     ``paper``: the paper's (goals for, goals against); ``diffs``: float (seeds,), each seed's
     goal difference at our best phase; [lo, hi] the ``level`` percentile-bootstrap interval of
-    their mean. "agrees": the paper's goal difference lies in [lo, hi]; "direction agrees, size
-    differs": it does not, but [lo, hi] lies wholly on the paper's side of 0 (85-2 against our
-    2.6-0.1 is not a reproduction); "no clear direction": [lo, hi] holds 0 but not the paper's
+    their mean. "consistent": the paper's goal difference lies in [lo, hi] (weak evidence with
+    few seeds: the interval is wide); "direction agrees, size differs": it does not, but
+    [lo, hi] lies wholly on the paper's side of 0 (+83 against our +2.6 [+2.0, +3.0] is not a
+    reproduction); "no clear direction, size differs": [lo, hi] holds 0 but not the paper's
     difference; "differs": [lo, hi] lies wholly on the other side. ``unlike``: why our test
-    phases are not shaped like the paper's; then only the direction is compared."""
+    phases are not shaped like the paper's; then only the direction is compared ("direction
+    agrees", "no clear direction", "direction differs")."""
     claim = outcome(*paper)
     paper_diff = float(paper[0]) - float(paper[1])
     mean = float(diffs.mean())
@@ -281,7 +292,7 @@ def compare_with_paper(paper: tuple[float, float], diffs: np.ndarray, rng: np.ra
                      "direction differs")
         verdict = f"{direction} (size not compared: {unlike})"
     elif lo <= paper_diff <= hi:
-        verdict = "agrees"
+        verdict = "consistent"
     elif ours == claim:
         verdict = "direction agrees, size differs"
     elif ours is None:
@@ -294,7 +305,7 @@ def compare_with_paper(paper: tuple[float, float], diffs: np.ndarray, rng: np.ra
 def unlike_paper(cell: Cell, paper_phase: dict) -> str:
     """"" if the cell's test phases have the paper's shape, else why not."""
     if cell.shape is None:
-        return "test phase shape unknown"
+        return "test phase shapes unknown or mixed"
     games, steps = cell.shape
     if (games, steps) == (paper_phase["test_games"], paper_phase["game_steps"]):
         return ""

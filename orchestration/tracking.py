@@ -126,6 +126,8 @@ class Tracker:
             self.client.update_run(run_id, status=RUNNING)
             self._open.add(run_id)
             for r in self._search(f"tags.mlflow.parentRunId = '{run_id}' and attributes.status = '{FINISHED}'"):
+                if run_behaviour(r) != BEHAVIOUR:  # rerun by this sweep; its new record counts
+                    continue
                 self._points[run_id][r.data.tags["trial_key"]] = {
                     int(m.step): int(m.value) for m in self.client.get_metric_history(r.info.run_id, "test_points")}
             return run_id
@@ -220,6 +222,10 @@ class Tracker:
         self.flush()
         self.client.set_terminated(run_id, status)
         self._open.discard(run_id)
+
+    def is_open(self, run_id: str) -> bool:
+        """Whether this writer set ``run_id`` RUNNING and has not ended it."""
+        return run_id in self._open
 
     def end_open_runs(self, status: str) -> None:
         """End every run this writer left RUNNING (a stopped sweep: parents and trials)."""

@@ -4,7 +4,10 @@ Each fingerprint hashes one short trial's whole record (test phases, training go
 final policy arrays. A code change that alters any of them must bump ``BEHAVIOUR`` (so resume
 reruns the trials finished by the older code, and the report prefers the newer records) and
 record the new fingerprints here under the new version. A change that should not alter
-results (a speed-up, a refactor) must leave them as they are."""
+results (a speed-up, a refactor) must leave them as they are. The fingerprints see only what
+these trials run (the smoke protocol, the default reading and opponent): a change confined to
+another reading or a later game passes unseen, so the bump stays the author's duty. They hash
+floats bit for bit, as SPEC promises the trials are on any worker."""
 
 import hashlib
 import json
@@ -49,7 +52,7 @@ def test_fingerprints_match_the_behaviour_version():
 
 
 @pytest.mark.parametrize("learner", LEARNERS)
-def test_fingerprint_sees_a_one_step_change(learner):
+def test_fingerprint_sees_longer_games(learner):
     """The fingerprint is sensitive: 10% longer games change it (one step more need not: the
     CMAC model does not learn from a game's last step by default)."""
     assert fingerprint(learner, 1) != fingerprint(learner, 1, t_end=1100)

@@ -13,7 +13,7 @@ import pytest
 from mlflow.tracking import MlflowClient
 
 from orchestration.config import compose, validate
-from orchestration.farm import _deferred_stop, _sweep, run_sweep
+from orchestration.farm import _deferred_stop, _Stop, _sweep, run_sweep
 from orchestration.report import collect
 from orchestration.tracking import Tracker
 from orchestration.trial import BEHAVIOUR, run_trial
@@ -162,8 +162,8 @@ def test_streaming_never_oversubscribes_the_cores(ray_local, mlflow_uri):
 
 
 def test_a_stop_never_raises_inside_an_mlflow_call():
-    """Ctrl-C and SIGTERM only set the stop event while a sweep runs (a second one raises);
-    old handlers come back."""
+    """Ctrl-C and SIGTERM only set the stop while a sweep runs (a second one raises, unless
+    the sweep is cleaning up); old handlers come back."""
     before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
     for sig in (signal.SIGINT, signal.SIGTERM):
         with _deferred_stop() as stop:
@@ -173,14 +173,21 @@ def test_a_stop_never_raises_inside_an_mlflow_call():
             with pytest.raises(KeyboardInterrupt):  # the second one does not wait
                 os.kill(os.getpid(), sig)
                 time.sleep(0.05)
+            stop.shield()  # ... except while the sweep cleans up after a stop
+            os.kill(os.getpid(), sig)
+            time.sleep(0.05)
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
 
 
 def test_stop_while_a_trial_run_is_being_created_leaves_nothing_running(ray_local, mlflow_uri, monkeypatch):
     """The race CI once hit: the stop arrives while the driver creates a trial's child run.
-    Every run the sweep created ends KILLED, and a rerun completes the sweep."""
-    cfgs = configs(mlflow_uri, [["learner=random"]], "seeds=3")
-    stop = threading.Event()
+    No run stays RUNNING: what the sweep opened ends KILLED, except the parent of a
+    configuration whose trials are all done (resumed), which stays FINISHED; a rerun
+    completes the sweep."""
+    done = configs(mlflow_uri, [["learner=random", "opponent.pr=1"]], "seeds=2")
+    run_sweep(done, progress=False)
+    cfgs = done + configs(mlflow_uri, [["learner=random", "opponent.pr=0"]], "seeds=3")
+    stop = _Stop()
     create = Tracker.start_child
 
     def start_child_then_stop(self, *args):
@@ -191,12 +198,35 @@ def test_stop_while_a_trial_run_is_being_created_leaves_nothing_running(ray_loca
     monkeypatch.setattr(Tracker, "start_child", start_child_then_stop)
     with pytest.raises(KeyboardInterrupt):
         _sweep(cfgs, stop)
-    assert runs(mlflow_uri, "trial") and not runs(mlflow_uri, status="RUNNING")
-    assert {r.info.status for r in runs(mlflow_uri, "config")} == {"KILLED"}
+    # (the trial whose run was being created may have finished within the same poll: kept)
+    assert len(runs(mlflow_uri, "trial")) > 2 and not runs(mlflow_uri, status="RUNNING")
+    status = {r.data.tags["opponent_pr"]: r.info.status for r in runs(mlflow_uri, "config")}
+    assert status == {"1": "FINISHED", "0": "KILLED"}
     monkeypatch.undo()
     result = run_sweep(cfgs, progress=False)
-    assert result.done + result.skipped == 3
-    assert len(runs(mlflow_uri, "trial", "FINISHED")) == 3 and not runs(mlflow_uri, status="RUNNING")
+    assert result.done + result.skipped == 5
+    assert len(runs(mlflow_uri, "trial", "FINISHED")) == 5 and not runs(mlflow_uri, status="RUNNING")
+
+
+def test_stop_while_the_last_trial_is_recorded_keeps_it_and_still_stops(ray_local, mlflow_uri, monkeypatch):
+    """A stop that comes as the sweep finishes: every record is kept (FINISHED), and the
+    caller still gets the KeyboardInterrupt (exit status 130, so a script stops too)."""
+    cfgs = configs(mlflow_uri, [["learner=random"]], "seeds=2")
+    stop = _Stop()
+    finish = Tracker.finish_child
+    calls = []
+
+    def finish_then_stop(self, *args):
+        finish(self, *args)
+        calls.append(1)
+        if len(calls) == 2:
+            stop.set()
+
+    monkeypatch.setattr(Tracker, "finish_child", finish_then_stop)
+    with pytest.raises(KeyboardInterrupt):
+        _sweep(cfgs, stop)
+    assert len(runs(mlflow_uri, "trial", "FINISHED")) == 2 and not runs(mlflow_uri, status="RUNNING")
+    assert {r.info.status for r in runs(mlflow_uri, "config")} == {"FINISHED"}
 
 
 def launch(args, cwd, timeout=180, **popen):

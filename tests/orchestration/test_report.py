@@ -66,17 +66,36 @@ def test_collect_and_hand_computed_means(mlflow_uri):
 
 
 @pytest.mark.parametrize("paper,diffs,expected", [
-    ((85, 2), [80, 90, 85], "paper wins by +83; ours +85.0 [+80.0, +90.0]: agrees"),
+    ((85, 2), [80, 90, 85], "paper wins by +83; ours +85.0 [+80.0, +90.0]: consistent"),
     ((85, 2), [2, 3, 2.8], "paper wins by +83; ours +2.6 [+2.0, +3.0]: direction agrees, size differs"),
     ((85, 2), [-2, 3, 1], "paper wins by +83; ours +0.7 [-2.0, +3.0]: no clear direction, size differs"),
     ((27, 1), [-8, -9, -7], "paper wins by +26; ours -8.0 [-9.0, -7.0]: differs"),
-    ((0, 0), [0, 0], "paper draws by +0; ours +0.0 [+0.0, +0.0]: agrees"),
-    ((0, 0), [1, -1], "paper draws by +0; ours +0.0 [-1.0, +1.0]: agrees"),
+    ((0, 0), [0, 0], "paper draws by +0; ours +0.0 [+0.0, +0.0]: consistent"),
+    ((0, 0), [1, -1], "paper draws by +0; ours +0.0 [-1.0, +1.0]: consistent"),
 ])
 def test_verdict_needs_the_paper_score_inside_our_interval(paper, diffs, expected):
     # a bootstrap of 3 (or 2) seeds: its 95% interval spans (nearly) min..max of the seeds
     got = compare_with_paper(paper, np.array(diffs, float), np.random.default_rng(0), 4000)
     assert got == expected
+
+
+def test_one_run_per_cell_and_seed_the_newest(mlflow_uri, capsys):
+    """Two finished runs of one cell and seed: a newer behaviour's rerun replaces the old one
+    silently; another configuration the tags cannot tell apart replaces it with a warning."""
+    exp = write_synthetic(mlflow_uri)
+    c = MlflowClient(mlflow_uri)
+    eid = c.get_experiment_by_name(exp).experiment_id
+    tags = {"kind": "trial", "learner": "random", "opponent_pr": "1", "team_size": "1", "seed": "0",
+            "protocol": "paper"}
+    for trial_key, behaviour, gf in (("random1.00", "2", 5), ("other-config", "2", 7)):
+        run = c.create_run(eid, tags={**tags, "trial_key": trial_key, "behaviour": behaviour})
+        c.log_batch(run.info.run_id, metrics=[Metric("test_points", 2, 0, 20), Metric("test_goals_for", gf, 0, 20),
+                                              Metric("test_goals_against", 0, 0, 20)])
+        c.set_terminated(run.info.run_id, "FINISHED")
+    rows = [r for r in collect(mlflow_uri, exp) if r["learner"] == "random" and r["seed"] == 0]
+    assert [(r["games"], r["goals_for"], r["behaviour"]) for r in rows] == [(20, 7, 2)]
+    err = capsys.readouterr().err
+    assert err.count("warning: 1 finished trial run(s) share") == 1  # the behaviour rerun is not one
 
 
 def test_bootstrap_band_brackets_mean_and_is_seeded():
