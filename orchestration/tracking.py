@@ -3,10 +3,10 @@
 Only the driver process writes. Records: one parent run per configuration (learner,
 opponent.pr, team.size, protocol and every other key of the resolved configuration), one child
 run per trial (tag ``mlflow.parentRunId``). Child tags ``learner``, ``opponent_pr``,
-``team_size``, ``seed``, ``trial_key``, ``behaviour``; child metrics ``test_points``, ``test_goals_for``,
-``test_goals_against``, ``restarts`` with step = training games completed; parent metric
-``points_mean`` (over the seeds finished so far) per step. Params: the resolved configuration,
-flattened.
+``team_size``, ``seed``, ``trial_key``, ``behaviour``; child metrics ``test_points``,
+``test_goals_for``, ``test_goals_against``, ``restarts`` with step = training games
+completed; parent metric ``points_mean`` (over the seeds finished so far) per step. Params:
+the resolved configuration, flattened.
 """
 
 from __future__ import annotations

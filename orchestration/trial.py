@@ -26,7 +26,8 @@ from soccer.sim import Match
 # The version of what a trial computes. Bump it in the commit that changes the record some
 # (configuration, seed) produces (a simulator rule, a learner's arithmetic, a stream's draws):
 # resume then reruns the trials finished under an older version, and the report prefers the
-# newer record of a trial. tests/orchestration/test_behaviour.py fails until it is bumped.
+# newer record of a trial. tests/orchestration/test_behaviour.py fails when the short trials it
+# fingerprints change (a change elsewhere is the author's to notice).
 BEHAVIOUR = 1
 
 
@@ -51,10 +52,11 @@ def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None
               keep_policies: str = "none") -> dict:
     """Train and test one team; returns the result record.
 
-    Record: ``seed``, ``behaviour`` (:data:`BEHAVIOUR`), ``learner``, ``opponent_pr``, ``team_size``, ``trial_key``, ``phases``
-    (one dict per test phase: ``games`` trained so far, ``goals_for``, ``goals_against``
-    summed over the phase's test games, ``points``, ``restarts`` so far), ``train`` (goals
-    for/against of every training game, int lists), ``restarts``, ``wall_s``.
+    Record: ``seed``, ``behaviour`` (:data:`BEHAVIOUR`), ``learner``, ``opponent_pr``,
+    ``team_size``, ``trial_key``, ``phases`` (one dict per test phase: ``games`` trained so
+    far, ``goals_for``, ``goals_against`` summed over the phase's test games, ``points``,
+    ``restarts`` so far), ``train`` (goals for/against of every training game, int lists),
+    ``restarts``, ``wall_s``.
     ``report(phase_dict)`` is called after every test phase as it happens.
     ``keep_policies``: "final" adds ``policies = {"final": npz bytes}`` (the policy the last
     test phase played), "every_phase" one entry per test phase (keyed by games), "none" nothing.
