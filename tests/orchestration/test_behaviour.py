@@ -11,6 +11,7 @@ floats bit for bit, as SPEC promises the trials are on any worker."""
 
 import hashlib
 import json
+import platform
 
 import numpy as np
 import pytest
@@ -21,12 +22,14 @@ from orchestration.trial import BEHAVIOUR, run_trial
 
 LEARNERS = ("cmac_model", "cmac_q", "pipe", "random")
 
-# BEHAVIOUR -> "learner/team size" -> fingerprint of seed 3
+# (BEHAVIOUR, machine architecture) -> "learner/team size" -> fingerprint of seed 3. Per
+# architecture: another CPU's maths library may round a sin or an exp differently in the last
+# bit, and a game diverges from there (the same architecture gives the same bits: SPEC).
 FINGERPRINTS = {
-    1: {"cmac_model/1": "0d81a9bd7c47ba2e", "cmac_model/3": "ac2d3f174d5d7ddf",
-        "cmac_q/1": "4f66d0b33cf419bd", "cmac_q/3": "b0892dee98fbefba",
-        "pipe/1": "5d8a5cafae86c75c", "pipe/3": "41dace4ba1a726e2",
-        "random/1": "7e501b7372a2d4ab", "random/3": "74f390b584ee0ccd"},
+    (1, "x86_64"): {"cmac_model/1": "0d81a9bd7c47ba2e", "cmac_model/3": "ac2d3f174d5d7ddf",
+                    "cmac_q/1": "4f66d0b33cf419bd", "cmac_q/3": "b0892dee98fbefba",
+                    "pipe/1": "5d8a5cafae86c75c", "pipe/3": "41dace4ba1a726e2",
+                    "random/1": "7e501b7372a2d4ab", "random/3": "74f390b584ee0ccd"},
 }
 
 
@@ -44,11 +47,14 @@ def fingerprint(learner: str, team: int, t_end: int = 1000) -> str:
 
 
 def test_fingerprints_match_the_behaviour_version():
-    assert BEHAVIOUR in FINGERPRINTS, f"record FINGERPRINTS[{BEHAVIOUR}] for orchestration.trial.BEHAVIOUR"
     got = {f"{ln}/{team}": fingerprint(ln, team) for ln in LEARNERS for team in (1, 3)}
-    assert got == FINGERPRINTS[BEHAVIOUR], (
+    arch = platform.machine()
+    if not any(a == arch for _, a in FINGERPRINTS):
+        pytest.skip(f"no fingerprints recorded for {arch} yet: {got}")
+    assert (BEHAVIOUR, arch) in FINGERPRINTS, f"record FINGERPRINTS[({BEHAVIOUR}, {arch!r})] = {got}"
+    assert got == FINGERPRINTS[(BEHAVIOUR, arch)], (
         "trial results changed: if intended, bump orchestration.trial.BEHAVIOUR and record "
-        f"FINGERPRINTS[{BEHAVIOUR} + 1] = {got}; if not, the change broke determinism or a method")
+        f"FINGERPRINTS[({BEHAVIOUR} + 1, {arch!r})] = {got}; if not, the change broke determinism or a method")
 
 
 @pytest.mark.parametrize("learner", LEARNERS)
