@@ -132,134 +132,171 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
     check_tracking_uri(first.mlflow.tracking_uri)
     connect_ray(first.ray)
     with _deferred_stop() as stop:
-        return _sweep(cfgs, stop, progress)
+        return _SweepRun(cfgs, stop, progress).run()
 
 
-def _sweep(cfgs: list[DictConfig], stop: _Stop, progress: bool = False) -> SweepResult:
-    import ray
-    from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+class _SweepRun:
+    """One sweep on a connected Ray: its trials, their parent runs, the queue, the driver loop.
 
-    first = cfgs[0]
-    t0 = time.perf_counter()
-    tracker = Tracker(first.mlflow.tracking_uri, first.mlflow.experiment)
-    trials: list[Trial] = []
-    parents: dict[int, str] = {}
-    pending: dict = {}
-    display: Optional[_Progress] = None
-    try:
+    A stop (:class:`_Stop`) is taken between MLflow calls, in :meth:`_setup` and in each poll
+    of :meth:`_loop`; :meth:`_stop_cleanly` then cancels the queue and ends every run the
+    tracker opened."""
+
+    def __init__(self, cfgs: list[DictConfig], stop: _Stop, progress: bool):
+        import ray
+
+        self.ray = ray
+        self.cfgs, self.stop, self.progress = cfgs, stop, progress
+        self.first = cfgs[0]
+        self.t0 = time.perf_counter()
+        self.tracker = Tracker(self.first.mlflow.tracking_uri, self.first.mlflow.experiment)
+        self.trials: list[Trial] = []
+        self.parents: dict[int, str] = {}  # configuration index -> its parent run
+        self.by_key: dict[str, Trial] = {}  # the trials to run
+        self.pending: dict = {}  # task ref -> trial
+        self.display: Optional[_Progress] = None
+        self.spans: list[tuple[float, float]] = []
+        self.containers = [OmegaConf.to_container(c, resolve=True) for c in cfgs]
+        self.result = SweepResult(records=[[None] * int(c.seeds) for c in cfgs],
+                                  summaries=[[None] * int(c.seeds) for c in cfgs])
+
+    def run(self) -> SweepResult:
+        try:
+            self._setup()
+            self._loop()
+            self._finish()
+        except KeyboardInterrupt:
+            self._stop_cleanly()
+            raise
+        return self.result
+
+    def _take_stop(self) -> None:
+        if self.stop.is_set():
+            raise KeyboardInterrupt
+
+    def _setup(self) -> None:
+        """Trials and parent runs (resume: skip finished trials), the inbox, the tasks."""
+        from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+        tracker, cfgs = self.tracker, self.cfgs
         tracker.mark_stale_runs()
         finished = tracker.finished_trials()
-        containers = [OmegaConf.to_container(c, resolve=True) for c in cfgs]
         for i, c in enumerate(cfgs):
             for s in range(int(c.seeds)):
                 seed = int(c.seed_base) + s
-                trials.append(Trial(i, seed, trial_key(c, seed)))
-        by_key: dict[str, Trial] = {}
-        for t in trials:
+                self.trials.append(Trial(i, seed, trial_key(c, seed)))
+        for t in self.trials:
             if t.key in finished:
                 t.state = "skipped"
-            else:
-                by_key[t.key] = t
-            if t.index not in parents:
-                if stop.is_set():  # (resuming a large store takes a while here)
-                    raise KeyboardInterrupt
-                parents[t.index] = tracker.parent_run(cfgs[t.index])
-        result = SweepResult(records=[[None] * int(c.seeds) for c in cfgs],
-                             summaries=[[None] * int(c.seeds) for c in cfgs])
-        for t in trials:
-            if t.state == "skipped":
                 metrics = finished[t.key].data.metrics
-                result.summaries[t.index][t.seed - int(cfgs[t.index].seed_base)] = {
+                self.result.summaries[t.index][t.seed - int(cfgs[t.index].seed_base)] = {
                     k: metrics.get(k, float("nan")) for k in SUMMARY_KEYS}
-        result.skipped = sum(t.state == "skipped" for t in trials)
+            else:
+                self.by_key[t.key] = t
+            if t.index not in self.parents:
+                self._take_stop()  # (resuming a large store takes a while here)
+                self.parents[t.index] = tracker.parent_run(cfgs[t.index])
+        self.result.skipped = sum(t.state == "skipped" for t in self.trials)
 
+        ray = self.ray
         node = ray.get_runtime_context().get_node_id()
-        queue = ray.remote(Inbox).options(
+        self.queue = ray.remote(Inbox).options(
             num_cpus=0, scheduling_strategy=NodeAffinitySchedulingStrategy(node, soft=False)).remote()
-        task = ray.remote(_worker_trial).options(num_cpus=1, max_retries=int(first.ray.max_retries),
+        task = ray.remote(_worker_trial).options(num_cpus=1, max_retries=int(self.first.ray.max_retries),
                                                 retry_exceptions=False)
-        keep = str(first.mlflow.policies)
-        poll_s, flush_s = float(first.ray.poll_s), float(first.mlflow.flush_s)  # (each poll: one actor call)
-        pending = {task.remote(containers[t.index], t.seed, queue, keep): t for t in by_key.values()}
-        display = _Progress(len(trials), result.skipped, enabled=progress)
-        spans: list[tuple[float, float]] = []
+        keep = str(self.first.mlflow.policies)
+        self.pending = {task.remote(self.containers[t.index], t.seed, self.queue, keep): t
+                        for t in self.by_key.values()}
+        self.display = _Progress(len(self.trials), self.result.skipped, enabled=self.progress)
 
-        def handle(event) -> None:
-            kind, key, attempt, payload = event
-            t = by_key.get(key)
-            if t is None or t.state in ("done", "failed"):
-                return
-            if kind == "start":
-                if t.run_id is not None:  # a retry: the earlier attempt's run is superseded
-                    tracker.end_run(t.run_id, FAILED)
-                t.attempt = attempt
-                t.state = "running"
-                t.logged = set()
-                t.run_id = tracker.start_child(parents[t.index], cfgs[t.index], t.seed, key, attempt)
-            elif kind == "phase" and attempt == t.attempt and payload["games"] not in t.logged:
-                tracker.log_phase(t.run_id, payload)
-                t.logged.add(payload["games"])
+    def _handle(self, event) -> None:
+        """One event from a task: an attempt starts (a child run), or a test phase (metrics)."""
+        kind, key, attempt, payload = event
+        t = self.by_key.get(key)
+        if t is None or t.state in ("done", "failed"):
+            return
+        if kind == "start":
+            if t.run_id is not None:  # a retry: the earlier attempt's run is superseded
+                self.tracker.end_run(t.run_id, FAILED)
+            t.attempt = attempt
+            t.state = "running"
+            t.logged = set()
+            t.run_id = self.tracker.start_child(self.parents[t.index], self.cfgs[t.index], t.seed, key, attempt)
+        elif kind == "phase" and attempt == t.attempt and payload["games"] not in t.logged:
+            self.tracker.log_phase(t.run_id, payload)
+            t.logged.add(payload["games"])
 
-        def drain() -> None:
-            for ev in ray.get(queue.drain.remote()):
-                handle(ev)
+    def _drain(self) -> None:
+        for ev in self.ray.get(self.queue.drain.remote()):  # (each poll: one actor call)
+            self._handle(ev)
 
+    def _record(self, ref) -> None:
+        """A finished task: its record (any phase still missing from the events first), or
+        its failure."""
+        t = self.pending.pop(ref)
+        result = self.result
+        try:
+            attempt, record, span = self.ray.get(ref)
+            self.spans.append(span)
+            self._drain()
+            if t.run_id is None or attempt != t.attempt:
+                self._handle(("start", t.key, attempt, None))
+            for phase in record["phases"]:  # the record is complete; events may lag
+                self._handle(("phase", t.key, attempt, phase))
+            self.tracker.finish_child(t.run_id, self.parents[t.index], record, self.containers[t.index])
+            t.state, t.record = "done", record
+            result.done += 1
+            slot = t.seed - int(self.cfgs[t.index].seed_base)
+            result.records[t.index][slot] = record
+            result.summaries[t.index][slot] = trial_summary(record)
+        except Exception as exc:  # the task failed for good (retries used up, or a bug)
+            if t.run_id is not None:
+                self.tracker.end_run(t.run_id, FAILED)
+            t.state = "failed"
+            result.failed += 1
+            result.failures.append(f"{self.cfgs[t.index].learner.name} seed {t.seed}: {str(exc).splitlines()[-1]}")
+
+    def _loop(self) -> None:
+        poll_s, flush_s = float(self.first.ray.poll_s), float(self.first.mlflow.flush_s)
         last_flush = time.monotonic()
-        while pending:
-            if stop.is_set():  # the one place a stop is taken: no MLflow call is half done
-                raise KeyboardInterrupt
-            ready, _ = ray.wait(list(pending), num_returns=1, timeout=poll_s)
-            drain()
+        while self.pending:
+            self._take_stop()  # between polls: no MLflow call is half done
+            ready, _ = self.ray.wait(list(self.pending), num_returns=1, timeout=poll_s)
+            self._drain()
             for ref in ready:
-                t = pending.pop(ref)
-                try:
-                    attempt, record, span = ray.get(ref)
-                    spans.append(span)
-                    drain()
-                    if t.run_id is None or attempt != t.attempt:
-                        handle(("start", t.key, attempt, None))
-                    for phase in record["phases"]:  # the record is complete; events may lag
-                        handle(("phase", t.key, attempt, phase))
-                    tracker.finish_child(t.run_id, parents[t.index], record, containers[t.index])
-                    t.state, t.record = "done", record
-                    result.done += 1
-                    slot = t.seed - int(cfgs[t.index].seed_base)
-                    result.records[t.index][slot] = record
-                    result.summaries[t.index][slot] = trial_summary(record)
-                except Exception as exc:  # the task failed for good (retries used up, or a bug)
-                    if t.run_id is not None:
-                        tracker.end_run(t.run_id, FAILED)
-                    t.state = "failed"
-                    result.failed += 1
-                    result.failures.append(f"{cfgs[t.index].learner.name} seed {t.seed}: {str(exc).splitlines()[-1]}")
+                self._record(ref)
             if time.monotonic() - last_flush > flush_s:
-                tracker.flush()
+                self.tracker.flush()
                 last_flush = time.monotonic()
-            display.update(trials)
-        tracker.flush()
-        for i, run_id in parents.items():
-            ok = all(t.state in ("done", "skipped") for t in trials if t.index == i)
-            tracker.end_run(run_id, FINISHED if ok else FAILED)
-        if stop.is_set():  # stopped while the last trials were recorded: they are kept, and
-            raise KeyboardInterrupt  # the caller still learns of the stop (exit status 130)
-        display.update(trials)
-        display.close()
-        ray.kill(queue)
-        result.wall_s = time.perf_counter() - t0
-        result.max_running = max_overlap(spans)
-    except KeyboardInterrupt:
-        stop.shield()  # a further signal must not cut the clean-up short
-        for ref in pending:
+            self.display.update(self.trials)
+
+    def _complete(self, index: int) -> bool:
+        return all(t.state in ("done", "skipped") for t in self.trials if t.index == index)
+
+    def _finish(self) -> None:
+        self.tracker.flush()
+        for i, run_id in self.parents.items():
+            self.tracker.end_run(run_id, FINISHED if self._complete(i) else FAILED)
+        # a stop while the last trials were recorded: they are kept, and the caller still
+        # learns of the stop (exit status 130, so a script stops too)
+        self._take_stop()
+        self.display.update(self.trials)
+        self.display.close()
+        self.ray.kill(self.queue)
+        self.result.wall_s = time.perf_counter() - self.t0
+        self.result.max_running = max_overlap(self.spans)
+
+    def _stop_cleanly(self) -> None:
+        self.stop.shield()  # a further signal must not cut the clean-up short
+        for ref in self.pending:
             with contextlib.suppress(Exception):
-                ray.cancel(ref, force=True)
-        for i, run_id in parents.items():  # a configuration with every trial done stays FINISHED
-            if tracker.is_open(run_id) and all(t.state in ("done", "skipped") for t in trials if t.index == i):
-                tracker.end_run(run_id, FINISHED)
-        tracker.end_open_runs(KILLED)
-        if display is not None:
-            display.close()
-        raise
-    return result
+                self.ray.cancel(ref, force=True)
+        for i, run_id in self.parents.items():  # a configuration with every trial done stays FINISHED
+            if self.tracker.is_open(run_id) and self._complete(i):
+                self.tracker.end_run(run_id, FINISHED)
+        self.tracker.end_open_runs(KILLED)
+        if self.display is not None:
+            self.display.close()
 
 
 class _Stop:

@@ -13,7 +13,7 @@ import pytest
 from mlflow.tracking import MlflowClient
 
 from orchestration.config import compose, validate
-from orchestration.farm import _deferred_stop, _Stop, _sweep, run_sweep
+from orchestration.farm import _deferred_stop, _Stop, _SweepRun, run_sweep
 from orchestration.report import collect
 from orchestration.tracking import Tracker
 from orchestration.trial import BEHAVIOUR, run_trial
@@ -197,7 +197,7 @@ def test_stop_while_a_trial_run_is_being_created_leaves_nothing_running(ray_loca
 
     monkeypatch.setattr(Tracker, "start_child", start_child_then_stop)
     with pytest.raises(KeyboardInterrupt):
-        _sweep(cfgs, stop)
+        _SweepRun(cfgs, stop, progress=False).run()
     # (the trial whose run was being created may have finished within the same poll: kept)
     assert len(runs(mlflow_uri, "trial")) > 2 and not runs(mlflow_uri, status="RUNNING")
     status = {r.data.tags["opponent_pr"]: r.info.status for r in runs(mlflow_uri, "config")}
@@ -224,7 +224,7 @@ def test_stop_while_the_last_trial_is_recorded_keeps_it_and_still_stops(ray_loca
 
     monkeypatch.setattr(Tracker, "finish_child", finish_then_stop)
     with pytest.raises(KeyboardInterrupt):
-        _sweep(cfgs, stop)
+        _SweepRun(cfgs, stop, progress=False).run()
     assert len(runs(mlflow_uri, "trial", "FINISHED")) == 2 and not runs(mlflow_uri, status="RUNNING")
     assert {r.info.status for r in runs(mlflow_uri, "config")} == {"FINISHED"}
 
