@@ -19,6 +19,7 @@ All files are also logged as artifacts of an MLflow run named "report" in the sa
 from __future__ import annotations
 
 import csv
+import functools
 import html
 import json
 import shutil
@@ -186,16 +187,20 @@ def outcome(gf: float, ga: float) -> str:
     return "wins" if gf > ga else ("draws" if gf == ga else "loses")
 
 
-def load_reference() -> dict:
+@functools.lru_cache(maxsize=1)
+def _reference_file() -> dict:
     with open(REFERENCE) as f:
-        ref = yaml.safe_load(f)
+        return yaml.safe_load(f)
+
+
+def load_reference() -> dict:
+    ref = _reference_file()
     return {int(ts): {ln: {float(pr): v for pr, v in d.items()} for ln, d in t.items()} for ts, t in ref["tables"].items()}
 
 
 def paper_test_phase() -> dict:
     """The shape of the paper's test phase: ``test_games`` per phase, ``game_steps`` per game."""
-    with open(REFERENCE) as f:
-        return yaml.safe_load(f)["test_phase"]
+    return dict(_reference_file()["test_phase"])
 
 
 # ---- figures ----------------------------------------------------------------------------------
