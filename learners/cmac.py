@@ -11,15 +11,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from learners import _cmac as CK
-
-#: kind of each SPEC section 5 input component: "bool", "dist" (distance or speed), "angle"
-_FIXED = ["bool"] * 3 + ["dist", "angle"] * 5 + ["dist"]
+from soccer import observation
 
 
 def component_kinds(team_size: int) -> list[str]:
-    """Kinds of the 16 (1 player) or 24 (3 players) input components, in observation order."""
-    others = 2 * team_size - 1
-    return _FIXED + ["dist", "angle"] * others
+    """Kinds of the 16 (1 player) or 24 (3 players) input components, in observation order:
+    "bool", "dist" (a distance or the ball speed), "angle" (:mod:`soccer.observation`)."""
+    return observation.kinds(team_size)
 
 
 @dataclass(frozen=True)

@@ -46,40 +46,20 @@ def render(trajs: list[np.ndarray], team_size: int, sim: DictConfig, path: Path,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
-    from matplotlib.patches import Circle
+
+    from soccer.render import Pitch, caption
 
     n = 2 * team_size
-    L, W, gw = sim.field.length, sim.field.width, sim.goal_width
-    rp, rb = sim.player_radius, sim.ball_radius
     frames = [(g, t) for g, traj in enumerate(trajs) for t in range(0, traj.shape[0], every)]
     parts = [split_frames(traj, n) for traj in trajs]
     fig, ax = plt.subplots(figsize=(8, 4.6))
-    ax.set_xlim(-0.2, L + 0.2)
-    ax.set_ylim(-0.1, W + 0.1)
-    ax.set_aspect("equal")
-    ax.set_axis_off()
-    ax.plot([0, L, L, 0, 0], [0, 0, W, W, 0], color="k", lw=1)
-    for x in (0.0, L):
-        ax.plot([x, x], [W / 2 - gw / 2, W / 2 + gw / 2], color="gold", lw=4)
-    sides = ["tab:blue", "tab:red"] if learner_side == 0 else ["tab:red", "tab:blue"]  # learner blue
-    colors = [sides[0]] * team_size + [sides[1]] * team_size
-    players = [ax.add_patch(Circle((0, 0), rp, color=c)) for c in colors]
-    heads = [ax.plot([], [], color="k", lw=1)[0] for _ in range(n)]
-    ball = ax.add_patch(Circle((0, 0), rb, color="k", zorder=5))
-    text = ax.text(0.5, 1.02, "", transform=ax.transAxes, ha="center", fontsize=10)
+    pitch = Pitch(ax, sim, team_size, learner_side)  # the learner's team blue
     ax.set_title(title, fontsize=9, pad=18)
 
     def draw(k):
         g, t = frames[k]
         p = parts[g]
-        for i in range(n):
-            x, y = p["pos"][t, i]
-            players[i].center = (x, y)
-            heads[i].set_data([x, x + 1.6 * rp * np.cos(p["ori"][t, i])], [y, y + 1.6 * rp * np.sin(p["ori"][t, i])])
-        ball.center = tuple(p["ball"][t])
-        w, e = p["score"][t]
-        text.set_text(f"game {g + 1}   t = {t + 1:4d}   west {w} : {e} east")
-        return [*players, *heads, ball, text]
+        return pitch.show(p["pos"][t], p["ori"][t], p["ball"][t], caption(t + 1, p["score"][t], g + 1))
 
     anim = FuncAnimation(fig, draw, frames=len(frames), blit=False)
     anim.save(str(path), writer=PillowWriter(fps=fps))

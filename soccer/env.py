@@ -1,4 +1,4 @@
-"""PettingZoo ParallelEnv over the compiled simulator (SPEC section 5, Python API).
+"""PettingZoo ParallelEnv over the compiled simulator (paper section 2; SPEC section 5, Python API).
 
 A convenience for other RL code: trials run the compiled game loops directly. Each
 ``step`` draws the step's uniforms from the env's own ``numpy.random.Generator``.
@@ -6,40 +6,54 @@ A convenience for other RL code: trials run the compiled game loops directly. Ea
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from soccer import _kernels as K
+from soccer import observation
+from soccer.render import check_render_mode
 from soccer.sim import Match
 
 
 class SoccerEnv(ParallelEnv):
-    """Two teams of ``team_size`` players; agents ``west_0..``, ``east_0..``.
+    __doc__ = f"""Two teams of ``team_size`` players; agents ``west_0..``, ``east_0..``.
 
-    ``overrides`` are ``sim.*`` keys (``catch="swept"``, ``field={"length": 5.0}``, ...).
+    ``overrides`` are ``sim.*`` keys (``catch="swept"``, ``field={{"length": 5.0}}``, ...).
     Rewards are +1 / -1 per agent on a goal for / against its team; a game truncates at
-    ``t_end``.
+    ``t_end`` (5000 steps). ``render_mode="rgb_array"``: ``render()`` returns the current
+    frame, uint8 (276, 480, 3), west blue, east red. ``seed`` seeds the step's random draws
+    (so does ``reset(seed=...)``).
+
+    Actions (``Discrete(4)`` per agent):
+
+{observation.action_table("    ")}
+
+    Observations (``Box`` float32 (16,) for 1 player, (24,) for 3, per agent): the player's
+    own view (own goal and opponent goal, not west / east). Distances are divided by the field
+    diagonal (``sim.dist_scale``) and the ball speed by the shot speed, both clipped to 1;
+    angles are relative to the player's orientation (to the ball's direction of motion for
+    the goals seen from the ball, indices 9-12), in [0, 2π). Other players come team-mates
+    first, then opponents, each group nearest first.
+
+{observation.table((1, 3), "    ")}
     """
 
-    metadata = {"name": "soccer_v0", "render_modes": []}
+    metadata = {"name": "soccer_v0", "render_modes": ["rgb_array"], "render_fps": 25}
 
-    def __init__(self, team_size: int = 1, seed=None, **overrides):
+    def __init__(self, team_size: int = 1, seed=None, render_mode: str | None = None, **overrides):
+        check_render_mode(render_mode, self.metadata["render_modes"])
         self._match = Match(team_size, overrides or None)
         ts = self._match.team_size
         self.team_size = ts
+        self.render_mode = render_mode
         self.possible_agents = [f"west_{i}" for i in range(ts)] + [f"east_{i}" for i in range(ts)]
         self.agents = []
-        dim = self._match.obs_dim
-        high = np.ones(dim, np.float32)
-        angle_idx = [4, 6, 8, 10, 12] + list(range(15, dim, 2))
-        high[angle_idx] = 2 * math.pi
-        self._obs_space = spaces.Box(np.zeros(dim, np.float32), high, dtype=np.float32)
+        self._obs_space = spaces.Box(*observation.bounds(ts), dtype=np.float32)
         self._act_space = spaces.Discrete(K.N_ACTIONS)
         self._rng = np.random.default_rng(seed)
         self._u = np.zeros((self._match.n, K.N_U))
+        self._renderer = None
 
     def observation_space(self, agent):
         return self._obs_space
@@ -82,7 +96,16 @@ class SoccerEnv(ParallelEnv):
         return self._match.snapshot()
 
     def render(self):
-        return None
+        """The current frame, uint8 (H, W, 3), with ``render_mode="rgb_array"``; else None."""
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            from soccer.render import RgbArray
+
+            self._renderer = RgbArray(self._match.sim, self.team_size)
+        return self._renderer(self._match)
 
     def close(self):
-        pass
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

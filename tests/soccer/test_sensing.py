@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import soccer
+from soccer import observation
 
 PI = math.pi
 D = math.sqrt(4.0**2 + 2.0**2)  # field diagonal
@@ -22,7 +23,8 @@ GO, TO_BALL, TO_GOAL, SHOOT = 0, 1, 2, 3
 def _assert_obs(got, expected):
     assert got.shape == (len(expected),)
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
-    angles = [4, 6, 8, 10, 12] + list(range(15, len(got), 2))
+    team_size = 1 if len(got) == observation.dim(1) else 3
+    angles = observation.indices(team_size, "angle")
     assert np.all((got[angles] >= 0.0) & (got[angles] < 2 * PI))
 
 

@@ -6,14 +6,22 @@ import numpy as np
 import pytest
 
 pytest.importorskip("pettingzoo")
-from pettingzoo.test import parallel_api_test  # noqa: E402
+from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
 import soccer  # noqa: E402
+from soccer import observation  # noqa: E402
 
 
 @pytest.mark.parametrize("team_size", [1, 3])
 def test_parallel_api(team_size):
     parallel_api_test(soccer.SoccerEnv(team_size, seed=0), num_cycles=1000)
+
+
+@pytest.mark.parametrize("team_size", [1, 3])
+def test_parallel_seed(team_size):
+    """PettingZoo's own determinism check: two envs reset with the same seed, fed the same
+    sampled actions, give the same observations, rewards and ends."""
+    parallel_seed_test(lambda: soccer.SoccerEnv(team_size), num_cycles=300)
 
 
 @pytest.mark.parametrize("team_size, dim", [(1, 16), (3, 24)])
@@ -33,15 +41,16 @@ def test_random_game_observations_in_bounds_rewards_and_truncation(team_size):
     rng = np.random.default_rng(0)
     space = env.observation_space(env.possible_agents[0])
     ts = team_size
-    angles = [4, 6, 8, 10, 12] + list(range(15, space.shape[0], 2))
-    dists = [i for i in range(3, space.shape[0]) if i not in angles]
+    angles = observation.indices(ts, "angle")
+    dists = observation.indices(ts, "dist")
     ret = {a: 0.0 for a in env.possible_agents}
     steps = 0
     while env.agents:
         for a, o in obs.items():
             assert space.contains(o), (a, o)
         raw = env._match.obs  # the float64 vector before the float32 cast
-        assert np.all((raw[:, :3] == 0) | (raw[:, :3] == 1))
+        bools = observation.indices(ts, "bool")
+        assert np.all((raw[:, bools] == 0) | (raw[:, bools] == 1))
         assert np.all((raw[:, dists] >= 0) & (raw[:, dists] <= 1))
         assert np.all((raw[:, angles] >= 0) & (raw[:, angles] < 2 * math.pi))
         actions = {a: int(rng.integers(4)) for a in env.agents}
@@ -88,3 +97,22 @@ def test_env_overrides_are_sim_keys():
     assert env._match.sim.catch == "swept" and env._match.sim.field.length == 5.0
     with pytest.raises(ValueError, match="sim.catch"):
         soccer.SoccerEnv(1, catch="sometimes")
+
+
+def test_rgb_array_render():
+    env = soccer.SoccerEnv(1, seed=0, render_mode="rgb_array")
+    assert "rgb_array" in env.metadata["render_modes"] and env.metadata["render_fps"] > 0
+    env.reset(seed=0)
+    first = env.render()
+    assert first.dtype == np.uint8 and first.shape == (276, 480, 3)  # the docstring's size
+    np.testing.assert_array_equal(env.render(), first)  # same state, same frame
+    ball = env.snapshot()["ball"]
+    for _ in range(200):  # west walks forward into the ball and dribbles it
+        env.step({"west_0": 0, "east_0": 1})
+    assert not np.array_equal(env.snapshot()["ball"], ball)
+    moved = env.render()
+    assert moved.shape == first.shape and not np.array_equal(moved, first)
+    env.close()
+    assert soccer.SoccerEnv(1).render() is None  # no render_mode: nothing drawn
+    with pytest.raises(ValueError, match="render_mode: 'human' is not allowed"):
+        soccer.SoccerEnv(1, render_mode="human")
