@@ -77,6 +77,7 @@ class RgbArray:
         from matplotlib.figure import Figure
 
         self.figure = Figure(figsize=figsize, dpi=dpi)
+        self.figure.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.9)  # room for the caption only
         self.canvas = FigureCanvasAgg(self.figure)
         self.pitch = Pitch(self.figure.add_subplot(), sim, team_size, blue_side)
 

@@ -195,3 +195,19 @@ def test_step_after_the_game_is_an_error():
         env.unwrapped.step(np.zeros(1, np.int64))
     env.reset()
     assert env.step(np.zeros(1, np.int64))[4]["t"] == 1
+
+
+def test_readme_example_runs_as_printed():
+    """The README's Python API example, run as written: it prints the info it shows."""
+    import contextlib
+    import io
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    code = next(b for b in re.findall(r"```python\n(.*?)```", readme, re.S) if soccer.TASK_ID in b)
+    shown = re.search(r"print\(info\)\s+# (\{.*\})", code)[1]
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, "README.md", "exec"), {})
+    assert out.getvalue().strip() == shown
