@@ -3,7 +3,7 @@
 ``soccer.Match`` (arrays + compiled step), ``soccer.Opponent`` (the scripted Opponent(Pr)),
 ``soccer.SoccerEnv`` (PettingZoo ParallelEnv; needs the ``env`` or ``test`` extra), and the
 Gymnasium env ``gymnasium.make("soccer/Task-v0", team_size=1, opponent_pr=1.0)``
-(:class:`soccer.task.SoccerTask`, the paper's task; registered here).
+(``soccer.SoccerTask``, the paper's task; registered here).
 """
 
 from soccer import _numba_cache  # noqa: F401  (first: decides where compiled kernels are cached)
@@ -24,7 +24,11 @@ if _gym is not None and TASK_ID not in _gym.registry:
 
 
 def __getattr__(name):
-    # PettingZoo is optional: import the env only when it is asked for.
+    # the envs are imported only when asked for (PettingZoo is optional)
+    if name == "SoccerTask":
+        from soccer.task import SoccerTask
+
+        return SoccerTask
     if name == "SoccerEnv":
         try:
             from soccer.env import SoccerEnv

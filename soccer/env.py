@@ -12,11 +12,11 @@ from pettingzoo import ParallelEnv
 
 from soccer import _kernels as K
 from soccer import observation
-from soccer.render import check_render_mode
+from soccer.render import MatchViews, RgbArray, check_render_mode
 from soccer.sim import Match
 
 
-class SoccerEnv(ParallelEnv):
+class SoccerEnv(MatchViews, ParallelEnv):
     __doc__ = f"""Two teams of ``team_size`` players; agents ``west_0..``, ``east_0..``.
 
     ``overrides`` are ``sim.*`` keys (``catch="swept"``, ``field={{"length": 5.0}}``, ...).
@@ -29,14 +29,10 @@ class SoccerEnv(ParallelEnv):
 
 {observation.action_table("    ")}
 
-    Observations (``Box`` float32 (16,) for 1 player, (24,) for 3, per agent): the player's
-    own view (own goal and opponent goal, not west / east). Distances are divided by the field
-    diagonal (``sim.dist_scale``) and the ball speed by the shot speed, both clipped to 1;
-    angles are relative to the player's orientation (to the ball's direction of motion for
-    the goals seen from the ball, indices 9-12), in [0, 2π). Other players come team-mates
-    first, then opponents, each group nearest first.
+    Observations (``Box`` float32 (16,) for 1 player, (24,) for 3, per agent), in
+    [low, high] of the table (:mod:`soccer.observation`):
 
-{observation.table((1, 3), "    ")}
+{observation.doc((1, 3), "    ")}
     """
 
     metadata = {"name": "soccer_v0", "render_modes": ["rgb_array"], "render_fps": 25}
@@ -53,7 +49,7 @@ class SoccerEnv(ParallelEnv):
         self._act_space = spaces.Discrete(K.N_ACTIONS)
         self._rng = np.random.default_rng(seed)
         self._u = np.zeros((self._match.n, K.N_U))
-        self._renderer = None
+        self._frames = RgbArray(self._match.sim, self.team_size) if render_mode else None
 
     def observation_space(self, agent):
         return self._obs_space
@@ -89,23 +85,3 @@ class SoccerEnv(ParallelEnv):
         if done:
             self.agents = []
         return obs, rewards, terminations, truncations, infos
-
-    def snapshot(self) -> dict:
-        """``t``, ``score`` (west, east), ``players`` (n x 2), ``orientations`` (n), ``ball`` (2),
-        ``ball_speed``, ``owner`` (agent index or -1)."""
-        return self._match.snapshot()
-
-    def render(self):
-        """The current frame, uint8 (H, W, 3), with ``render_mode="rgb_array"``; else None."""
-        if self.render_mode is None:
-            return None
-        if self._renderer is None:
-            from soccer.render import RgbArray
-
-            self._renderer = RgbArray(self._match.sim, self.team_size)
-        return self._renderer(self._match)
-
-    def close(self):
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None

@@ -142,6 +142,19 @@ def table(team_sizes=(1, 3), indent: str = "") -> str:
     return _render(OBS_HEADER, observation_rows(team_sizes), indent)
 
 
+_SCALING = """\
+The vector is the player's own view (own goal and opponent goal, not west / east). Distances
+are divided by the field diagonal (``sim.dist_scale``) and the ball speed by the shot speed,
+both clipped to 1; angles are relative to the player's orientation (to the ball's direction of
+motion for the goals seen from the ball), in [0, 2π). Other players come team-mates first, then
+opponents, each group nearest first."""
+
+
+def doc(team_sizes=(1, 3), indent: str = "") -> str:
+    """What an env's docstring says about one player's vector: the scaling, then the table."""
+    return "\n".join(indent + line for line in _SCALING.splitlines()) + "\n\n" + table(team_sizes, indent)
+
+
 def action_table(indent: str = "") -> str:
     """The action table (index, name, meaning) as aligned text."""
     return _render(("action", "name", "meaning"), [(i, n, m) for i, (n, m) in enumerate(ACTIONS)], indent)

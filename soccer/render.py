@@ -93,3 +93,24 @@ class RgbArray:
 
     def close(self) -> None:
         self.figure.clear()
+
+
+class MatchViews:
+    """``snapshot``, ``render`` and ``close`` of an env over one :class:`soccer.Match`
+    (``self._match``) drawn by an :class:`RgbArray` (``self._frames``, None without rendering)."""
+
+    _frames: RgbArray | None = None
+
+    def snapshot(self) -> dict:
+        """``t``, ``score`` (west, east), ``players`` (n x 2), ``orientations`` (n), ``ball`` (2),
+        ``ball_speed``, ``owner`` (player index, west first, or -1)."""
+        return self._match.snapshot()
+
+    def render(self):
+        """The current frame, uint8 (H, W, 3), with ``render_mode="rgb_array"``; else None."""
+        return None if self._frames is None else self._frames(self._match)
+
+    def close(self):
+        if self._frames is not None:
+            self._frames.close()
+            self._frames = None

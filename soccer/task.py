@@ -17,11 +17,11 @@ from soccer import TASK_ID
 from soccer import _kernels as K
 from soccer import observation
 from soccer.opponents import Opponent
-from soccer.render import check_render_mode
+from soccer.render import MatchViews, RgbArray, check_render_mode
 from soccer.sim import Match
 
 
-class SoccerTask(gym.Env):
+class SoccerTask(MatchViews, gym.Env):
     __doc__ = f"""The learner's team of ``team_size`` players (1 or 3) against ``Opponent(opponent_pr)``.
 
     ``gymnasium.make("{TASK_ID}", team_size=1, opponent_pr=1.0, render_mode=None, **overrides)``;
@@ -39,14 +39,10 @@ class SoccerTask(gym.Env):
 
     ## Observation space
 
-    ``Box`` float32 ``(team_size, 16)`` for 1 player, ``(team_size, 24)`` for 3: row i is
-    player i's input vector, seen from that player (own goal and opponent goal, not west /
-    east). Distances are divided by the field diagonal (``sim.dist_scale``) and the ball speed
-    by the shot speed, both clipped to 1; angles are relative to the player's orientation (to
-    the ball's direction of motion for the goals seen from the ball, indices 9-12), in
-    [0, 2π). Other players come team-mates first, then opponents, each group nearest first.
+    ``Box`` float32 ``(1, 16)`` for 1 player, ``(3, 24)`` for 3: row i is player i's input
+    vector, in [low, high] of the table (:mod:`soccer.observation`).
 
-{observation.table((1, 3), "    ")}
+{observation.doc((1, 3), "    ")}
 
     ## Rewards
 
@@ -83,7 +79,7 @@ class SoccerTask(gym.Env):
         low, high = observation.bounds(ts)
         self.observation_space = spaces.Box(np.tile(low, (ts, 1)), np.tile(high, (ts, 1)), dtype=np.float32)
         self.action_space = spaces.MultiDiscrete([K.N_ACTIONS] * ts)
-        self._renderer = None
+        self._frames = RgbArray(self._match.sim, self.team_size, self.side) if render_mode else None
 
     def _obs(self) -> np.ndarray:
         obs = self._match.observe()[self._team].astype(np.float32)
@@ -116,24 +112,3 @@ class SoccerTask(gym.Env):
         goal = m.step(acts, u)
         reward = float(goal if self.side == 0 else -goal)
         return self._obs(), reward, False, m.t >= m.t_end, self._info()
-
-    def snapshot(self) -> dict:
-        """The match state (``soccer.SoccerEnv.snapshot``: ``t``, ``score`` (west, east),
-        ``players``, ``orientations``, ``ball``, ``ball_speed``, ``owner``)."""
-        return self._match.snapshot()
-
-    def render(self):
-        """The current frame, uint8 (H, W, 3), with ``render_mode="rgb_array"``; else None."""
-        if self.render_mode is None:
-            return None
-        if self._renderer is None:
-            from soccer.render import RgbArray
-
-            self._renderer = RgbArray(self._match.sim, self.team_size, self.side)
-        return self._renderer(self._match)
-
-    def close(self):
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-

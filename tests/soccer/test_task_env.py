@@ -33,7 +33,7 @@ def test_gymnasium_env_checker(team_size, render_mode):
 def test_registered_spaces(team_size):
     assert soccer.TASK_ID == "soccer/Task-v0" and soccer.TASK_ID in gym.registry
     env = make(team_size=team_size)
-    assert isinstance(env.unwrapped, SoccerTask)
+    assert isinstance(env.unwrapped, SoccerTask) and soccer.SoccerTask is SoccerTask
     assert env.action_space == gym.spaces.MultiDiscrete([4] * team_size)
     d = observation.dim(team_size)
     space = env.observation_space
@@ -141,7 +141,7 @@ def test_rgb_array_frames():
     assert first.dtype == np.uint8 and first.shape == (276, 480, 3)  # the docstring's size
     np.testing.assert_array_equal(env.render(), first)
     u = env.unwrapped
-    pitch = u._renderer.pitch
+    pitch = u._frames.pitch
     ax = pitch.ball.axes
 
     def pixel(x, y):  # the frame's pixel at field point (x, y)
