@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from orchestration.config import check_group_overrides, validate
+from orchestration.statistics import seed_mean
 
 console = Console(stderr=True)
 
@@ -86,7 +87,8 @@ def print_summary(cfgs: list[DictConfig], result) -> None:
         done = [x for x in sums if x is not None]
         cells = ("-", "-")
         if done:
-            mean = {k: sum(x[k] for x in done) / len(done) for k in ("final_points", "best_goals_for", "best_goals_against")}
+            keys = ("final_points", "best_goals_for", "best_goals_against")
+            mean = dict(zip(keys, seed_mean([[x[k] for k in keys] for x in done])))
             cells = (f"{mean['final_points']:.2f}", f"{mean['best_goals_for']:.1f}-{mean['best_goals_against']:.1f}")
         table.add_row(*(str(_label(cfg, k)) for k in extra), cfg.learner.name, f"{cfg.opponent.pr:g}", str(cfg.team.size), f"{len(done)}/{len(sums)}", *cells)
     Console().print(table)

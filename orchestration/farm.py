@@ -25,7 +25,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from orchestration.inbox import Inbox
 from orchestration.tracking import FAILED, FINISHED, KILLED, SUMMARY_KEYS, Tracker, check_tracking_uri, trial_summary
-from orchestration.trial import run_trial, trial_key
+from orchestration.identity import trial_key
 
 
 @dataclass
@@ -63,6 +63,9 @@ def _worker_trial(cfg_container: dict, seed: int, queue, keep_policies: str = "n
     its CPU to the scheduler, which would start more trials than there are cores. Actor calls
     from one caller arrive in order; the driver completes any phase still missing from the
     returned record."""
+    # here, not at the top: the driver imports this module without numba and the learners
+    from orchestration.trial import run_trial
+
     cfg = OmegaConf.create(cfg_container)
     key = trial_key(cfg, seed)
     attempt = uuid.uuid4().hex[:12]

@@ -22,12 +22,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from learners.base import unpack_policy
-
-POLICY_FINAL = "policy_final.npz"
-
-
-def policy_artifact(games: int | None) -> str:
-    return POLICY_FINAL if games is None else f"policy_phase_{int(games):05d}.npz"
+from orchestration.tracking import POLICY_FINAL, check_tracking_uri, policy_artifact, quiet_mlflow_logs  # noqa: F401
 
 
 def split_frames(traj: np.ndarray, n: int) -> dict[str, np.ndarray]:
@@ -151,8 +146,6 @@ def replay_run(client, run_id: str, out_dir: Path, phase: int | None = None, gam
 def run_replay(cfg: DictConfig) -> Path:
     """The stage: ``replay.*`` keys -> a GIF in ``replay.dir``, logged to the run."""
     from mlflow.tracking import MlflowClient
-
-    from orchestration.tracking import check_tracking_uri, quiet_mlflow_logs
 
     quiet_mlflow_logs()
     rc = cfg.replay

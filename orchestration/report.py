@@ -14,363 +14,40 @@
 * ``report.html``: all of it on one page with the configuration, code version and seed counts.
 
 All files are also logged as artifacts of an MLflow run named "report" in the same experiment.
+
+This module is the stage (it orchestrates and writes the files and the HTML page); the parts:
+:mod:`orchestration.collect` (MLflow -> rows -> cells, the paper's reference file),
+:mod:`orchestration.statistics` (estimators), :mod:`orchestration.figures` (matplotlib) and
+:mod:`orchestration.tables` (Tables 1-2: rows, verdicts, markdown/HTML/CSV).
 """
 
 from __future__ import annotations
 
-import csv
-import functools
 import html
 import json
 import shutil
 import subprocess
-import sys
 import tempfile
 from collections import defaultdict
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional
 
-import numpy as np
-import yaml
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from orchestration.tracking import check_tracking_uri, quiet_mlflow_logs, run_behaviour
+from orchestration import statistics as stats
+# the report's parts, importable from here as before the split
+from orchestration.collect import (COLUMNS, FACT_TEAMS, LEARNER_ORDER, PAPER_PRS, REFERENCE, Cell,  # noqa: F401
+                                   cells, collect, load_reference, method, paper_test_phase, phase_shape, side_by_side)
+from orchestration.figures import FIGURE_NUMBER, figure  # noqa: F401
+from orchestration.tables import (TABLE_COLUMNS, TABLE_NUMBER, baseline_for, best_phase, compare_with_paper,  # noqa: F401
+                                  html_table, markdown_table, outcome, table_rows, unlike_paper, versus_baseline,
+                                  write_csv)
 
-REFERENCE = Path(__file__).with_name("paper_reference.yaml")
-PAPER_PRS = (0.0, 0.25, 0.5, 0.75, 1.0)
-LEARNER_ORDER = ("cmac_model", "cmac_q", "pipe", "random")
-FACT_TEAMS = ("still", "forward")  # scripted teams that measure simulator facts, not learners
-FIGURE_NUMBER = {1: 3, 3: 4}
-TABLE_NUMBER = {1: 1, 3: 2}
-COLUMNS = ("learner", "opponent_pr", "team_size", "protocol", "seed", "games", "goals_for", "goals_against", "points",
-           "reading", "train_goals_for_mean", "run_id")
-
-
-# ---- collect ----------------------------------------------------------------------------------
-def collect(tracking_uri: str, experiment: str) -> list[dict]:
-    """Tidy rows (dicts with COLUMNS) of every test phase of every FINISHED trial run."""
-    from mlflow.tracking import MlflowClient
-
-    quiet_mlflow_logs()
-    check_tracking_uri(tracking_uri)
-    if tracking_uri.startswith("sqlite:///") and not Path(tracking_uri[len("sqlite:///"):]).exists():
-        raise ValueError(f"mlflow.tracking_uri: {tracking_uri!r} has no MLflow store yet (run a sweep first)")
-    client = MlflowClient(tracking_uri)
-    exp = client.get_experiment_by_name(experiment)
-    if exp is None:
-        raise ValueError(f"mlflow.experiment: {experiment!r} does not exist in {tracking_uri}")
-    runs, token = [], None
-    while True:
-        page = client.search_runs([exp.experiment_id], "tags.kind = 'trial' and attributes.status = 'FINISHED'",
-                                  max_results=1000, page_token=token)
-        runs.extend(page)
-        token = page.token
-        if not token:
-            break
-    # one run per cell and seed: a trial rerun under a newer BEHAVIOUR has two finished runs,
-    # and so has a cell run with two configurations the tags do not tell apart; the newest counts
-    newest: dict[tuple, object] = {}
-    others = 0
-    for r in sorted(runs, key=lambda r: (run_behaviour(r), r.info.start_time)):
-        t = r.data.tags
-        key = tuple(t.get(k, "") for k in ("protocol", "team_size", "learner", "opponent_pr", "reading", "seed"))
-        if key in newest and newest[key].data.tags.get("trial_key") != t.get("trial_key") \
-                and run_behaviour(newest[key]) == run_behaviour(r):
-            others += 1
-        newest[key] = r
-    if others:
-        print(f"warning: {others} finished trial run(s) share protocol, team, learner, opponent, reading and "
-              f"seed with a later run of another configuration; only the later counts (compare configurations "
-              f"as readings or in separate experiments)", file=sys.stderr)
-    rows = []
-    for r in newest.values():
-        tags = r.data.tags
-        shape = phase_shape(r.data.params)
-        hist = {name: {int(m.step): m.value for m in client.get_metric_history(r.info.run_id, name)}
-                for name in ("test_points", "test_goals_for", "test_goals_against")}
-        for games in sorted(hist["test_points"]):
-            rows.append({"learner": tags["learner"], "opponent_pr": float(tags["opponent_pr"]),
-                         "team_size": int(tags["team_size"]), "protocol": tags.get("protocol", "?"),
-                         "seed": int(tags["seed"]), "games": games,
-                         "goals_for": int(hist["test_goals_for"][games]),
-                         "goals_against": int(hist["test_goals_against"][games]),
-                         "points": int(hist["test_points"][games]), "reading": tags.get("reading", "default"),
-                         "behaviour": run_behaviour(r), **shape,
-                         "train_goals_for_mean": r.data.metrics.get("train_goals_for_mean", float("nan")),
-                         "run_id": r.info.run_id})
-    if not rows:
-        raise ValueError(f"mlflow.experiment: {experiment!r} has no finished trials in {tracking_uri}")
-    rows.sort(key=lambda x: tuple(x[c] for c in COLUMNS))
-    return rows
-
-
-def phase_shape(params: dict) -> dict:
-    """``test_games`` per test phase and ``game_steps`` per game of a trial run, from its
-    params (None where the run does not have them)."""
-    def number(key):
-        value = params.get(key)
-        return None if value in (None, "None", "null", "") else int(float(value))
-
-    steps = number("protocol.t_end")
-    return {"test_games": number("protocol.test_games"),
-            "game_steps": steps if steps is not None else number("sim.t_end")}
-
-
-def write_csv(rows: list[dict], path: Path, columns=COLUMNS) -> None:
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(columns), extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
-
-
-# ---- statistics -------------------------------------------------------------------------------
-def bootstrap_band(values: np.ndarray, rng: np.random.Generator, n_boot: int, level: float = 0.95):
-    """Percentile bootstrap band of the mean over seeds (rows) for each column.
-
-    values float64 (seeds, phases) -> (mean, lo, hi), each float64 (phases,)."""
-    mean = values.mean(axis=0)
-    n = values.shape[0]
-    idx = rng.integers(0, n, size=(n_boot, n))
-    boots = values[idx].mean(axis=1)  # (n_boot, phases)
-    alpha = (1.0 - level) / 2.0
-    lo = np.quantile(boots, alpha, axis=0)
-    hi = np.quantile(boots, 1.0 - alpha, axis=0)
-    return mean, np.minimum(lo, mean), np.maximum(hi, mean)
-
-
-@dataclass
-class Cell:
-    """One (protocol, team size, learner, opponent Pr) cell of the grid."""
-
-    games: np.ndarray  # int (phases,)
-    points: np.ndarray  # float (seeds, phases)
-    goals_for: np.ndarray
-    goals_against: np.ndarray
-    seeds: list
-    shape: Optional[tuple] = None  # (test games per phase, steps per game) if all rows agree
-
-    @property
-    def n(self) -> int:
-        return len(self.seeds)
-
-
-def cells(rows: list[dict]) -> dict[tuple, Cell]:
-    """Group rows by (protocol, team_size, learner, opponent_pr); seeds x phases matrices over
-    the phases every seed of the cell has."""
-    by: dict[tuple, dict[int, dict[int, dict]]] = defaultdict(lambda: defaultdict(dict))
-    for r in rows:
-        by[(r["protocol"], r["team_size"], r["learner"], r["opponent_pr"])][r["seed"]][r["games"]] = r
-    out = {}
-    for key, seeds in by.items():
-        common = sorted(set.intersection(*(set(p) for p in seeds.values())))
-        order = sorted(seeds)
-        mat = {c: np.array([[seeds[s][g][c] for g in common] for s in order], np.float64)
-               for c in ("points", "goals_for", "goals_against")}
-        shapes = {(r.get("test_games"), r.get("game_steps")) for phases in seeds.values() for r in phases.values()}
-        shape = shapes.pop() if len(shapes) == 1 else None
-        out[key] = Cell(np.array(common), mat["points"], mat["goals_for"], mat["goals_against"], order,
-                        shape if shape is not None and None not in shape else None)
-    return out
-
-
-def best_phase(cell: Cell) -> dict:
-    """The test phase with the largest seed-mean goal difference (first one on ties)."""
-    gf = cell.goals_for.mean(axis=0)
-    ga = cell.goals_against.mean(axis=0)
-    k = int(np.argmax(gf - ga))
-    return {"games": int(cell.games[k]), "goals_for": float(gf[k]), "goals_against": float(ga[k]), "n": cell.n,
-            "final_points": float(cell.points[:, -1].mean())}
-
-
-def outcome(gf: float, ga: float) -> str:
-    return "wins" if gf > ga else ("draws" if gf == ga else "loses")
-
-
-@functools.lru_cache(maxsize=1)
-def _reference_file() -> dict:
-    with open(REFERENCE) as f:
-        return yaml.safe_load(f)
-
-
-def load_reference() -> dict:
-    ref = _reference_file()
-    return {int(ts): {ln: {float(pr): v for pr, v in d.items()} for ln, d in t.items()} for ts, t in ref["tables"].items()}
-
-
-def paper_test_phase() -> dict:
-    """The shape of the paper's test phase: ``test_games`` per phase, ``game_steps`` per game."""
-    return dict(_reference_file()["test_phase"])
-
-
-# ---- figures ----------------------------------------------------------------------------------
-def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Path, rng, n_boot: int) -> dict:
-    """Figure 3/4: one panel per opponent Pr, one line per learner. Returns what was drawn."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    prs = sorted({k[3] for k in grid if k[0] == protocol and k[1] == team_size} | set(PAPER_PRS), reverse=True)
-    learners = [ln for ln in LEARNER_ORDER if any(k[2] == ln for k in grid if k[0] == protocol and k[1] == team_size)]
-    learners += sorted({k[2] for k in grid if k[0] == protocol and k[1] == team_size} - set(learners))
-    fig, axes = plt.subplots(1, len(prs), figsize=(3.2 * len(prs), 3.4), sharey=True, squeeze=False)
-    drawn = {"panels": [], "lines": {}, "missing": []}
-    colors = {ln: ("grey" if method(ln) == "random" else f"C{i}") for i, ln in enumerate(learners)}
-    for ax, pr in zip(axes[0], prs):
-        drawn["panels"].append(pr)
-        ax.set_title(f"Opponent({pr:g})")
-        ax.set_ylim(-0.05, 2.05)
-        ax.set_xlabel("training games")
-        ax.grid(alpha=0.3)
-        lines = []
-        twin = None
-        for ln in learners:
-            cell = grid.get((protocol, team_size, ln, pr))
-            if cell is None:
-                drawn["missing"].append((ln, pr))
-                continue
-            mean, lo, hi = bootstrap_band(cell.points, rng, n_boot)
-            target = ax
-            if method(ln) == "pipe" and len(learners) > 1:  # PIPE plays 5x more games: its own x scale (top)
-                twin = twin or ax.twiny()
-                target = twin
-                twin.set_xlabel("PIPE training games", color=colors[ln], fontsize=8)
-                twin.tick_params(axis="x", colors=colors[ln], labelsize=7)
-            style = "--" if method(ln) == "random" else "-"  # the baseline, not a method of the paper
-            (line,) = target.plot(cell.games, mean, style, marker="o", ms=3, color=colors[ln], label=f"{ln} (n={cell.n})")
-            target.fill_between(cell.games, lo, hi, color=colors[ln], alpha=0.2, linewidth=0)
-            lines.append(line)
-            drawn["lines"].setdefault(pr, []).append(ln)
-        if lines:
-            ax.legend(handles=lines, fontsize=7, loc="lower right")
-        else:
-            ax.text(0.5, 0.5, "no trials", ha="center", va="center", transform=ax.transAxes, color="grey")
-    axes[0][0].set_ylabel("points: seed mean, 95% bootstrap band")
-    fig.suptitle(f"Figure {FIGURE_NUMBER.get(team_size, '?')}: {team_size} player(s) per team, protocol {protocol}")
-    fig.tight_layout()
-    fig.savefig(out_base.with_suffix(".png"), dpi=110)
-    fig.savefig(out_base.with_suffix(".svg"))
-    plt.close(fig)
-    return drawn
-
-
-# ---- tables -----------------------------------------------------------------------------------
-def versus_baseline(cell: Cell, base: Cell, rng: np.random.Generator, n_boot: int, level: float = 0.95) -> str:
-    """Does ``cell`` beat ``base`` on final-phase points with ``level`` confidence?
-
-    Percentile bootstrap of the difference of seed means (seeds resampled independently)."""
-    a = cell.points[:, -1]
-    b = base.points[:, -1]
-    diff = (a[rng.integers(0, len(a), (n_boot, len(a)))].mean(1) - b[rng.integers(0, len(b), (n_boot, len(b)))].mean(1))
-    lo, hi = np.quantile(diff, [(1 - level) / 2, 1 - (1 - level) / 2])
-    if lo > 0:
-        return "beats random"
-    if hi < 0:
-        return "worse than random"
-    return "not distinguishable"
-
-
-def compare_with_paper(paper: tuple[float, float], diffs: np.ndarray, rng: np.random.Generator, n_boot: int,
-                       level: float = 0.95, unlike: str = "") -> str:
-    """The verdict of one table cell: does our best phase agree with the paper's best score?
-
-    ``paper``: the paper's (goals for, goals against); ``diffs``: float (seeds,), each seed's
-    goal difference at our best phase; [lo, hi] the ``level`` percentile-bootstrap interval of
-    their mean. "consistent": the paper's goal difference lies in [lo, hi] (weak evidence with
-    few seeds: the interval is wide); "direction agrees, size differs": it does not, but
-    [lo, hi] lies wholly on the paper's side of 0 (+83 against our +2.6 [+2.0, +3.0] is not a
-    reproduction); "no clear direction, size differs": [lo, hi] holds 0 but not the paper's
-    difference; "differs": [lo, hi] lies wholly on the other side. ``unlike``: why our test
-    phases are not shaped like the paper's; then only the direction is compared ("direction
-    agrees", "no clear direction", "direction differs")."""
-    claim = outcome(*paper)
-    paper_diff = float(paper[0]) - float(paper[1])
-    mean = float(diffs.mean())
-    boots = diffs[rng.integers(0, len(diffs), (n_boot, len(diffs)))].mean(axis=1)
-    lo, hi = (float(x) for x in np.quantile(boots, [(1 - level) / 2, 1 - (1 - level) / 2]))
-    lo, hi = min(lo, mean), max(hi, mean)
-    ours = "wins" if lo > 0 else ("loses" if hi < 0 else None)  # None: the interval holds 0
-    if unlike:
-        direction = ("no clear direction" if ours is None and claim != "draws" else
-                     "direction agrees" if ours == claim or (ours is None and claim == "draws") else
-                     "direction differs")
-        verdict = f"{direction} (size not compared: {unlike})"
-    elif lo <= paper_diff <= hi:
-        verdict = "consistent"
-    elif ours == claim:
-        verdict = "direction agrees, size differs"
-    elif ours is None:
-        verdict = "no clear direction, size differs"
-    else:
-        verdict = "differs"
-    return f"paper {claim} by {paper_diff:+g}; ours {mean:+.1f} [{lo:+.1f}, {hi:+.1f}]: {verdict}"
-
-
-def unlike_paper(cell: Cell, paper_phase: dict) -> str:
-    """"" if the cell's test phases have the paper's shape, else why not."""
-    if cell.shape is None:
-        return "test phase shapes unknown or mixed"
-    games, steps = cell.shape
-    if (games, steps) == (paper_phase["test_games"], paper_phase["game_steps"]):
-        return ""
-    return (f"{games} test games of {steps} steps per phase, the paper "
-            f"{paper_phase['test_games']} of {paper_phase['game_steps']}")
-
-
-def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference: dict,
-               rng: np.random.Generator | None = None, n_boot: int = 1000) -> list[dict]:
-    """Rows of Table 1/2: per learner x opponent Pr the best seed-mean score, the paper's value,
-    whether it agrees with the paper's (:func:`compare_with_paper`), final points, and (where the
-    ``random`` baseline ran) whether the learner beats it with 95% confidence."""
-    rng = rng if rng is not None else np.random.default_rng(0)
-    paper_phase = paper_test_phase()
-    rows = []
-    ref = reference.get(team_size, {})
-    learners = sorted({k[2] for k in grid if k[0] == protocol and k[1] == team_size} | set(ref),
-                      key=lambda x: (LEARNER_ORDER.index(method(x)) if method(x) in LEARNER_ORDER else 99, x))
-    prs = sorted({k[3] for k in grid if k[1] == team_size} | set(PAPER_PRS), reverse=True)
-    for ln in learners:
-        for pr in prs:
-            cell = grid.get((protocol, team_size, ln, pr))
-            base = baseline_for(grid, protocol, team_size, ln, pr)
-            paper = ref.get(method(ln), {}).get(pr)
-            row = {"learner": ln, "opponent_pr": pr, "seeds": cell.n if cell else 0, "ours": "missing",
-                   "best_games": "", "goals_for": "", "goals_against": "", "final_points": "", "vs_random": "",
-                   "paper": f"{paper[0]:g}-{paper[1]:g}" if paper is not None else "", "verdict": ""}
-            diffs = None
-            if cell is not None:
-                b = best_phase(cell)
-                k = int(np.flatnonzero(cell.games == b["games"])[0])
-                diffs = cell.goals_for[:, k] - cell.goals_against[:, k]
-                row.update(ours=f"{b['goals_for']:.1f}-{b['goals_against']:.1f}", best_games=b["games"],
-                           goals_for=b["goals_for"], goals_against=b["goals_against"],
-                           final_points=round(b["final_points"], 3))
-                if base is not None and method(ln) != "random":
-                    row["vs_random"] = versus_baseline(cell, base, rng, n_boot)
-            if paper is not None:
-                row["verdict"] = (f"paper {outcome(*paper)}; ours missing" if diffs is None else
-                                  compare_with_paper(paper, diffs, rng, n_boot,
-                                                     unlike=unlike_paper(cell, paper_phase)))
-            rows.append(row)
-    return rows
-
-
-TABLE_COLUMNS = ("learner", "opponent_pr", "seeds", "ours", "best_games", "paper", "verdict", "final_points", "vs_random")
-
-
-def markdown_table(rows: list[dict], columns=TABLE_COLUMNS) -> str:
-    head = "| " + " | ".join(columns) + " |\n|" + "---|" * len(columns) + "\n"
-    return head + "".join("| " + " | ".join(str(r.get(c, "")) for c in columns) + " |\n" for r in rows)
-
-
-def html_table(rows: list[dict], columns=TABLE_COLUMNS) -> str:
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in columns)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(r.get(c, '')))}</td>" for c in columns) + "</tr>" for r in rows)
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+#: the former name of :func:`orchestration.statistics.interval` (it now takes a seed, not a generator)
+bootstrap_band = stats.interval
 
 
 def code_version() -> str:
+    """The checkout's short commit, "(with uncommitted changes)" if dirty; "unknown" without git."""
     repo = Path(__file__).resolve().parents[1]
     try:
         rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=repo, capture_output=True, text=True, timeout=5)
@@ -380,10 +57,12 @@ def code_version() -> str:
         return "unknown"
 
 
-# ---- the stage --------------------------------------------------------------------------------
+# ---- the stage -------------------------------------------------------------------------------
 def build(rows: list[dict], out: Path, seed: int, n_boot: int) -> dict:
-    """Write every report file for ``rows`` into ``out``; returns a summary (for tests)."""
-    rng = np.random.default_rng(seed)
+    """Write every report file for ``rows`` into ``out``; returns a summary (for tests).
+
+    ``seed`` seeds every bootstrap (each estimate its own stream, named by what it estimates);
+    ``n_boot``: resamples per interval."""
     grid = {k: v for k, v in cells(rows).items() if method(k[2]) not in FACT_TEAMS}
     reference = load_reference()
     write_csv(rows, out / "phases.csv")
@@ -393,11 +72,11 @@ def build(rows: list[dict], out: Path, seed: int, n_boot: int) -> dict:
         suffix = "" if len(protocols) == 1 else f"_{protocol}"
         for ts in sorted({k[1] for k in grid if k[0] == protocol}):
             fig_name = f"figure{FIGURE_NUMBER.get(ts, ts)}{suffix}"
-            drawn = figure(grid, protocol, ts, out / fig_name, rng, n_boot)
+            drawn = figure(grid, protocol, ts, out / fig_name, seed, n_boot)
             summary["figures"][fig_name] = drawn
             summary["missing"] += [f"{ln} vs Opponent({pr:g}), {ts} player(s), {protocol}" for ln, pr in drawn["missing"]]
             tab_name = f"table{TABLE_NUMBER.get(ts, ts)}{suffix}"
-            trows = table_rows(grid, protocol, ts, reference, rng, n_boot)
+            trows = table_rows(grid, protocol, ts, reference, seed, n_boot)
             summary["tables"][tab_name] = trows
             write_csv(trows, out / f"{tab_name}.csv", TABLE_COLUMNS)
             (out / f"{tab_name}.md").write_text(
@@ -407,6 +86,7 @@ def build(rows: list[dict], out: Path, seed: int, n_boot: int) -> dict:
 
 
 def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path) -> None:
+    """``out/report.html``: the figures, the replay, the tables, missing cells and seed counts."""
     seeds = defaultdict(set)
     for r in rows:
         seeds[(r["protocol"], r["team_size"], r["learner"], r["opponent_pr"])].add(r["seed"])
@@ -441,31 +121,6 @@ def report_readings(value) -> list[str]:
     if not names or not all(isinstance(n, str) and n for n in names):
         raise ValueError(f"report.reading: {value!r} is not allowed (allowed: a reading name, or a list of them)")
     return names
-
-
-def side_by_side(rows: list[dict], readings: list[str]) -> list[dict]:
-    """The rows of ``readings``; with more than one, every learner of a reading after the first
-    is labelled ``"learner [reading]"`` so that figures draw it as its own line and tables as
-    its own rows (its baseline: ``"random [reading]"`` if that reading ran one, else ``random``)."""
-    out = []
-    for r in rows:
-        if r["reading"] not in readings:
-            continue
-        if len(readings) > 1 and r["reading"] != readings[0]:
-            r = dict(r, learner=f"{r['learner']} [{r['reading']}]")
-        out.append(r)
-    return out
-
-
-def method(label: str) -> str:
-    """The learner of a (possibly reading-labelled) row: ``"cmac_model [polar]"`` -> ``"cmac_model"``."""
-    return label.split(" [", 1)[0]
-
-
-def baseline_for(grid: dict, protocol: str, team_size: int, label: str, pr: float):
-    """The random baseline cell that ``label`` is compared with (same reading, else the first)."""
-    own = grid.get((protocol, team_size, "random" + label[len(method(label)):], pr))
-    return own if own is not None else grid.get((protocol, team_size, "random", pr))
 
 
 def run_report(cfg: DictConfig) -> Path:

@@ -22,9 +22,16 @@ from urllib.parse import urlparse
 
 from omegaconf import DictConfig, OmegaConf
 
-from orchestration.trial import BEHAVIOUR, trial_config
+from orchestration.identity import BEHAVIOUR, trial_config
 
 FINISHED, FAILED, KILLED, RUNNING = "FINISHED", "FAILED", "KILLED", "RUNNING"
+POLICY_FINAL = "policy_final.npz"
+
+
+def policy_artifact(games: int | None) -> str:
+    """The artifact name of a trial's kept policy: the final one (``games`` None), or the one
+    after ``games`` training games (``mlflow.policies=every_phase``)."""
+    return POLICY_FINAL if games is None else f"policy_phase_{int(games):05d}.npz"
 
 
 def flatten(d: dict, prefix: str = "") -> dict[str, str]:
@@ -182,8 +189,6 @@ class Tracker:
         import tempfile
 
         from mlflow.entities import Metric
-
-        from orchestration.replay import policy_artifact
 
         self.flush()
         policies = record.pop("policies", {}) or {}

@@ -8,44 +8,23 @@ phase), learner.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import time
 from typing import Callable, Optional
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from learners import make_learner
 from learners.base import pack_policy
 from orchestration.config import schedule, sim_for
+from orchestration.identity import BEHAVIOUR, trial_config, trial_key  # noqa: F401  (their home before)
 from soccer.opponents import Opponent
 from soccer.sim import Match
-
-
-# The version of what a trial computes. Bump it in the commit that changes the record some
-# (configuration, seed) produces (a simulator rule, a learner's arithmetic, a stream's draws):
-# resume then reruns the trials finished under an older version, and the report prefers the
-# newer record of a trial. tests/orchestration/test_behaviour.py fails when the short trials it
-# fingerprints change (a change elsewhere is the author's to notice).
-BEHAVIOUR = 1
 
 
 def points(goals_for: int, goals_against: int) -> int:
     """2 for a win, 1 for a tie, 0 for a loss (paper section 4)."""
     return 2 if goals_for > goals_against else (1 if goals_for == goals_against else 0)
-
-
-def trial_config(cfg: DictConfig) -> dict:
-    """The part of the configuration that determines a trial's result (no stage/mlflow/ray)."""
-    c = OmegaConf.to_container(cfg, resolve=True)
-    return {k: c[k] for k in ("sim", "learner", "opponent", "team", "protocol")}
-
-
-def trial_key(cfg: DictConfig, seed: int) -> str:
-    """A hash of the resolved configuration and the seed (SPEC section 5)."""
-    blob = json.dumps({"config": trial_config(cfg), "seed": int(seed)}, sort_keys=True)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
 def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None]] = None,

@@ -11,14 +11,15 @@ from orchestration.fidelity import BASELINE, table, write
 REPO = Path(__file__).resolve().parents[2]
 
 
-def rows_for(reading, learner, pr, per_seed, train=0.5):
+def rows_for(reading, learner, pr, per_seed, train=0.5, test_games=10):
     """per_seed: list of (goals for, goals against) of the final (only) test phase."""
     out = []
     for seed, (gf, ga) in enumerate(per_seed):
         out.append({"learner": learner, "opponent_pr": pr, "team_size": 1, "protocol": "study", "seed": seed,
                     "games": 60, "goals_for": gf, "goals_against": ga,
                     "points": 2 if gf > ga else (1 if gf == ga else 0), "reading": reading,
-                    "train_goals_for_mean": train, "run_id": f"{reading}{learner}{pr}{seed}"})
+                    "train_goals_for_mean": train, "run_id": f"{reading}{learner}{pr}{seed}",
+                    "test_games": test_games, "game_steps": 5000})
     return out
 
 
@@ -31,7 +32,7 @@ def test_table_facts_points_and_consistency(tmp_path):
         rows += rows_for(reading, "random", 0.0, [(0, 50)] * 4)
         rows += rows_for(reading, "still", 0.0, [(0, 380)] * 4)
         rows += rows_for(reading, "forward", 0.0, [(0, 0)] * 4)
-    out, curves = table(rows, test_games=10, n_boot=200)
+    out, curves = table(rows, n_boot=200)
     by = {r["reading"]: r for r in out}
     assert [r["reading"] for r in out] == ["default", "good"]
     assert by["default"]["good_vs_still"] == "38.0" and by["default"]["good_vs_random"] == "5.0"
@@ -51,7 +52,7 @@ def test_three_player_rows_are_their_own_and_stay_off_the_figure():
     three = rows_for("default", "cmac_model", 1.0, [(4, 1)] * 3)
     for r in three:
         r["team_size"], r["run_id"] = 3, r["run_id"] + "t3"
-    out, curves = table(rows + three, test_games=10, n_boot=100)
+    out, curves = table(rows + three, n_boot=100)
     assert [r["reading"] for r in out] == ["default", "default [3 players]"]
     assert out[1]["cmac_opp1_points"].startswith("2.00") and out[0]["cmac_opp1_points"].startswith("1.00")
     assert list(curves) == ["default"]  # no random rows here: no baseline line

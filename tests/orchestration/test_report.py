@@ -75,7 +75,7 @@ def test_collect_and_hand_computed_means(mlflow_uri):
 ])
 def test_verdict_needs_the_paper_score_inside_our_interval(paper, diffs, expected):
     # a bootstrap of 3 (or 2) seeds: its 95% interval spans (nearly) min..max of the seeds
-    got = compare_with_paper(paper, np.array(diffs, float), np.random.default_rng(0), 4000)
+    got = compare_with_paper(paper, np.array(diffs, float), 0, 4000)
     assert got == expected
 
 
@@ -100,16 +100,18 @@ def test_one_run_per_cell_and_seed_the_newest(mlflow_uri, capsys):
 
 def test_bootstrap_band_brackets_mean_and_is_seeded():
     vals = np.array([[0, 2, 1], [2, 2, 0], [1, 0, 2], [2, 1, 1.0]])
-    m, lo, hi = bootstrap_band(vals, np.random.default_rng(0), 500)
+    m, lo, hi = bootstrap_band(vals, 0, 500)
     np.testing.assert_allclose(m, vals.mean(0))
     assert np.all(lo <= m) and np.all(m <= hi) and np.all(lo < hi)
-    m2, lo2, hi2 = bootstrap_band(vals, np.random.default_rng(0), 500)
+    m2, lo2, hi2 = bootstrap_band(vals, 0, 500)
     np.testing.assert_array_equal(lo, lo2)
 
 
 def test_build_figures_and_tables(mlflow_uri, tmp_path):
     rows = collect(mlflow_uri, write_synthetic(mlflow_uri))
-    summary = build(rows, tmp_path, seed=0, n_boot=200)
+    # 2000 resamples: pipe's bootstrap below puts 1/27 (3.7%) of its mass on 0, near the 2.5%
+    # quantile, where a few hundred draws may or may not land
+    summary = build(rows, tmp_path, seed=0, n_boot=2000)
     for ext in ("png", "svg"):
         assert (tmp_path / f"figure3.{ext}").stat().st_size > 1000
     fig = summary["figures"]["figure3"]
@@ -127,7 +129,8 @@ def test_build_figures_and_tables(mlflow_uri, tmp_path):
     assert table[("pipe", 1.0)]["verdict"].endswith(
         ": no clear direction (size not compared: 10 test games of 5000 steps per phase, the paper 20 of 5000)")
     assert table[("cmac_q", 1.0)]["ours"] == "missing"
-    # final points: random 0, 0, 0; cmac_model 2, 1 -> beats it; pipe 2, 0, 1 -> not distinguishable
+    # final points: random 0, 0, 0; cmac_model 2, 1 -> beats it (every resample's mean >= 1);
+    # pipe 2, 0, 1 -> not distinguishable (a resample 0, 0, 0 has probability 1/27 > 2.5%)
     assert table[("cmac_model", 1.0)]["vs_random"] == "beats random"
     assert table[("pipe", 1.0)]["vs_random"] == "not distinguishable"
     assert table[("cmac_model", 0.0)]["vs_random"] == ""  # no baseline ran there

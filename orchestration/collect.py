@@ -1,0 +1,176 @@
+"""MLflow records -> tidy rows -> (seeds x phases) arrays per cell of the grid, and the paper's
+own numbers (paper section 4, Figures 3-4 and Tables 1-2; SPEC section 5, "MLflow records").
+
+:func:`collect` reads every FINISHED trial run of an experiment into one row per test phase
+(``COLUMNS``); :func:`cells` groups the rows into one :class:`Cell` per (protocol, team size,
+learner, opponent Pr). ``paper_reference.yaml`` holds the paper's table values and the shape of
+its test phase. Labels: a learner of a reading shown beside another is ``"learner [reading]"``
+(:func:`side_by_side`, :func:`method`).
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import yaml
+
+from orchestration.tracking import check_tracking_uri, quiet_mlflow_logs, run_behaviour
+
+REFERENCE = Path(__file__).with_name("paper_reference.yaml")
+PAPER_PRS = (0.0, 0.25, 0.5, 0.75, 1.0)
+LEARNER_ORDER = ("cmac_model", "cmac_q", "pipe", "random")
+FACT_TEAMS = ("still", "forward")  # scripted teams that measure simulator facts, not learners
+COLUMNS = ("learner", "opponent_pr", "team_size", "protocol", "seed", "games", "goals_for", "goals_against", "points",
+           "reading", "train_goals_for_mean", "run_id")
+
+
+def collect(tracking_uri: str, experiment: str) -> list[dict]:
+    """Tidy rows (dicts with COLUMNS) of every test phase of every FINISHED trial run."""
+    from mlflow.tracking import MlflowClient
+
+    quiet_mlflow_logs()
+    check_tracking_uri(tracking_uri)
+    if tracking_uri.startswith("sqlite:///") and not Path(tracking_uri[len("sqlite:///"):]).exists():
+        raise ValueError(f"mlflow.tracking_uri: {tracking_uri!r} has no MLflow store yet (run a sweep first)")
+    client = MlflowClient(tracking_uri)
+    exp = client.get_experiment_by_name(experiment)
+    if exp is None:
+        raise ValueError(f"mlflow.experiment: {experiment!r} does not exist in {tracking_uri}")
+    runs, token = [], None
+    while True:
+        page = client.search_runs([exp.experiment_id], "tags.kind = 'trial' and attributes.status = 'FINISHED'",
+                                  max_results=1000, page_token=token)
+        runs.extend(page)
+        token = page.token
+        if not token:
+            break
+    # one run per cell and seed: a trial rerun under a newer BEHAVIOUR has two finished runs,
+    # and so has a cell run with two configurations the tags do not tell apart; the newest counts
+    newest: dict[tuple, object] = {}
+    others = 0
+    for r in sorted(runs, key=lambda r: (run_behaviour(r), r.info.start_time)):
+        t = r.data.tags
+        key = tuple(t.get(k, "") for k in ("protocol", "team_size", "learner", "opponent_pr", "reading", "seed"))
+        if key in newest and newest[key].data.tags.get("trial_key") != t.get("trial_key") \
+                and run_behaviour(newest[key]) == run_behaviour(r):
+            others += 1
+        newest[key] = r
+    if others:
+        print(f"warning: {others} finished trial run(s) share protocol, team, learner, opponent, reading and "
+              f"seed with a later run of another configuration; only the later counts (compare configurations "
+              f"as readings or in separate experiments)", file=sys.stderr)
+    rows = []
+    for r in newest.values():
+        tags = r.data.tags
+        shape = phase_shape(r.data.params)
+        hist = {name: {int(m.step): m.value for m in client.get_metric_history(r.info.run_id, name)}
+                for name in ("test_points", "test_goals_for", "test_goals_against")}
+        for games in sorted(hist["test_points"]):
+            rows.append({"learner": tags["learner"], "opponent_pr": float(tags["opponent_pr"]),
+                         "team_size": int(tags["team_size"]), "protocol": tags.get("protocol", "?"),
+                         "seed": int(tags["seed"]), "games": games,
+                         "goals_for": int(hist["test_goals_for"][games]),
+                         "goals_against": int(hist["test_goals_against"][games]),
+                         "points": int(hist["test_points"][games]), "reading": tags.get("reading", "default"),
+                         "behaviour": run_behaviour(r), **shape,
+                         "train_goals_for_mean": r.data.metrics.get("train_goals_for_mean", float("nan")),
+                         "run_id": r.info.run_id})
+    if not rows:
+        raise ValueError(f"mlflow.experiment: {experiment!r} has no finished trials in {tracking_uri}")
+    rows.sort(key=lambda x: tuple(x[c] for c in COLUMNS))
+    return rows
+
+
+def phase_shape(params: dict) -> dict:
+    """``test_games`` per test phase and ``game_steps`` per game of a trial run, from its
+    params (None where the run does not have them)."""
+    def number(key):
+        value = params.get(key)
+        return None if value in (None, "None", "null", "") else int(float(value))
+
+    steps = number("protocol.t_end")
+    return {"test_games": number("protocol.test_games"),
+            "game_steps": steps if steps is not None else number("sim.t_end")}
+
+
+@dataclass
+class Cell:
+    """One (protocol, team size, learner, opponent Pr) cell of the grid."""
+
+    games: np.ndarray  # int (phases,)
+    points: np.ndarray  # float (seeds, phases)
+    goals_for: np.ndarray
+    goals_against: np.ndarray
+    seeds: list
+    shape: Optional[tuple] = None  # (test games per phase, steps per game) if all rows agree
+    test_games: Optional[np.ndarray] = None  # float (seeds,): each seed's run's test games per phase, NaN unknown
+
+    @property
+    def n(self) -> int:
+        return len(self.seeds)
+
+
+def cells(rows: list[dict]) -> dict[tuple, Cell]:
+    """Group rows by (protocol, team_size, learner, opponent_pr); seeds x phases matrices over
+    the phases every seed of the cell has, and each seed's test games per phase (its run's
+    recorded ``protocol.test_games``)."""
+    by: dict[tuple, dict[int, dict[int, dict]]] = defaultdict(lambda: defaultdict(dict))
+    for r in rows:
+        by[(r["protocol"], r["team_size"], r["learner"], r["opponent_pr"])][r["seed"]][r["games"]] = r
+    out = {}
+    for key, seeds in by.items():
+        common = sorted(set.intersection(*(set(p) for p in seeds.values())))
+        order = sorted(seeds)
+        mat = {c: np.array([[seeds[s][g][c] for g in common] for s in order], np.float64)
+               for c in ("points", "goals_for", "goals_against")}
+        shapes = {(r.get("test_games"), r.get("game_steps")) for phases in seeds.values() for r in phases.values()}
+        shape = shapes.pop() if len(shapes) == 1 else None
+        test_games = np.array([_or_nan(next(iter(seeds[s].values())).get("test_games")) for s in order])
+        out[key] = Cell(np.array(common), mat["points"], mat["goals_for"], mat["goals_against"], order,
+                        shape if shape is not None and None not in shape else None, test_games)
+    return out
+
+
+def _or_nan(value) -> float:
+    return float("nan") if value is None else float(value)
+
+
+@functools.lru_cache(maxsize=1)
+def _reference_file() -> dict:
+    with open(REFERENCE) as f:
+        return yaml.safe_load(f)
+
+
+def load_reference() -> dict:
+    ref = _reference_file()
+    return {int(ts): {ln: {float(pr): v for pr, v in d.items()} for ln, d in t.items()} for ts, t in ref["tables"].items()}
+
+
+def paper_test_phase() -> dict:
+    """The shape of the paper's test phase: ``test_games`` per phase, ``game_steps`` per game."""
+    return dict(_reference_file()["test_phase"])
+
+
+def side_by_side(rows: list[dict], readings: list[str]) -> list[dict]:
+    """The rows of ``readings``; with more than one, every learner of a reading after the first
+    is labelled ``"learner [reading]"`` so that figures draw it as its own line and tables as
+    its own rows (its baseline: ``"random [reading]"`` if that reading ran one, else ``random``)."""
+    out = []
+    for r in rows:
+        if r["reading"] not in readings:
+            continue
+        if len(readings) > 1 and r["reading"] != readings[0]:
+            r = dict(r, learner=f"{r['learner']} [{r['reading']}]")
+        out.append(r)
+    return out
+
+
+def method(label: str) -> str:
+    """The learner of a (possibly reading-labelled) row: ``"cmac_model [polar]"`` -> ``"cmac_model"``."""
+    return label.split(" [", 1)[0]
