@@ -54,10 +54,16 @@ def table(rows: list[dict], seed: int = 0, n_boot: int = 1000) -> tuple[list[dic
 
     ``rows``: :func:`orchestration.collect.collect`'s (``test_games``: the run's test games per
     phase). Intervals: :mod:`orchestration.statistics`, ``n_boot`` resamples, seeded by
-    ``(seed, "points" | "F1", team size, reading, opponent Pr)``."""
+    ``(seed, "points" | "F1", team size, reading, opponent Pr)``. Raises ValueError (one line)
+    if a reading's runs are of more than one protocol (a row compares readings, not protocols)."""
     by_reading: dict[tuple[int, str], list[dict]] = defaultdict(list)
     for r in rows:
         by_reading[(r["team_size"], r["reading"])].append(r)
+    for (ts, reading), group in by_reading.items():
+        protocols = sorted({r["protocol"] for r in group})
+        if len(protocols) > 1:
+            raise ValueError(f"mlflow.experiment: reading {reading!r} ({ts} player(s)) has runs of protocols "
+                             f"{', '.join(protocols)}; the fidelity table needs one (one experiment per protocol)")
     out, curves = [], {}
     for ts, reading in sorted(by_reading, key=lambda x: (x[0], x[1] != "default", x[1])):
         group = by_reading[(ts, reading)]

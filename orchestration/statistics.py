@@ -36,8 +36,9 @@ Seed = Union[int, Sequence[Union[int, float, str]]]
 
 
 def generator(seed: Seed) -> np.random.Generator:
-    """A NumPy generator from ``seed``: an int, or a sequence of ints and labels (a label's
-    entropy: the CRC-32 of its ``str``; so ``1`` and ``"1"`` are the same label, ``1.0`` another)."""
+    """A NumPy generator from ``seed``: an int, or a sequence of ints and labels (entropy: a
+    non-negative int as it is, anything else the CRC-32 of its ``str``, so ``1.0`` and ``"1.0"``
+    are one label and ``1`` another)."""
     if isinstance(seed, (int, np.integer)):
         return np.random.default_rng(int(seed))
     entropy = [int(x) if isinstance(x, (int, np.integer)) and int(x) >= 0 else zlib.crc32(str(x).encode())

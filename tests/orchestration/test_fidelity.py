@@ -5,8 +5,14 @@ import re
 import shlex
 from pathlib import Path
 
+import pytest
+from omegaconf import OmegaConf
+
 from orchestration.config import compose, validate
-from orchestration.fidelity import BASELINE, table, write
+from orchestration.fidelity import BASELINE, run_fidelity, table, write
+from orchestration.identity import BEHAVIOUR, trial_key
+from orchestration.tracking import Tracker
+from orchestration.trial import points
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -56,6 +62,64 @@ def test_three_player_rows_are_their_own_and_stay_off_the_figure():
     assert [r["reading"] for r in out] == ["default", "default [3 players]"]
     assert out[1]["cmac_opp1_points"].startswith("2.00") and out[0]["cmac_opp1_points"].startswith("1.00")
     assert list(curves) == ["default"]  # no random rows here: no baseline line
+
+
+def track(uri, overrides, finals, first_seed=0):
+    """Trial runs written by the project's MLflow writer (as a sweep writes them: params,
+    tags, metrics, record): one per seed from ``first_seed``, each with one test phase after 4
+    training games scoring ``finals[i]`` = (goals for, goals against)."""
+    cfg = compose([f"mlflow.tracking_uri={uri}", "mlflow.experiment=fid", *overrides])
+    validate(cfg)
+    tracker = Tracker(uri, "fid")
+    parent = tracker.parent_run(cfg)
+    for seed, (gf, ga) in enumerate(finals, first_seed):
+        key = trial_key(cfg, seed)
+        run = tracker.start_child(parent, cfg, seed, key, "attempt")
+        phase = {"games": 4, "goals_for": gf, "goals_against": ga, "points": points(gf, ga), "restarts": 0}
+        tracker.log_phase(run, phase)
+        record = {"seed": seed, "trial_key": key, "behaviour": BEHAVIOUR, "learner": cfg.learner.name,
+                  "opponent_pr": float(cfg.opponent.pr), "team_size": 1, "phases": [phase],
+                  "train": {"goals_for": [0] * 4, "goals_against": [0] * 4}, "restarts": 0, "wall_s": 0.0}
+        tracker.finish_child(run, parent, record, OmegaConf.to_container(cfg, resolve=True))
+    tracker.end_run(parent, "FINISHED")
+
+
+def test_facts_are_per_test_game_of_each_runs_own_protocol(mlflow_uri, tmp_path):
+    """Issue 16: ``stage=fidelity`` without ``protocol=`` (the command line's protocol: paper, 20
+    test games) over runs of the smoke (2 test games) and quick (10) protocols divides each
+    run's goals by its own recorded ``protocol.test_games``."""
+    smoke = ["protocol=smoke", "opponent.pr=0"]
+    track(mlflow_uri, [*smoke, "learner=still"], [(0, 60)])  # 30 a game
+    track(mlflow_uri, [*smoke, "learner=still", "protocol.test_games=4"], [(0, 64)], first_seed=1)  # 16 a game
+    track(mlflow_uri, [*smoke, "learner=random"], [(0, 10), (0, 6)])  # 5 and 3 a game
+    track(mlflow_uri, [*smoke, "learner=forward"], [(0, 1), (0, 0)])  # 0.5 and 0
+    quick = ["protocol=quick", "opponent.pr=0", "reading=sim_swept"]
+    track(mlflow_uri, [*quick, "learner=still"], [(0, 100), (0, 120)])  # 10 and 12 a game
+    cfg = compose([f"mlflow.tracking_uri={mlflow_uri}", "mlflow.experiment=fid", "stage=fidelity",
+                   f"report.dir={tmp_path}/fid", "report.bootstrap=100"])
+    assert cfg.protocol.test_games == 20  # what the table divided by before
+    folder = run_fidelity(cfg)
+    by = {r["reading"]: r for r in table_rows(folder / "fidelity_table.md")}
+    assert by["default"]["good_vs_still"] == "23.0"  # (30 + 16) / 2
+    assert by["default"]["good_vs_random"] == "4.0" and by["default"]["good_vs_forward"] == "0.2"  # 0.25 -> 0.2
+    assert by["sim_swept"]["good_vs_still"] == "11.0"
+
+
+def test_a_reading_under_two_protocols_is_one_clear_error(mlflow_uri, tmp_path):
+    track(mlflow_uri, ["protocol=smoke", "opponent.pr=0", "learner=still"], [(0, 60)])
+    track(mlflow_uri, ["protocol=quick", "opponent.pr=0", "learner=still"], [(0, 60)])
+    cfg = compose([f"mlflow.tracking_uri={mlflow_uri}", "mlflow.experiment=fid", "stage=fidelity",
+                   f"report.dir={tmp_path}/fid"])
+    with pytest.raises(ValueError, match=r"reading 'default' \(1 player\(s\)\) has runs of protocols quick, smoke"):
+        run_fidelity(cfg)
+    assert not (tmp_path / "fid").exists()
+
+
+def table_rows(md: Path) -> list[dict]:
+    """The rows of a markdown table (the lines starting with "|", after the header's two)."""
+    lines = [ln for ln in md.read_text().splitlines() if ln.startswith("|")]
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    return [dict(zip(head, (c.strip() for c in ln.strip("|").split("|")))) for ln in lines[2:]]
 
 
 def study_jobs(script: Path) -> list[list[str]]:

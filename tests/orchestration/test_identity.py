@@ -1,0 +1,65 @@
+"""The trial's identity (orchestration.identity) and the light modules: the MLflow writer, the
+farm's driver, the report and the fidelity table import neither numba nor any learner or
+simulator module; tracking and replay import each other in one direction only."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from orchestration import identity, trial
+from orchestration.config import compose
+
+REPO = Path(__file__).resolve().parents[2]
+LIGHT = ("orchestration.identity", "orchestration.tracking", "orchestration.statistics", "orchestration.collect",
+         "orchestration.tables", "orchestration.figures", "orchestration.report", "orchestration.fidelity",
+         "orchestration.farm", "orchestration.inbox")
+HEAVY = ("numba", "soccer", "learners", "orchestration.trial", "orchestration.replay")
+
+
+def imported_after(modules: tuple[str, ...]) -> set[str]:
+    """The top-level packages and orchestration modules a fresh interpreter has loaded after
+    importing ``modules``."""
+    code = (f"import sys\nimport {', '.join(modules)}\n"
+            "print('\\n'.join(sorted(sys.modules)))")
+    res = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120, check=True)
+    return set(res.stdout.split())
+
+
+def test_the_stage_and_tracking_modules_are_light():
+    loaded = imported_after(LIGHT)
+    assert not {m for m in HEAVY if m in loaded}, sorted(m for m in HEAVY if m in loaded)
+
+
+@pytest.mark.parametrize("module", LIGHT)
+def test_each_light_module_alone(module):
+    loaded = imported_after((module,))
+    assert "numba" not in loaded and "learners" not in loaded and "soccer" not in loaded
+
+
+def test_tracking_does_not_import_replay_and_replay_uses_its_names():
+    assert "orchestration.replay" not in imported_after(("orchestration.tracking",))
+    from orchestration import replay, tracking
+
+    assert replay.policy_artifact is tracking.policy_artifact
+    assert tracking.policy_artifact(None) == "policy_final.npz" and tracking.policy_artifact(40) == "policy_phase_00040.npz"
+
+
+def test_trial_reexports_the_identity():
+    assert trial.BEHAVIOUR is identity.BEHAVIOUR and trial.trial_key is identity.trial_key
+    assert trial.trial_config is identity.trial_config
+
+
+def test_the_key_is_the_result_determining_config_and_the_seed():
+    base = compose(["protocol=smoke"])
+    key = identity.trial_key(base, 0)
+    assert len(key) == 16 and int(key, 16) >= 0
+    assert identity.trial_key(compose(["protocol=smoke"]), 0) == key  # the same configuration: the same key
+    assert identity.trial_key(base, 1) != key
+    assert identity.trial_key(compose(["protocol=smoke", "opponent.pr=0.5"]), 0) != key
+    assert identity.trial_key(compose(["protocol=smoke", "sim.goal_width=0.6"]), 0) != key
+    # where results go and how the stage runs are not part of a trial
+    for other in ("mlflow.experiment=elsewhere", "stage=report", "ray.num_cpus=1", "report.seed=3", "seeds=9"):
+        assert identity.trial_key(compose(["protocol=smoke", other]), 0) == key, other
+    assert set(identity.trial_config(base)) == {"sim", "learner", "opponent", "team", "protocol"}

@@ -1,0 +1,110 @@
+"""orchestration.statistics: the estimators over (seeds x phases) arrays, against oracles
+computed by hand (constant samples, a two-seed bootstrap enumerated, separated samples)."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from orchestration import statistics as stats
+
+
+def floats(triple):
+    return tuple(float(x) for x in triple)
+
+
+def test_seed_mean_is_the_mean_over_rows():
+    values = np.array([[0, 2, 1], [2, 2, 0], [1, 2, 2.0]])
+    np.testing.assert_array_equal(stats.seed_mean(values), [1.0, 2.0, 1.0])
+    assert float(stats.seed_mean([1, 2])) == 1.5
+    with pytest.raises(ValueError, match="no seeds"):
+        stats.seed_mean(np.zeros((0, 3)))
+
+
+def test_a_constant_sample_has_a_zero_width_interval():
+    mean, lo, hi = stats.interval(np.full((5, 3), 1.5), 0, 200)
+    for x in (mean, lo, hi):
+        np.testing.assert_array_equal(x, [1.5, 1.5, 1.5])
+    d = stats.difference_interval(np.full(4, 2.0), np.full(3, 0.5), 0, 200)
+    assert floats(d) == (1.5, 1.5, 1.5) and stats.direction(*floats(d)[1:]) == 1
+    assert floats(stats.interval([7.0], 0, 50)) == (7.0, 7.0, 7.0)  # one seed: nothing to resample
+
+
+def test_two_seeds_bootstrap_distribution_is_the_enumerated_one():
+    """Seeds [0, 4]: a resample of two is (0,0), (0,4), (4,0) or (4,4), each 1/4, so the
+    resampled mean is 0, 2 or 4 with probabilities 1/4, 1/2, 1/4."""
+    values = np.array([0.0, 4.0])
+    exact: dict[float, float] = {}
+    for pick in itertools.product(range(2), repeat=2):
+        m = float(values[list(pick)].mean())
+        exact[m] = exact.get(m, 0.0) + 0.25
+    assert exact == {0.0: 0.25, 2.0: 0.5, 4.0: 0.25}
+    boots = stats.bootstrap_means(values, 0, 4000)
+    assert boots.shape == (4000,) and set(np.unique(boots)) == set(exact)
+    for m, p in exact.items():
+        assert abs(np.mean(boots == m) - p) < 0.03  # 4000 draws: a frequency's sd is below 0.008
+    # 95%: the 2.5% and 97.5% quantiles lie in the end atoms (25% each): [0, 4]
+    assert floats(stats.interval(values, 0, 4000)) == (2.0, 0.0, 4.0)
+    # 40%: the 30% and 70% quantiles lie in the middle atom (from 25% to 75%): [2, 2]
+    assert floats(stats.interval(values, 0, 4000, level=0.4)) == (2.0, 2.0, 2.0)
+
+
+def test_seeds_are_resampled_as_whole_rows():
+    values = np.array([[0.0, 0.0, 1.0], [4.0, 8.0, 1.0]])  # phase 2 = 2 x phase 1; phase 3 constant
+    boots = stats.bootstrap_means(values, 3, 500)
+    assert boots.shape == (500, 3)
+    np.testing.assert_array_equal(boots[:, 1], 2 * boots[:, 0])  # a resampled seed brings all its phases
+    np.testing.assert_array_equal(boots[:, 2], 1.0)
+    mean, lo, hi = stats.interval(values, 3, 4000)
+    np.testing.assert_array_equal(lo, [0.0, 0.0, 1.0])
+    np.testing.assert_array_equal(hi, [4.0, 8.0, 1.0])
+
+
+def test_the_same_seed_gives_the_same_interval_whatever_was_drawn_before():
+    values = np.arange(12.0).reshape(4, 3) ** 1.5
+    name = (7, "band", "paper", 1, "cmac_model", 1.0)
+    first = stats.interval(values, name, 300)
+    stats.interval(values, 7, 300)  # other estimates in between draw from their own streams
+    stats.bootstrap_means(values, 8, 1000)
+    again = stats.interval(values, name, 300)
+    for a, b in zip(first, again):
+        np.testing.assert_array_equal(a, b)
+    boots = stats.bootstrap_means(values, name, 300)
+    assert not np.array_equal(boots, stats.bootstrap_means(values, (7, "band", "paper", 1, "cmac_model", 0.5), 300))
+    assert not np.array_equal(stats.bootstrap_means(values, 1, 300), stats.bootstrap_means(values, 2, 300))
+    # labels of any kind (negative ints, strings) make a seed; the tuple (7,) is the int 7's stream
+    np.testing.assert_array_equal(stats.bootstrap_means(values, (-3, "x"), 10), stats.bootstrap_means(values, (-3, "x"), 10))
+    np.testing.assert_array_equal(stats.bootstrap_means(values, (7,), 10), stats.bootstrap_means(values, 7, 10))
+
+
+def test_difference_of_means_of_well_separated_samples():
+    """Every resampled mean of [10, 11, 12] lies in [10, 12], of [0, 1, 2] in [0, 2]: the
+    difference's interval lies in [8, 12] and above 0."""
+    a, b = np.array([10.0, 11.0, 12.0]), np.array([0.0, 1.0, 2.0])
+    d, lo, hi = floats(stats.difference_interval(a, b, 0, 2000))
+    assert d == 10.0 and 8.0 <= lo < d < hi <= 12.0 and stats.direction(lo, hi) == 1
+    d, lo, hi = floats(stats.difference_interval(b, a, 0, 2000))
+    assert d == -10.0 and -12.0 <= lo < d < hi <= -8.0 and stats.direction(lo, hi) == -1
+    d, lo, hi = floats(stats.difference_interval(b, b.copy(), 0, 2000))  # one sample twice: no direction
+    assert d == 0.0 and lo < 0 < hi and stats.direction(lo, hi) == 0
+    # one seed each: the difference itself
+    assert floats(stats.difference_interval([3.0], [1.0], 0, 100)) == (2.0, 2.0, 2.0)
+
+
+def test_the_interval_always_holds_its_mean():
+    """The one clamping rule: a right-skewed sample's bootstrap puts 55% of its mass below the
+    mean, so its 49% and 51% quantiles (a 2% interval) both lie below the mean; the interval's
+    top end is then the mean itself, its bottom end the quantile."""
+    values = np.array([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 200.0])
+    boots = stats.bootstrap_means(values, 0, 4000)
+    raw_lo, raw_hi = np.quantile(boots, [0.49, 0.51])
+    assert raw_lo <= raw_hi < values.mean()
+    mean, lo, hi = floats(stats.interval(values, 0, 4000, level=0.02))
+    assert (mean, lo, hi) == (values.mean(), raw_lo, values.mean())
+    for level in (0.5, 0.9, 0.95, 0.99):  # and at every level: lo <= mean <= hi
+        m, lo, hi = stats.interval(values, 1, 500, level)
+        assert lo <= m <= hi
+
+
+def test_direction():
+    assert [stats.direction(*x) for x in ((0.1, 2), (-2, -0.1), (0, 1), (-1, 0), (0, 0))] == [1, -1, 0, 0, 0]
