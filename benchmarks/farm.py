@@ -74,7 +74,7 @@ SEEDS = 10
 QUICK_SEEDS = 2
 BASE = ["protocol=paper", "learner=cmac_model", "team.size=1", f"seeds={SEEDS}"]
 QUICK_BASE = ["protocol=smoke", "learner=cmac_model", "team.size=1", "protocol.t_end=100",
-              "protocol.learners.cmac_model.train_games=2", "protocol.learners.cmac_model.test_every=1",
+              "protocol.schedules.default.train_games=2", "protocol.schedules.default.test_every=1",
               f"seeds={QUICK_SEEDS}"]
 
 

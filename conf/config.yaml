@@ -11,6 +11,7 @@ defaults:
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
   - override hydra/launcher: farm
+  - override hydra/sweeper: farm
 
 stage: run                 # run | report | replay | fidelity
 seeds: ${protocol.seeds}   # trials per configuration (paper: 20)

@@ -1,34 +1,121 @@
-"""Learners that share one policy across a team (paper sections 3 and 4).
+"""The registry of learners and scripted teams (paper sections 3 and 4; SPEC sections 2 and 5).
 
-``LEARNERS`` maps the ``learner.name`` key to its class; :func:`make_learner` builds one.
+Adding a learner takes three places: its module (the :class:`~learners.base.Learner` subclass,
+its settings schema ``Conf`` and its compiled kernel), its ``conf/learner/<name>.yaml``, and
+one :data:`LEARNERS` entry here. Everything else derives from the entry: the command line's
+``learner`` choices and settings checks, each protocol's schedule (an entry names the schedule
+``protocol.schedules.<schedule>`` it trains and tests by; ``default`` unless it needs its own),
+the report's order and roles (:func:`order`, :func:`scripted`, :func:`fact_teams`,
+:func:`baselines`) and the tests' matrices over learners.
 """
 
 from __future__ import annotations
 
+from collections.abc import Collection
+from dataclasses import dataclass
 from importlib import import_module
 
-import soccer  # noqa: F401  (configures numba's kernel cache before any learner kernel compiles)
+import soccer  # noqa: F401  (chooses where the compiled kernels are cached before any learner kernel compiles)
 
-LEARNERS = {
-    "cmac_model": "learners.cmac_model:CMACModel",
-    "cmac_q": "learners.cmac_q:CMACQ",
-    "pipe": "learners.pipe:PIPE",
-    "random": "learners.scripted:RandomTeam",
-    "still": "learners.scripted:StillTeam",
-    "forward": "learners.scripted:ForwardTeam",
+KINDS = ("learner", "baseline", "facts")
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One ``learner=<name>`` option.
+
+    ``path``: ``"module:Class"`` of its Learner subclass. ``kind``: ``learner`` (learns; a method
+    of the paper), ``baseline`` (scripted; the line every learner must beat, shown beside them)
+    or ``facts`` (scripted; measures the simulator facts of SPEC 1.1, not shown as a learner).
+    ``schedule``: the key of ``protocol.schedules`` giving its training games and test interval.
+    """
+
+    path: str
+    kind: str = "learner"
+    schedule: str = "default"
+
+    @property
+    def scripted(self) -> bool:
+        """Never learns: takes a reading's ``sim.*`` keys and ignores its ``learner.*`` keys."""
+        return self.kind != "learner"
+
+
+#: ``learner.name`` -> its entry, in the report's order
+LEARNERS: dict[str, Entry] = {
+    "cmac_model": Entry("learners.cmac_model:CMACModel"),                 # paper: 200 games, test every 10
+    "cmac_q": Entry("learners.cmac_q:CMACQ", schedule="cmac_q"),          # paper: 200 games, test every 20
+    "pipe": Entry("learners.pipe:PIPE", schedule="pipe"),                 # paper: 1000 games, test every 50
+    "random": Entry("learners.scripted:RandomTeam", "baseline"),          # the CMAC model's schedule
+    "still": Entry("learners.scripted:StillTeam", "facts", "facts"),
+    "forward": Entry("learners.scripted:ForwardTeam", "facts", "facts"),
 }
 
 
-def learner_class(name: str):
+def names(*kinds: str) -> tuple[str, ...]:
+    """The registered names (of the given kinds; all if none), in registry order."""
+    return tuple(n for n, e in LEARNERS.items() if not kinds or e.kind in kinds)
+
+
+def order() -> tuple[str, ...]:
+    """The learners and baselines in the report's order (its figures' lines, its tables' rows)."""
+    return names("learner", "baseline")
+
+
+def scripted() -> tuple[str, ...]:
+    """The scripted teams (baselines and fact teams)."""
+    return names("baseline", "facts")
+
+
+def baselines() -> tuple[str, ...]:
+    """The scripted baselines every learning claim must beat (``random``)."""
+    return names("baseline")
+
+
+def fact_teams() -> tuple[str, ...]:
+    """The scripted teams that measure simulator facts, not learning."""
+    return names("facts")
+
+
+def entry(name: str) -> Entry:
+    """The entry of ``name``; ValueError (one line) for an unknown one."""
     if name not in LEARNERS:
         raise ValueError(f"learner: {name!r} is not allowed (allowed: {' | '.join(LEARNERS)})")
-    module, cls = LEARNERS[name].split(":")
+    return LEARNERS[name]
+
+
+def learner_class(name: str):
+    """The Learner subclass of ``name``."""
+    module, cls = entry(name).path.split(":")
     try:
         return getattr(import_module(module), cls)
     except (ImportError, AttributeError) as exc:
-        raise ValueError(f"learner: {name!r} is not available yet ({exc})") from None
+        raise ValueError(f"learner: {name!r} is not available ({exc})") from None
+
+
+def settings(cfg, reading: str | None = None, reading_keys: Collection[str] | None = None):
+    """``cfg`` (``learner.*``) as the typed settings object of the learner ``cfg.name``, every key,
+    type and range checked (ValueError: one line naming the key and the allowed values).
+
+    ``reading_keys``: the dotted ``learner.*`` keys that the configuration's reading (named
+    ``reading``) sets. A scripted team drops those (a reading's learner settings are not for it)
+    and, if ``reading_keys`` is None (a worker, after the driver's check), any key it lacks; for a
+    learner a key it lacks is an error, naming the reading if the reading set it."""
+    from learners.base import UnknownSetting
+
+    name = str(cfg.name)
+    schema = learner_class(name).Conf
+    ignore: Collection[str] | bool = ()
+    if entry(name).scripted:
+        ignore = True if reading_keys is None else reading_keys
+    try:
+        return schema.typed(cfg, ignore=ignore)
+    except UnknownSetting as exc:
+        if reading_keys and exc.key in reading_keys:
+            raise UnknownSetting(exc.key, name, exc.allowed, f" (set by reading {reading!r})") from None
+        raise
 
 
 def make_learner(cfg, match, side, rng, train_games):
-    """The learner named ``cfg.name`` for ``match``'s team size, playing ``side`` (0 west)."""
-    return learner_class(cfg.name)(cfg, match, side, rng, train_games)
+    """The learner named ``cfg.name`` (its ``learner.*`` settings) for ``match``'s team size,
+    playing ``side`` (0 west)."""
+    return learner_class(cfg.name)(settings(cfg), match, side, rng, train_games)

@@ -11,12 +11,15 @@ The compiled parts are in :mod:`learners._cmac`; this class owns the arrays.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+from typing import Any
+
 import numpy as np
-from omegaconf import DictConfig
 
 from learners import _cmac as CK
-from learners.base import Learner, per_team
-from learners.cmac import make_filters
+from learners.base import (Learner, LearnerConf, Rule, by_team_size, choice, flag, integer, number,
+                           per_team, setting)
+from learners.cmac import DESIGNS, make_filters
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
 from soccer.sim import Match
@@ -35,21 +38,49 @@ READINGS = {
 RESTART_RULES = ("recent", "window")
 
 
-def reading_code(cfg: DictConfig, key: str) -> int:
-    value = str(cfg[key])
-    if value not in READINGS[key]:
-        raise ValueError(f"learner.{key}: {value!r} is not allowed (allowed: {' | '.join(READINGS[key])})")
-    return READINGS[key].index(value)
+@dataclass
+class RestartConf:
+    """``learner.restart.*``: the multiple-restarts rule."""
+
+    enabled: bool = flag()
+    every: int = integer(1)
+    no_goal_games: int = integer(1)
+    rule: str = choice(*RESTART_RULES)
+
+
+@dataclass
+class CMACModelConf(LearnerConf):
+    """``learner=cmac_model``: the schema of ``conf/learner/cmac_model.yaml`` (the values)."""
+
+    gamma: float = number(0, 1)
+    n_c: int = integer(2)
+    epsilon: float = number(0, lo_open=True)
+    u_max: int = integer(1)
+    p_max: float = number(0, 1)
+    z_alpha: float = number(0)
+    non_pessimistic: Any = by_team_size(flag())
+    restart: RestartConf = field(default_factory=RestartConf)
+    ties: str = choice(*READINGS["ties"])
+    combine: str = choice(*READINGS["combine"])
+    v_untried: str = choice(*READINGS["v_untried"])
+    goal: str = choice(*READINGS["goal"])
+    last_step: str = choice(*READINGS["last_step"])
+    q_init: float = number()
+    filters: Any = setting(Rule(" | ".join(DESIGNS)))  # checked by make_filters (validate)
+
+    def validate(self) -> None:
+        make_filters(1, self.n_c, self.filters)  # its one-line error for learner.filters
 
 
 class CMACModel(Learner):
     name = "cmac_model"
+    Conf = CMACModelConf
 
-    def __init__(self, cfg: DictConfig, match: Match, side: int, rng: np.random.Generator,
-                 train_games: int):
+    def __init__(self, cfg, match: Match, side: int, rng: np.random.Generator, train_games: int):
         super().__init__(cfg, match, side, rng, train_games)
+        cfg = self.cfg
         ts = match.team_size
-        self.filters = make_filters(ts, int(cfg.n_c), str(cfg.filters))
+        self.filters = make_filters(ts, cfg.n_c, cfg.filters)
         self.q_init = float(cfg.q_init)
         z = self.filters.z
         C = self.filters.max_cells + 1  # + the terminal cell of goal transitions
@@ -64,7 +95,7 @@ class CMACModel(Learner):
         # readings the paper leaves open (issue 9): each value's index in READINGS is its code
         for key, index in (("ties", CK.LP_TIES), ("combine", CK.LP_COMBINE), ("v_untried", CK.LP_V_UNTRIED),
                            ("goal", CK.LP_GOAL), ("last_step", CK.LP_LAST)):
-            self.lp[index] = reading_code(cfg, key)
+            self.lp[index] = READINGS[key].index(getattr(cfg, key))
         self.Q = np.zeros((z, C, A))
         self.V = np.zeros((z, C))
         self._init_values()
@@ -83,13 +114,10 @@ class CMACModel(Learner):
         self.lst, self.wil = CK.new_caches(self.n_ia)  # the sweep's caches of the model
         self.updates = 0
         self.history: list[tuple[int, int]] = []  # (goals for, against) of each training game
-        self.restart_every = int(cfg.restart.every)
-        self.restart_window = int(cfg.restart.no_goal_games)
-        self.restart_enabled = bool(cfg.restart.enabled)
-        self.restart_rule = str(cfg.restart.rule)
-        if self.restart_rule not in RESTART_RULES:
-            raise ValueError(f"learner.restart.rule: {self.restart_rule!r} is not allowed "
-                             f"(allowed: {' | '.join(RESTART_RULES)})")
+        self.restart_every = cfg.restart.every
+        self.restart_window = cfg.restart.no_goal_games
+        self.restart_enabled = cfg.restart.enabled
+        self.restart_rule = cfg.restart.rule
 
     def _init_values(self) -> None:
         """Q = V = q_init (the paper: 0) in every cell but the terminal one (V = 0 there).
@@ -98,17 +126,6 @@ class CMACModel(Learner):
         self.V.fill(self.q_init)
         self.Q[:, -1, :] = 0.0
         self.V[:, -1] = 0.0
-
-    @classmethod
-    def check_config(cls, cfg: DictConfig) -> None:
-        for key in READINGS:
-            reading_code(cfg, key)
-        make_filters(1, int(cfg.n_c), str(cfg.filters))  # its one-line errors for learner.n_c / .filters
-        if not isinstance(cfg.q_init, (int, float)) or isinstance(cfg.q_init, bool):
-            raise ValueError(f"learner.q_init: {cfg.q_init!r} is not allowed (allowed: a number)")
-        if str(cfg.restart.rule) not in RESTART_RULES:
-            raise ValueError(f"learner.restart.rule: {cfg.restart.rule!r} is not allowed "
-                             f"(allowed: {' | '.join(RESTART_RULES)})")
 
     # model arrays in the order the kernels take them
     def _model(self):

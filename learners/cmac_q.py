@@ -20,11 +20,13 @@ traces and the episode ends are documented in :mod:`learners._cmac_q`, whose com
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
-from omegaconf import DictConfig
 
 from learners import _cmac_q as QK
-from learners.base import Learner, per_team
+from learners.base import Learner, LearnerConf, by_team_size, choice, integer, number, per_team
 from learners.cmac import make_filters
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
@@ -41,6 +43,24 @@ def p_max_schedule(game: int, train_games: int, start: float, end: float) -> flo
     return float(start + (end - start) * frac)
 
 
+@dataclass
+class CMACQConf(LearnerConf):
+    """``learner=cmac_q``: the schema of ``conf/learner/cmac_q.yaml`` (the values). The YAML key
+    ``lambda`` (a Python keyword) is the field ``lambda_``."""
+
+    gamma: float = number(0, 1)
+    n_c: int = integer(2)
+    alpha_c: float = number(0, lo_open=True)
+    beta: float = number(0)
+    lambda_: Any = by_team_size(number(0, 1))
+    p_max_start: float = number(0, 1)
+    p_max_end: float = number(0, 1)
+    q_init: float = number()
+    traces: str = choice(*TRACE_MODES)
+    rescale_below: float = number(0, 1, lo_open=True, hi_open=True)
+    alpha_table: int = integer(1)
+
+
 class CMACQ(Learner):
     """CMAC-Q(lambda) team. Arrays (z filters, C = max cells, A = 4 actions, P = team size):
     ``Q``, ``alpha``, ``nupd`` float64 (z, C, A); traces ``E`` float64 (P, z, C, A),
@@ -48,25 +68,19 @@ class CMACQ(Learner):
     rates; ``tstate`` float64 (N_TS,); ``lp`` float64 (N_LP,)."""
 
     name = "cmac_q"
+    Conf = CMACQConf
 
-    def __init__(self, cfg: DictConfig, match: Match, side: int, rng: np.random.Generator,
-                 train_games: int):
+    def __init__(self, cfg, match: Match, side: int, rng: np.random.Generator, train_games: int):
         super().__init__(cfg, match, side, rng, train_games)
+        cfg = self.cfg
         ts = match.team_size
-        self.filters = make_filters(ts, int(cfg.n_c))
+        self.filters = make_filters(ts, cfg.n_c)
         z = self.filters.z
         C = self.filters.max_cells
         A = SK.N_ACTIONS
-        lam = float(per_team(cfg["lambda"], ts))
-        if not 0.0 <= lam <= 1.0:
-            raise ValueError(f"learner.lambda: {lam!r} is not allowed (allowed: a number in [0, 1])")
-        mode = str(cfg.traces)
-        if mode not in TRACE_MODES:
-            raise ValueError(f"learner.traces: {mode!r} is not allowed (allowed: {' | '.join(TRACE_MODES)})")
-        self.mode = TRACE_MODES[mode]
+        lam = float(per_team(cfg.lambda_, ts))
+        self.mode = TRACE_MODES[cfg.traces]
         rescale = float(cfg.rescale_below)
-        if not 0.0 < rescale < 1.0:
-            raise ValueError(f"learner.rescale_below: {rescale!r} is not allowed (allowed: a number in (0, 1))")
         self.lam = lam
         self.lp = np.zeros(QK.N_LP)
         self.lp[QK.LP_GAMMA] = cfg.gamma
@@ -84,7 +98,7 @@ class CMACQ(Learner):
         self.E = np.zeros((ts, z, C, A))
         self.dl = np.zeros((ts, z, C))
         self.Dl = np.zeros((ts, z))
-        self.atab = np.zeros(int(cfg.alpha_table))
+        self.atab = np.zeros(cfg.alpha_table)
         QK.alpha_table(float(cfg.alpha_c), float(cfg.beta), self.atab)
         self.tstate = np.zeros(QK.N_TS)
         self.tstate[QK.TS_PHI] = 1.0

@@ -58,14 +58,13 @@ uniforms U decide the actions).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
-from omegaconf import DictConfig
 
 from learners import _pipe as PK
-from learners.base import Learner
+from learners.base import Learner, LearnerConf, Rule, fail, integer, is_number, number, setting
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
 from soccer.sim import Match
@@ -73,8 +72,55 @@ from soccer.sim import Match
 ARITY = [int(a) for a in PK.ARITY]
 
 
-def _fail(key: str, value, allowed: str) -> None:
-    raise ValueError(f"learner.{key}: {value!r} is not allowed (allowed: {allowed})")
+@dataclass
+class RandomConstantConf:
+    """``learner.random_constant.*``: R_{d,w} and fresh constants are uniform in [low, high)."""
+
+    low: float = number()
+    high: float = number()
+
+
+@dataclass
+class EvalConf:
+    """``learner.eval.*``: the protected operators' constants (:mod:`learners._pipe`)."""
+
+    exp_clip: float = number()
+    div_eps: float = number(0)
+    log_eps: float = number(0)
+    value_bound: float = number(0, lo_open=True)
+
+
+@dataclass
+class GuardConf:
+    """``learner.guard.*``: bounds on a sampled tree."""
+
+    max_depth: int = integer(0)
+    max_nodes: int = integer(1)
+
+
+@dataclass
+class PIPEConf(LearnerConf):
+    """``learner=pipe``: the schema of ``conf/learner/pipe.yaml`` (the values)."""
+
+    population: int = integer(1)
+    p_t: float = number(0, 1)
+    epsilon: float = number(0, lo_open=True)
+    lr: float = number(0, 1, lo_open=True)
+    c_lr: float = number(0, 1, lo_open=True)
+    p_el: float = number(0, 1, hi_open=True)  # < 1: elitist learning repeats while a coin says so
+    p_m: float = number(0, 1)
+    mr: float = number(0, 1)
+    t_r: float = number(0, 1)
+    t_p: float = number(0, 1)
+    fitness_offset: Optional[float] = setting(Rule("null | a number", lambda v: v is None or is_number(v)))
+    random_constant: RandomConstantConf = field(default_factory=RandomConstantConf)
+    eval: EvalConf = field(default_factory=EvalConf)
+    guard: GuardConf = field(default_factory=GuardConf)
+
+    def validate(self) -> None:
+        rc = self.random_constant
+        if not rc.low < rc.high:
+            fail("random_constant", {"low": rc.low, "high": rc.high}, "low < high")
 
 
 @dataclass(frozen=True)
@@ -108,51 +154,24 @@ class Settings:
         return PK.op_r(self.n_inputs)
 
     @classmethod
-    def from_cfg(cls, cfg: DictConfig, n_inputs: int) -> "Settings":
-        off = cfg.fitness_offset
-        s = cls(n_inputs=int(n_inputs), population=int(cfg.population), p_t=float(cfg.p_t),
-                epsilon=float(cfg.epsilon), lr=float(cfg.lr), c_lr=float(cfg.c_lr), p_el=float(cfg.p_el),
-                p_m=float(cfg.p_m), mr=float(cfg.mr), t_r=float(cfg.t_r), t_p=float(cfg.t_p),
-                fitness_offset=None if off is None else float(off),
-                r_low=float(cfg.random_constant.low), r_high=float(cfg.random_constant.high),
-                max_depth=int(cfg.guard.max_depth), max_nodes=int(cfg.guard.max_nodes))
-        s.validate()
-        return s
-
-    def validate(self) -> None:
-        """Raise ValueError (one line naming the key) on a value PIPE cannot run with."""
-        if self.population < 1:
-            _fail("population", self.population, "an integer >= 1")
-        for key in ("p_t", "p_m", "mr", "t_r", "t_p"):
-            if not 0.0 <= getattr(self, key) <= 1.0:
-                _fail(key, getattr(self, key), "a number in [0, 1]")
-        for key in ("lr", "c_lr"):
-            if not 0.0 < getattr(self, key) <= 1.0:
-                _fail(key, getattr(self, key), "a number in (0, 1]")
-        if not 0.0 <= self.p_el < 1.0:
-            _fail("p_el", self.p_el, "a number in [0, 1)")
-        if not self.epsilon > 0.0:
-            _fail("epsilon", self.epsilon, "a number > 0")
-        if not self.r_low < self.r_high:
-            _fail("random_constant", (self.r_low, self.r_high), "low < high")
-        if self.max_depth < 0:
-            _fail("guard.max_depth", self.max_depth, "an integer >= 0")
-        if self.max_nodes < 1:
-            _fail("guard.max_nodes", self.max_nodes, "an integer >= 1")
+    def from_cfg(cls, cfg, n_inputs: int) -> "Settings":
+        """The parameters of ``cfg`` (a :class:`PIPEConf`, or a mapping typed and checked here)."""
+        c = PIPEConf.typed(cfg)
+        return cls(n_inputs=int(n_inputs), population=c.population, p_t=c.p_t, epsilon=c.epsilon, lr=c.lr,
+                   c_lr=c.c_lr, p_el=c.p_el, p_m=c.p_m, mr=c.mr, t_r=c.t_r, t_p=c.t_p,
+                   fitness_offset=c.fitness_offset, r_low=c.random_constant.low, r_high=c.random_constant.high,
+                   max_depth=c.guard.max_depth, max_nodes=c.guard.max_nodes)
 
 
-def eval_params(cfg: DictConfig) -> np.ndarray:
-    """The protected operators' constants, float64 (N_EP,) (``learner.eval.*``)."""
+def eval_params(cfg) -> np.ndarray:
+    """The protected operators' constants, float64 (N_EP,) (``learner.eval.*`` of ``cfg``, a
+    :class:`PIPEConf` or a mapping typed and checked here)."""
+    e = PIPEConf.typed(cfg).eval
     ep = np.zeros(PK.N_EP)
-    ep[PK.EP_EXP_CLIP] = cfg.eval.exp_clip
-    ep[PK.EP_DIV_EPS] = cfg.eval.div_eps
-    ep[PK.EP_LOG_EPS] = cfg.eval.log_eps
-    ep[PK.EP_BOUND] = cfg.eval.value_bound
-    if not (ep[PK.EP_BOUND] > 0 and math.isfinite(ep[PK.EP_BOUND])):
-        _fail("eval.value_bound", float(ep[PK.EP_BOUND]), "a finite number > 0")
-    for k, name in ((PK.EP_DIV_EPS, "div_eps"), (PK.EP_LOG_EPS, "log_eps")):
-        if not ep[k] >= 0:
-            _fail(f"eval.{name}", float(ep[k]), "a number >= 0")
+    ep[PK.EP_EXP_CLIP] = e.exp_clip
+    ep[PK.EP_DIV_EPS] = e.div_eps
+    ep[PK.EP_LOG_EPS] = e.log_eps
+    ep[PK.EP_BOUND] = e.value_bound
     return ep
 
 
@@ -459,12 +478,12 @@ class PIPE(Learner):
     """PIPE with one PPT per action and one shared team program per game (see module doc)."""
 
     name = "pipe"
+    Conf = PIPEConf
 
-    def __init__(self, cfg: DictConfig, match: Match, side: int, rng: np.random.Generator,
-                 train_games: int):
+    def __init__(self, cfg, match: Match, side: int, rng: np.random.Generator, train_games: int):
         super().__init__(cfg, match, side, rng, train_games)
-        self.settings = Settings.from_cfg(cfg, SK.obs_dim(match.team_size))
-        self.ep = eval_params(cfg)
+        self.settings = Settings.from_cfg(self.cfg, SK.obs_dim(match.team_size))
+        self.ep = eval_params(self.cfg)
         self.reset()
 
     # ---- state -------------------------------------------------------------------------------

@@ -9,7 +9,7 @@ loop.
 
 from __future__ import annotations
 
-from learners.base import Learner
+from learners.base import Learner, LearnerConf
 from soccer.opponents import Opponent, Scripted, forward, still
 
 
@@ -17,6 +17,9 @@ class ScriptedTeam(Learner):
     """A team playing the scripted policy ``team()``; training games learn nothing."""
 
     team = staticmethod(lambda: Opponent(1.0))
+    #: scripted teams have no settings but ``name``; the registry lets them ignore a reading's
+    #: ``learner.*`` keys (they take its ``sim.*`` keys)
+    Conf = LearnerConf
 
     def _play(self, match, opponent, U, traj=None):
         me: Scripted = self.team()

@@ -1,4 +1,5 @@
-"""What ``launch.py`` does with composed configurations (kept out of the entry point)."""
+"""What the app (``soccer-farm``, ``python launch.py``; :mod:`orchestration.app`) does: the
+pre-check of the command line, then the stage for the composed configurations."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from omegaconf import DictConfig
 from rich.console import Console
 from rich.table import Table
 
-from orchestration.config import check_group_overrides, validate
+from orchestration.config import check_group_overrides, compose, parse_overrides, validate
 
 console = Console(stderr=True)
 
@@ -20,15 +21,30 @@ def fail(message: str, code: int = 2) -> None:
 
 
 def precheck(argv: list[str]) -> None:
-    """Reject unknown group choices before Hydra prints its own multi-line error."""
+    """Check the command line before Hydra starts (Hydra's own errors are several lines): every
+    override read by Hydra's grammar, every config group value (each value of a sweep: ``a,b``,
+    ``choice``, ``range``, ``glob``) checked, and what Hydra composes first composed: a run's
+    configuration (then validated), or a sweep's base (its overrides that are not sweeps; the
+    farm launcher composes and validates each job). One line and exit 2 on the first error."""
+    from hydra._internal.utils import get_args_parser
+
+    args, _ = get_args_parser().parse_known_args(argv)
+    if args.help or args.hydra_help or args.info or args.shell_completion or args.config_path \
+            or args.config_name or args.config_dir or args.experimental_rerun:
+        return  # Hydra's own pages and other configurations: nothing of ours to check
     try:
-        check_group_overrides([a for a in argv if not a.startswith("-")])
+        check_group_overrides(args.overrides, multirun=args.multirun)
+        if args.multirun:
+            compose([ov for ov, p in zip(args.overrides, parse_overrides(args.overrides))
+                     if not p.is_sweep_override()])
+        else:
+            validate(compose(args.overrides))
     except ValueError as exc:
         fail(str(exc))
 
 
 def main_task(cfg: DictConfig) -> None:
-    """``python launch.py [overrides]`` without ``-m``: one configuration."""
+    """The app without ``-m``: one configuration."""
     run_configs([cfg])
 
 

@@ -1,11 +1,15 @@
 """Configuration: dataclass schemas registered in Hydra's ConfigStore, composition, and the
 checks that turn bad input into one clear line (SPEC section 5, "Command line").
 
-The values live in ``conf/``; the schemas here give them types.
+The values live in ``conf/``; the schemas here give them types (``learner.*``: each learner's
+own schema, :mod:`learners.base`). Every bad value, type or key, from the command line or a
+sweep (Hydra's ``a,b``, ``choice``, ``range``, ``glob``), raises ValueError with one line naming
+the key and the allowed values, before any work starts.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Any, Dict, Optional
 
@@ -16,6 +20,8 @@ from soccer.config import CONF_DIR, SimConf, check_pr, check_team_size, validate
 
 STAGES = ("run", "report", "replay", "fidelity")
 POLICY_KEEP = ("final", "every_phase", "none")
+#: the config groups of conf/ a command line chooses from
+GROUPS = ("learner", "protocol", "team", "opponent", "sim", "reading")
 
 
 @dataclass
@@ -31,7 +37,9 @@ class ProtocolConf:
     test_games: int = MISSING
     t_end: Optional[int] = None
     test_at_start: bool = False
-    learners: Dict[str, ScheduleConf] = field(default_factory=dict)
+    #: schedule name -> training games and test interval; a learner's schedule is named by its
+    #: registry entry (learners.LEARNERS)
+    schedules: Dict[str, ScheduleConf] = field(default_factory=dict)
 
 
 @dataclass
@@ -110,38 +118,144 @@ def group_options(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
 
 
-def compose(overrides: list[str] | None = None) -> DictConfig:
-    """The resolved configuration for command-line style ``overrides`` (tests, tools)."""
-    from hydra import compose as hydra_compose
-    from hydra import initialize_config_dir
+class _GroupOptions:
+    """What Hydra's override parser asks a config loader for ``glob(...)`` over a group."""
 
-    check_group_overrides(overrides or [])
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = hydra_compose(config_name="config", overrides=list(overrides or []))
-    return cfg
+    def get_group_options(self, group: str, results_filter: Any = None) -> list[str]:
+        return group_options(group)
 
 
-def check_group_overrides(overrides: list[str]) -> None:
-    """Reject an unknown choice of a config group before Hydra composes (one line)."""
+def parse_overrides(overrides: list[str]) -> list:
+    """``overrides`` parsed by Hydra's own grammar (hydra.core.override_parser): a list of
+    ``Override`` (sweeps: ``a,b``, ``choice(...)``, ``range(...)``, ``glob(...)``)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    parser = OverridesParser.create(config_loader=_GroupOptions())  # type: ignore[arg-type]
+    parsed = []
     for ov in overrides:
-        key, _, value = ov.partition("=")
-        key = key.lstrip("+~")
-        for group in ("learner", "protocol", "team", "opponent", "sim", "reading"):
-            if key == group:
-                options = group_options(group)
-                for choice in value.split(","):
-                    if choice and choice not in options:
-                        raise ValueError(f"{group}: {choice!r} is not allowed (allowed: {' | '.join(options)})")
+        try:
+            parsed += parser.parse_overrides([ov])
+        except HydraException as exc:
+            key = ov.partition("=")[0].lstrip("+~") or ov
+            reason = " ".join(str(exc).split("\n")[0].split())
+            raise ValueError(f"{key}: {ov!r} is not an override Hydra can read ({reason})") from None
+    return parsed
+
+
+def override_values(ov) -> list[str]:
+    """The values an override sets, as Hydra writes them for a job (``key=value``): one, or every
+    value of a sweep. ValueError for a sweep the farm cannot enumerate (an interval)."""
+    if not ov.is_sweep_override():
+        return [ov.get_value_element_as_str()]
+    if not ov.is_discrete_sweep():
+        raise ValueError(f"{ov.key_or_group}: {ov.get_value_string()!r} is not allowed "
+                         f"(allowed: a value, or a sweep a,b | choice(...) | range(...) | glob(...))")
+    return list(ov.sweep_string_iterator())
+
+
+def check_group_overrides(overrides: list[str], multirun: bool = True) -> None:
+    """Reject, before Hydra composes, an unparsable override, an unknown choice of a config group
+    (every value of a sweep checked) and, without ``multirun``, a sweep (one line each)."""
+    for ov in parse_overrides(list(overrides)):
+        if ov.is_sweep_override() and not multirun:
+            raise ValueError(f"{ov.key_or_group}: {ov.get_value_string()!r} is a sweep "
+                             f"(allowed: one value; add -m to run a sweep)")
+        values = override_values(ov)
+        if ov.key_or_group in GROUPS and not ov.is_delete():
+            options = group_options(ov.key_or_group)
+            for value in values:
+                if value not in options:
+                    raise ValueError(f"{ov.key_or_group}: {value!r} is not allowed "
+                                     f"(allowed: {' | '.join(options)})")
+
+
+def compose(overrides: list[str] | None = None) -> DictConfig:
+    """The resolved configuration for command-line style ``overrides`` (no sweeps), as Hydra
+    composes it for a run. ValueError: one line naming the key (a bad value, type or key)."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_module
+
+    overrides = list(overrides or [])
+    check_group_overrides(overrides, multirun=False)
+    try:
+        with initialize_config_module(config_module="conf", version_base="1.3"):
+            return hydra_compose(config_name="config", overrides=overrides)
+    except Exception as exc:  # Hydra's and OmegaConf's multi-line errors
+        raise ValueError(composition_error(exc, overrides)) from None
+
+
+#: OmegaConf's names of the types it converts to, as the allowed values of a key
+_TYPE_WORDS = {"Integer": "an integer", "Float": "a number", "String": "a string", "Boolean": "true | false"}
+
+
+def composition_error(exc: BaseException, overrides: list[str]) -> str:
+    """One line for an error Hydra raised composing ``overrides``: the key, the value and the
+    allowed values where OmegaConf names them (a wrong type, an unknown key)."""
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
+
+    cause: BaseException | None = exc
+    while cause is not None and not (isinstance(cause, OmegaConfBaseException) and cause.full_key):
+        cause = cause.__cause__ or cause.__context__
+    if cause is None:
+        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+        return lines[0] if lines else type(exc).__name__
+    key = str(cause.full_key)
+    if isinstance(cause, (ConfigAttributeError, ConfigKeyError)):
+        return f"{key}: {_unknown_key(key, overrides)}"
+    msg = str(getattr(cause, "msg", cause))
+    if isinstance(cause, ValidationError):
+        word = re.search(r"converted to (\w+)|not a valid (bool)", msg)
+        if word:
+            allowed = _TYPE_WORDS.get(word.group(1) or "Boolean", word.group(1))
+            return f"{key}: {cause.value!r} is not allowed (allowed: {allowed})"
+    return f"{key}: {msg.splitlines()[0]}"
+
+
+def _unknown_key(key: str, overrides: list[str]) -> str:
+    """``no such key (allowed: ...)``: the keys beside ``key`` in the configuration composed
+    without the overrides that set it."""
+    parent, _, _ = key.rpartition(".")
+    name = (lambda ov: ov.partition("=")[0].lstrip("+~"))
+    rest = [ov for ov in overrides if name(ov) != key and not name(ov).startswith(f"{key}.")]
+    node = None
+    if len(rest) < len(overrides):  # else the key comes from a conf file: no composition to compare
+        try:
+            cfg = compose(rest)
+            node = OmegaConf.select(cfg, parent) if parent else cfg
+        except ValueError:
+            pass
+    if not isinstance(node, DictConfig):
+        return "no such key"
+    where = f"learner {cfg.learner.name!r} has no such setting" if key.startswith("learner.") else "no such key"
+    return f"{where} (allowed: {', '.join(str(k) for k in node)})"
+
+
+def reading_learner_keys(reading: str) -> tuple[str, ...]:
+    """The dotted ``learner.*`` keys (every prefix) that ``conf/reading/<reading>.yaml`` sets."""
+    path = CONF_DIR / "reading" / f"{reading}.yaml"
+    if not path.is_file():
+        return ()
+    node = OmegaConf.load(path).get("learner") or {}
+    keys: list[str] = []
+
+    def walk(d, prefix: str) -> None:
+        for k, v in d.items():
+            keys.append(f"{prefix}{k}")
+            if isinstance(v, DictConfig):
+                walk(v, f"{prefix}{k}.")
+
+    walk(node, "")
+    return tuple(keys)
 
 
 def validate(cfg: DictConfig) -> None:
     """Raise ValueError with one line naming the key and the allowed values."""
-    from learners import LEARNERS, learner_class
+    from learners import entry, settings
 
     if cfg.stage not in STAGES:
         raise ValueError(f"stage: {cfg.stage!r} is not allowed (allowed: {' | '.join(STAGES)})")
-    if cfg.learner.name not in LEARNERS:
-        raise ValueError(f"learner: {cfg.learner.name!r} is not allowed (allowed: {' | '.join(LEARNERS)})")
+    entry(cfg.learner.name)
     if cfg.mlflow.policies not in POLICY_KEEP:
         raise ValueError(f"mlflow.policies: {cfg.mlflow.policies!r} is not allowed (allowed: {' | '.join(POLICY_KEEP)})")
     for key, value in (("mlflow.flush_s", cfg.mlflow.flush_s), ("ray.poll_s", cfg.ray.poll_s)):
@@ -149,23 +263,33 @@ def validate(cfg: DictConfig) -> None:
             raise ValueError(f"{key}: {value!r} is not allowed (allowed: a number of seconds > 0)")
     check_team_size(cfg.team.size)
     check_pr(cfg.opponent.pr)
-    learner_class(cfg.learner.name).check_config(cfg.learner)
+    settings(cfg.learner, str(cfg.reading), reading_learner_keys(str(cfg.reading)))
     if not isinstance(cfg.seeds, int) or cfg.seeds < 1:
         raise ValueError(f"seeds: {cfg.seeds!r} is not allowed (allowed: an integer >= 1)")
     validate_sim(cfg.sim)
     sched = schedule(cfg)
-    if sched.train_games < 1 or sched.test_every < 1:
-        raise ValueError(f"protocol.learners.{cfg.learner.name}: train_games and test_every must be >= 1")
+    for key in ("train_games", "test_every"):
+        if sched[key] < 1:
+            raise ValueError(f"protocol.schedules.{schedule_name(cfg)}.{key}: {sched[key]!r} is not allowed "
+                             f"(allowed: an integer >= 1)")
     if cfg.protocol.test_games < 1:
         raise ValueError(f"protocol.test_games: {cfg.protocol.test_games!r} is not allowed (allowed: an integer >= 1)")
 
 
+def schedule_name(cfg: DictConfig) -> str:
+    """The name of ``cfg.learner``'s schedule in ``protocol.schedules`` (its registry entry's)."""
+    from learners import entry
+
+    return entry(cfg.learner.name).schedule
+
+
 def schedule(cfg: DictConfig) -> ScheduleConf:
     """Training games and test interval of ``cfg.learner`` under ``cfg.protocol``."""
-    name = cfg.learner.name
-    if name not in cfg.protocol.learners:
-        raise ValueError(f"protocol.learners: no schedule for learner {name!r} in protocol {cfg.protocol.name!r}")
-    return cfg.protocol.learners[name]
+    name = schedule_name(cfg)
+    if name not in cfg.protocol.schedules:
+        raise ValueError(f"protocol.schedules.{name}: missing in protocol {cfg.protocol.name!r}, learner "
+                         f"{cfg.learner.name!r} trains by it (allowed: {' | '.join(cfg.protocol.schedules)})")
+    return cfg.protocol.schedules[name]
 
 
 def sim_for(cfg: DictConfig) -> DictConfig:

@@ -1,42 +1,114 @@
-"""Where numba keeps its on-disk cache of compiled kernels.
+"""Where numba keeps the project's compiled kernels on disk.
 
 numba invalidates a cached function only when its own source file changes, not when a kernel
-it calls in another module does (the learners' game loops call the simulator's step). So the
-cache lives in a folder named after a hash of every kernel module's source: edit any kernel
-and everything is recompiled once; otherwise every process (and every Ray worker on the same
-checkout) reuses the same cache. ``NUMBA_CACHE_DIR`` chooses the parent folder (default
-``.numba_cache`` in the checkout). Must run before any kernel module is imported.
+it calls in another module does (the learners' game loops inline the simulator's step). So the
+project's kernels live in a folder named after a hash of every module of ``soccer/`` and
+``learners/`` that uses numba: edit any kernel and everything is recompiled once; otherwise
+every process (and every Ray worker of the same install) reuses the same cache.
+
+The folder is ``<NUMBA_CACHE_DIR>/<hash>`` if that variable is set, else
+``<checkout>/.numba_cache/<hash>`` for a source checkout (an editable install included), else
+(an installed package, whose site-packages may not be writable, or a read-only checkout) the
+user's cache folder ``$XDG_CACHE_HOME/soccer-farm/numba/<hash>`` (default ``~/.cache``).
+
+Only the project's own functions go there: :func:`install` puts a cache locator first in numba's
+list of locators that serves the files of ``soccer/`` and ``learners/`` and declines every other
+file, so numba's settings (``numba.config.CACHE_DIR``) and every other package's cache stay as
+they were. It runs on ``import soccer``, before any kernel module is imported.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
+import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-KERNEL_GLOBS = ("soccer/_kernels.py", "learners/_*.py")
+PACKAGES = ("soccer", "learners")
+
+
+def kernel_modules() -> list[Path]:
+    """The project's modules that use numba (their sources decide the cache folder)."""
+    return [p for pkg in PACKAGES for p in sorted((ROOT / pkg).glob("*.py")) if b"numba" in p.read_bytes()]
 
 
 def kernel_hash() -> str:
+    """12 hex digits of a hash of numba's version and every kernel module's name and source."""
     import numba
 
     h = hashlib.sha256(numba.__version__.encode())
-    for pattern in KERNEL_GLOBS:
-        for path in sorted(ROOT.glob(pattern)):
-            h.update(path.name.encode())
-            h.update(path.read_bytes())
+    for path in kernel_modules():
+        h.update(f"{path.parent.name}/{path.name}".encode())
+        h.update(path.read_bytes())
     return h.hexdigest()[:12]
 
 
-def configure() -> Path:
-    """Point numba's cache at ``<NUMBA_CACHE_DIR or .numba_cache>/<kernel hash>``."""
-    from numba.core import config
+def _writable(folder: Path) -> bool:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+        return True
+    except OSError:
+        return False
 
-    base = Path(os.environ.get("NUMBA_CACHE_DIR") or ROOT / ".numba_cache")
-    folder = base / kernel_hash()
-    config.CACHE_DIR = str(folder)
-    return folder
+
+def user_cache_base() -> Path:
+    """``$XDG_CACHE_HOME/soccer-farm/numba`` (default ``~/.cache/soccer-farm/numba``)."""
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "soccer-farm" / "numba"
 
 
-CACHE_DIR = configure()
+@functools.cache
+def cache_dir() -> Path:
+    """The folder of the project's compiled kernels (see the module docstring); created."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        bases = [Path(os.environ["NUMBA_CACHE_DIR"])]
+    else:
+        checkout = [ROOT / ".numba_cache"] if (ROOT / "pyproject.toml").is_file() else []
+        bases = [*checkout, user_cache_base()]
+    digest = kernel_hash()
+    for base in bases:
+        if _writable(base / digest):
+            return base / digest
+    return bases[-1] / digest  # not writable: numba's own locators take over (it caches elsewhere or not at all)
+
+
+def _is_ours(py_file: str) -> bool:
+    path = Path(py_file).resolve()
+    return path.suffix == ".py" and path.parent.parent == ROOT and path.parent.name in PACKAGES
+
+
+def _locator_class():
+    from numba.core import caching
+
+    class ProjectCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
+        """numba's cache locator for the project's kernels: :func:`cache_dir`."""
+
+        def __init__(self, py_func, py_file):
+            self._py_file = py_file
+            self._lineno = py_func.__code__.co_firstlineno
+            self._cache_path = str(cache_dir() / self.get_suitable_cache_subpath(py_file))
+
+        def get_cache_path(self):
+            return self._cache_path
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if not _is_ours(py_file):
+                return None  # another package's function: numba's usual locators
+            return super().from_function(py_func, py_file)  # None if the folder is not writable
+
+    return ProjectCacheLocator
+
+
+def install() -> None:
+    """Serve the project's kernels from :func:`cache_dir` (idempotent)."""
+    from numba.core import caching
+
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # public name since numba 0.62
+    if not any(getattr(c, "__name__", "") == "ProjectCacheLocator" for c in impl._locator_classes):
+        impl._locator_classes.insert(0, _locator_class())
+
+
+install()

@@ -7,8 +7,9 @@ parameter vector read by :mod:`soccer._kernels`.
 
 from __future__ import annotations
 
-import math
 import dataclasses
+import importlib.resources
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, List
@@ -18,7 +19,18 @@ from omegaconf import MISSING, DictConfig, ListConfig, OmegaConf
 
 from soccer import _kernels as K
 
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+
+
+def _conf_dir() -> Path:
+    """The folder of the package ``conf`` (the YAML files; package data of the install)."""
+    folder = Path(str(importlib.resources.files("conf")))
+    if not (folder / "config.yaml").is_file():
+        raise ImportError(f"the package 'conf' at {folder} is not soccer-farm's (no config.yaml): "
+                          "another package of that name comes first on sys.path")
+    return folder
+
+
+CONF_DIR = _conf_dir()
 
 TEAM_SIZES = (1, 3)
 

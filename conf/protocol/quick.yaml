@@ -5,10 +5,8 @@ seeds: 5
 test_games: 10
 t_end: null
 test_at_start: false
-learners:
-  cmac_model: {train_games: 50, test_every: 10}
+schedules:        # per schedule: training games and test interval (each learner's: learners/__init__.py)
+  default: {train_games: 50, test_every: 10}   # cmac_model, random, and a learner without its own
   cmac_q: {train_games: 50, test_every: 10}
   pipe: {train_games: 250, test_every: 50}
-  random: {train_games: 50, test_every: 10}
-  still: {train_games: 50, test_every: 10}     # scripted, never learns (simulator facts)
-  forward: {train_games: 50, test_every: 10}
+  facts: {train_games: 50, test_every: 10}    # still, forward: scripted, never learn (simulator facts)

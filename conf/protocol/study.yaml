@@ -4,10 +4,8 @@ seeds: 10
 test_games: 10
 t_end: null
 test_at_start: false
-learners:
-  cmac_model: {train_games: 60, test_every: 10}
+schedules:        # per schedule: training games and test interval (each learner's: learners/__init__.py)
+  default: {train_games: 60, test_every: 10}   # cmac_model, random, and a learner without its own
   cmac_q: {train_games: 60, test_every: 10}
   pipe: {train_games: 300, test_every: 50}
-  random: {train_games: 60, test_every: 10}
-  still: {train_games: 10, test_every: 10}
-  forward: {train_games: 10, test_every: 10}
+  facts: {train_games: 10, test_every: 10}    # still, forward: scripted, never learn (simulator facts)

@@ -1,7 +1,8 @@
 """Hydra launcher that hands a whole multirun to the farm (orchestration.farm).
 
-Hydra composes the grid; instead of running the jobs one by one, this launcher composes and
-validates every job's configuration first, then submits all their trials to one Ray queue.
+Hydra expands the grid (:mod:`hydra_plugins.soccer_farm.sweeper`); instead of running the jobs one
+by one, this launcher composes and validates every job's configuration first (a bad one: one
+line naming the key, exit 2, nothing written), then submits all their trials to one Ray queue.
 It must live in the ``hydra_plugins`` namespace for Hydra to instantiate it.
 """
 
@@ -24,11 +25,15 @@ class FarmLauncher(Launcher):
         self.config = config
 
     def launch(self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int) -> Sequence[JobReturn]:
-        from orchestration.cli import run_configs
+        from orchestration.cli import fail, run_configs
+        from orchestration.config import composition_error
 
         cfgs, overrides = [], []
         for ov in job_overrides:
-            full = self.hydra_context.config_loader.load_sweep_config(self.config, list(ov))
+            try:
+                full = self.hydra_context.config_loader.load_sweep_config(self.config, list(ov))
+            except Exception as exc:  # Hydra's multi-line composition errors
+                fail(composition_error(exc, list(ov)))
             with open_dict(full):
                 del full["hydra"]
             cfgs.append(OmegaConf.create(OmegaConf.to_container(full, resolve=True)))

@@ -19,7 +19,7 @@ cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "include_
 worker = cluster.add_node(num_cpus=2)
 cluster.wait_for_nodes()
 ray.init(address=cluster.address, logging_level="ERROR", log_to_driver=False)
-cfg = compose(["protocol=smoke", "seeds=6", "protocol.t_end=1500", "protocol.learners.cmac_model.train_games=6",
+cfg = compose(["protocol=smoke", "seeds=6", "protocol.t_end=1500", "protocol.schedules.default.train_games=6",
                f"mlflow.tracking_uri={uri}", "mlflow.experiment=cluster"])
 validate(cfg)
 out = {}

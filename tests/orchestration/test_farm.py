@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from mlflow.tracking import MlflowClient
 
-from orchestration.config import compose, validate
+from orchestration.config import compose, schedule, validate
 from orchestration.farm import _deferred_stop, _Stop, _SweepRun, run_sweep
 from orchestration.report import collect
 from orchestration.tracking import Tracker
@@ -53,7 +53,7 @@ def test_sweep_records(ray_local, mlflow_uri):
         assert {"learner", "opponent_pr", "team_size", "seed", "trial_key", "mlflow.parentRunId"} <= set(tags)
         assert tags["mlflow.parentRunId"] in {p.info.run_id for p in parents}
         steps = [m.step for m in c.get_metric_history(ch.info.run_id, "test_points")]
-        sched = cfgs[0].protocol.learners[tags["learner"]]
+        sched = schedule(next(c for c in cfgs if c.learner.name == tags["learner"]))
         assert steps == list(range(sched.test_every, sched.train_games + 1, sched.test_every))
         for name in ("test_goals_for", "test_goals_against", "restarts"):
             assert len(c.get_metric_history(ch.info.run_id, name)) == len(steps)
@@ -122,7 +122,7 @@ def test_phases_stream_while_trial_runs(ray_local, mlflow_uri):
     # (1 s, 5 s) so that streaming shows within so short a trial
     # (3 players: a 1-player CMAC model game of 1500 steps takes only ~10 ms)
     cfgs = configs(mlflow_uri, [["learner=cmac_model", "team.size=3"]], "seeds=1", "protocol.t_end=1000",
-                   "protocol.learners.cmac_model.train_games=40", "protocol.learners.cmac_model.test_every=1",
+                   "protocol.schedules.default.train_games=40", "protocol.schedules.default.test_every=1",
                    "protocol.test_games=1", "mlflow.flush_s=0.5", "ray.poll_s=0.2")
     out = {}
     th = threading.Thread(target=lambda: out.setdefault("r", run_sweep(cfgs, progress=False)))
@@ -154,7 +154,7 @@ def test_phases_stream_while_trial_runs(ray_local, mlflow_uri):
 def test_streaming_never_oversubscribes_the_cores(ray_local, mlflow_uri):
     """Phase events must not block a task: a blocked task lends its CPU to the next trial."""
     cfgs = configs(mlflow_uri, [["learner=random"]], "seeds=6", "protocol.t_end=1000",
-                   "protocol.learners.random.train_games=30", "protocol.learners.random.test_every=1",
+                   "protocol.schedules.default.train_games=30", "protocol.schedules.default.test_every=1",
                    "protocol.test_games=1")
     result = run_sweep(cfgs, progress=False)
     assert result.done == 6

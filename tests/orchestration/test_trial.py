@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from orchestration.config import compose, validate
+from orchestration.config import compose, schedule, validate
 from orchestration.trial import points, run_trial, trial_key
 
 
@@ -21,7 +21,7 @@ def test_record_and_callback():
     cfg = smoke("learner=cmac_model")
     seen = []
     rec = run_trial(cfg, 7, seen.append)
-    sched = cfg.protocol.learners.cmac_model
+    sched = schedule(cfg)
     assert [p["games"] for p in rec["phases"]] == list(range(sched.test_every, sched.train_games + 1, sched.test_every))
     assert [p["games"] for p in seen] == [p["games"] for p in rec["phases"]]
     assert all(p["trial_key"] == rec["trial_key"] for p in seen)

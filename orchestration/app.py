@@ -1,0 +1,33 @@
+"""The Hydra application: ``soccer-farm [overrides]`` (the console script) and ``python launch.py
+[overrides]`` (a checkout) are the same (SPEC sections 4 and 5, "Command line").
+
+``soccer-farm`` runs one configuration x ``seeds`` trials; ``soccer-farm -m learner=a,b
+opponent.pr=x,y`` the grid (any of Hydra's sweeps: ``a,b``, ``choice``, ``range``, ``glob``);
+``stage=report | replay | fidelity`` the later stages. The configuration is the package ``conf``
+(``pkg://conf``), so an installed app works from any folder.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import hydra
+from omegaconf import DictConfig
+
+import orchestration.config  # noqa: F401  (registers the schemas in Hydra's ConfigStore)
+from orchestration.cli import main_task, precheck
+
+
+@hydra.main(config_path="pkg://conf", config_name="config", version_base="1.3")
+def _app(cfg: DictConfig) -> None:
+    main_task(cfg)
+
+
+def main() -> None:
+    """The command line (``sys.argv``): checked first (bad input: one line, exit 2), then Hydra."""
+    precheck(sys.argv[1:])
+    _app()
+
+
+if __name__ == "__main__":
+    main()
