@@ -5,8 +5,12 @@ its settings schema ``Conf`` and its compiled kernel), its ``conf/learner/<name>
 one :data:`LEARNERS` entry here. Everything else derives from the entry: the command line's
 ``learner`` choices and settings checks, each protocol's schedule (an entry names the schedule
 ``protocol.schedules.<schedule>`` it trains and tests by; ``default`` unless it needs its own),
-the report's order and roles (:func:`order`, :func:`scripted`, :func:`fact_teams`,
+the report's order and roles (:func:`order`, :func:`scripted_teams`, :func:`fact_teams`,
 :func:`baselines`) and the tests' matrices over learners.
+
+This module imports no learner (nor numba) until a learner class is asked for, so code that only
+needs the names and roles (the report, the MLflow code) stays light; every kernel module imports
+:mod:`soccer` first, which decides where the compiled kernels are cached.
 """
 
 from __future__ import annotations
@@ -14,8 +18,6 @@ from __future__ import annotations
 from collections.abc import Collection
 from dataclasses import dataclass
 from importlib import import_module
-
-import soccer  # noqa: F401  (chooses where the compiled kernels are cached before any learner kernel compiles)
 
 KINDS = ("learner", "baseline", "facts")
 
@@ -61,8 +63,9 @@ def order() -> tuple[str, ...]:
     return names("learner", "baseline")
 
 
-def scripted() -> tuple[str, ...]:
-    """The scripted teams (baselines and fact teams)."""
+def scripted_teams() -> tuple[str, ...]:
+    """The scripted teams (baselines and fact teams). (Not ``scripted``: that is the module
+    :mod:`learners.scripted`.)"""
     return names("baseline", "facts")
 
 

@@ -148,10 +148,19 @@ def override_values(ov) -> list[str]:
     value of a sweep. ValueError for a sweep the farm cannot enumerate (an interval)."""
     if not ov.is_sweep_override():
         return [ov.get_value_element_as_str()]
+    key, text = ov.key_or_group, ov.get_value_string()
     if not ov.is_discrete_sweep():
-        raise ValueError(f"{ov.key_or_group}: {ov.get_value_string()!r} is not allowed "
+        raise ValueError(f"{key}: {text!r} is not allowed "
                          f"(allowed: a value, or a sweep a,b | choice(...) | range(...) | glob(...))")
-    return list(ov.sweep_string_iterator())
+    glob = ov.value_type is not None and ov.value_type.name == "GLOB_CHOICE_SWEEP"
+    if glob and key not in GROUPS:
+        raise ValueError(f"{key}: {text!r} is not allowed (allowed: glob(...) over a config group: "
+                         f"{' | '.join(GROUPS)})")
+    values = list(ov.sweep_string_iterator())
+    if not values:
+        allowed = " | ".join(group_options(key)) if glob else "a sweep of at least one value"
+        raise ValueError(f"{key}: {text!r} gives no value (allowed: {allowed})")
+    return values
 
 
 def check_group_overrides(overrides: list[str], multirun: bool = True) -> None:
@@ -189,20 +198,22 @@ def compose(overrides: list[str] | None = None) -> DictConfig:
 _TYPE_WORDS = {"Integer": "an integer", "Float": "a number", "String": "a string", "Boolean": "true | false"}
 
 
-def composition_error(exc: BaseException, overrides: list[str]) -> str:
+def composition_error(exc: BaseException, overrides: list[str], compose_fn=None) -> str:
     """One line for an error Hydra raised composing ``overrides``: the key, the value and the
-    allowed values where OmegaConf names them (a wrong type, an unknown key)."""
+    allowed values where OmegaConf names them (a wrong type, an unknown key). ``compose_fn``
+    (overrides -> config; default :func:`compose`) composes the configuration without the
+    offending key, to list the keys beside it."""
     from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
     cause: BaseException | None = exc
     while cause is not None and not (isinstance(cause, OmegaConfBaseException) and cause.full_key):
-        cause = cause.__cause__ or cause.__context__
+        cause = cause.__cause__  # Hydra raises its errors from OmegaConf's
     if cause is None:
         lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
         return lines[0] if lines else type(exc).__name__
     key = str(cause.full_key)
     if isinstance(cause, (ConfigAttributeError, ConfigKeyError)):
-        return f"{key}: {_unknown_key(key, overrides)}"
+        return f"{key}: {_unknown_key(key, overrides, compose_fn or compose)}"
     msg = str(getattr(cause, "msg", cause))
     if isinstance(cause, ValidationError):
         word = re.search(r"converted to (\w+)|not a valid (bool)", msg)
@@ -212,7 +223,7 @@ def composition_error(exc: BaseException, overrides: list[str]) -> str:
     return f"{key}: {msg.splitlines()[0]}"
 
 
-def _unknown_key(key: str, overrides: list[str]) -> str:
+def _unknown_key(key: str, overrides: list[str], compose_fn) -> str:
     """``no such key (allowed: ...)``: the keys beside ``key`` in the configuration composed
     without the overrides that set it."""
     parent, _, _ = key.rpartition(".")
@@ -221,14 +232,15 @@ def _unknown_key(key: str, overrides: list[str]) -> str:
     node = None
     if len(rest) < len(overrides):  # else the key comes from a conf file: no composition to compare
         try:
-            cfg = compose(rest)
+            cfg = compose_fn(rest)
             node = OmegaConf.select(cfg, parent) if parent else cfg
-        except ValueError:
+        except Exception:
             pass
     if not isinstance(node, DictConfig):
         return "no such key"
+    keys = [str(k) for k in node if not (parent == "" and k == "hydra")]
     where = f"learner {cfg.learner.name!r} has no such setting" if key.startswith("learner.") else "no such key"
-    return f"{where} (allowed: {', '.join(str(k) for k in node)})"
+    return f"{where} (allowed: {', '.join(keys)})"
 
 
 def reading_learner_keys(reading: str) -> tuple[str, ...]:

@@ -54,24 +54,30 @@ def _writable(folder: Path) -> bool:
         return False
 
 
-def user_cache_base() -> Path:
+def user_cache_base(environ=os.environ) -> Path:
     """``$XDG_CACHE_HOME/soccer-farm/numba`` (default ``~/.cache/soccer-farm/numba``)."""
-    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "soccer-farm" / "numba"
+    return Path(environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "soccer-farm" / "numba"
 
 
-@functools.cache
-def cache_dir() -> Path:
-    """The folder of the project's compiled kernels (see the module docstring); created."""
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        bases = [Path(os.environ["NUMBA_CACHE_DIR"])]
+def choose_cache_dir(root: Path, environ, digest: str) -> Path:
+    """The cache folder of the kernels of digest ``digest`` for sources in ``root`` (see the
+    module docstring): the first writable of ``$NUMBA_CACHE_DIR``, or of the checkout's
+    ``.numba_cache`` (``root`` holds pyproject.toml) and the user's cache folder; created."""
+    if environ.get("NUMBA_CACHE_DIR"):
+        bases = [Path(environ["NUMBA_CACHE_DIR"])]
     else:
-        checkout = [ROOT / ".numba_cache"] if (ROOT / "pyproject.toml").is_file() else []
-        bases = [*checkout, user_cache_base()]
-    digest = kernel_hash()
+        checkout = [root / ".numba_cache"] if (root / "pyproject.toml").is_file() else []
+        bases = [*checkout, user_cache_base(environ)]
     for base in bases:
         if _writable(base / digest):
             return base / digest
     return bases[-1] / digest  # not writable: numba's own locators take over (it caches elsewhere or not at all)
+
+
+@functools.cache
+def cache_dir() -> Path:
+    """The folder of this install's compiled kernels."""
+    return choose_cache_dir(ROOT, os.environ, kernel_hash())
 
 
 def _is_ours(py_file: str) -> bool:

@@ -28,12 +28,15 @@ class FarmLauncher(Launcher):
         from orchestration.cli import fail, run_configs
         from orchestration.config import composition_error
 
+        def compose(ov: list[str]) -> DictConfig:
+            return self.hydra_context.config_loader.load_sweep_config(self.config, ov)
+
         cfgs, overrides = [], []
         for ov in job_overrides:
             try:
-                full = self.hydra_context.config_loader.load_sweep_config(self.config, list(ov))
+                full = compose(list(ov))
             except Exception as exc:  # Hydra's multi-line composition errors
-                fail(composition_error(exc, list(ov)))
+                fail(composition_error(exc, list(ov), compose))
             with open_dict(full):
                 del full["hydra"]
             cfgs.append(OmegaConf.create(OmegaConf.to_container(full, resolve=True)))

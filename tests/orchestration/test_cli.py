@@ -1,8 +1,15 @@
-"""The sweep's closing summary table (orchestration.cli.print_summary)."""
+"""The command line: the sweep's closing summary table (orchestration.cli.print_summary); bad
+input through the real entry point (one line, exit 2, no MLflow store); Hydra's sweep grammar."""
 
+import os
+import subprocess
+import sys
+from pathlib import Path
 from types import SimpleNamespace
 
-from orchestration.cli import print_summary
+import pytest
+
+from orchestration.cli import precheck, print_summary
 from orchestration.config import compose
 
 
@@ -29,3 +36,84 @@ def test_a_plain_grid_has_no_reading_column(capsys):
     print_summary(cfgs, result([[summary(1, 0, 0)], [summary(2, 3, 1)]]))
     out = capsys.readouterr().out
     assert "reading" not in out and "protocol" not in out and "3.0-1.0" in out
+
+
+# ---- the command line through the real entry point (issue 13: typed learner settings; issue 16:
+# Hydra's sweep grammar) -------------------------------------------------------------------------
+REPO = Path(__file__).resolve().parents[2]
+
+
+def launch(args, cwd, timeout=300):
+    return subprocess.run([sys.executable, str(REPO / "launch.py"), *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=timeout, env=dict(os.environ, PYTHONUNBUFFERED="1"))
+
+
+@pytest.mark.parametrize("args,key,allowed", [
+    # issue 13's examples: the first failed every trial on the workers (exit 1, 11 lines, a store
+    # written); the next two ran without complaint
+    (["learner=cmac_q", "learner.traces=slow"], "learner.traces", "fast | plain"),
+    (["learner.gamma=1.5"], "learner.gamma", "a number in [0, 1]"),
+    (["learner.u_max=-5"], "learner.u_max", "an integer >= 1"),
+    (["learner.u_max=abc"], "learner.u_max", "an integer >= 1"),  # OmegaConf's type error
+    (["learner=pipe", "learner.p_el=1.0"], "learner.p_el", "a number in [0, 1)"),
+    (["learner=pipe", "learner.guard.max_nodes=many"], "learner.guard.max_nodes", "an integer >= 1"),
+    (["learner=cmac_model", "learner.restart.rule=sometimes"], "learner.restart.rule", "recent | window"),
+    (["learner=cmac_q", "learner.lambda.team3=1.5"], "learner.lambda", "a number in [0, 1]"),
+    (["learner.foo=1"], "learner.foo", "name, gamma, n_c"),  # a key the learner lacks (Hydra's error)
+    (["learner=pipe", "reading=paper_fit"], "learner.n_c", "name, population"),  # ... set by a reading
+    (["seeds=abc"], "seeds", "an integer"),  # a top-level type error (Hydra's)
+    (["learner=random,still"], "learner", "one value; add -m"),  # a sweep without -m
+    # sweeps: the pre-check reads Hydra's grammar; the launcher composes and validates every job
+    (["-m", "learner=choice(random,nope)"], "learner", "cmac_model | cmac_q"),
+    (["-m", "learner=glob(z*)"], "learner", "cmac_model | cmac_q"),
+    (["-m", "learner=cmac_model,cmac_q", "learner.gamma=2"], "learner.gamma", "a number in [0, 1]"),
+    (["-m", "learner=random,cmac_q", "learner.gamma=0.9"], "learner.gamma", "name)"),  # random has none
+    (["-m", "opponent.pr=choice(0,abc)"], "opponent.pr", "a number"),
+    (["-m", "opponent.pr=range(0,3)"], "opponent.pr", "a number in [0, 1]"),  # 0, 1, 2
+])
+def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path, args, key, allowed):
+    store = tmp_path / "m.db"
+    res = launch([*args, "protocol=smoke", f"mlflow.tracking_uri=sqlite:///{store}"], tmp_path)
+    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert lines[0].startswith(f"error: {key}: ") and f"(allowed: {allowed}" in lines[0], lines[0]
+    assert not store.exists() and list(tmp_path.iterdir()) == []
+
+
+def finished_trials(uri: str) -> list[tuple[str, float, str]]:
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(uri)
+    exp = client.get_experiment_by_name("sweep")
+    found = client.search_runs([exp.experiment_id], "tags.kind = 'trial' and attributes.status = 'FINISHED'")
+    return sorted((r.data.tags["learner"], float(r.data.tags["opponent_pr"]), r.data.tags["reading"]) for r in found)
+
+
+@pytest.mark.parametrize("sweep,want", [
+    (["learner=glob([r*,s*])", "opponent.pr=range(0,1.01,0.5)"],
+     [(ln, pr, "default") for ln in ("random", "still") for pr in (0.0, 0.5, 1.0)]),
+    # a scripted team takes a reading's sim.* keys and ignores its learner.* keys (paper_fit: n_c)
+    (["learner=choice(forward,random)", "opponent.pr=choice(0,1)", "reading=paper_fit"],
+     [(ln, pr, "paper_fit") for ln in ("forward", "random") for pr in (0.0, 1.0)]),
+])
+def test_hydras_sweep_grammar_runs_every_job(tmp_path, sweep, want):
+    uri = f"sqlite:///{tmp_path}/m.db"
+    res = launch(["-m", *sweep, "protocol=smoke", "seeds=1", "protocol.t_end=100", "ray.num_cpus=1",
+                  f"mlflow.tracking_uri={uri}", "mlflow.experiment=sweep"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert finished_trials(uri) == want
+
+
+def test_precheck_in_process_expands_sweeps_like_hydra():
+    from orchestration.config import override_values, parse_overrides
+
+    got = [override_values(ov) for ov in parse_overrides(
+        ["learner=glob(r*)", "learner=glob(*,exclude=[cmac_*,pipe])", "opponent.pr=range(0,1.01,0.25)",
+         "opponent.pr=choice(0,1)", "team=1,3", "seeds=3"])]
+    assert got == [["random"], ["forward", "random", "still"], ["0.0", "0.25", "0.5", "0.75", "1.0"],
+                   ["0", "1"], ["1", "3"], ["3"]]
+    precheck(["-m", "learner=choice(random,still)", "learner=glob(c*)", "opponent.pr=range(0,1.01,0.5)"])
+    precheck(["learner=cmac_q", "learner.traces=plain", "--cfg", "job"])
+    with pytest.raises(SystemExit) as err:
+        precheck(["-m", "learner=choice(random,still)", "learner.traces=fast"])  # the sweep's base has no traces
+    assert err.value.code == 2
