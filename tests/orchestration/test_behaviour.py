@@ -16,11 +16,12 @@ import platform
 import numpy as np
 import pytest
 
+import learners
 from learners.base import unpack_policy
 from orchestration.config import compose, validate
 from orchestration.trial import BEHAVIOUR, run_trial
 
-LEARNERS = ("cmac_model", "cmac_q", "pipe", "random")
+LEARNERS = learners.order()  # every learner and the baseline (registry; fact teams: scripted)
 
 # (BEHAVIOUR, machine architecture) -> "learner/team size" -> fingerprint of seed 3. Per
 # architecture: another CPU's maths library may round a sin or an exp differently in the last

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from mlflow.tracking import MlflowClient
 
+import learners
 from learners import make_learner
 from learners.base import pack_policy, unpack_policy
 from orchestration.config import compose, sim_for, validate
@@ -18,7 +19,7 @@ from orchestration.replay import gif_frame_count, run_replay, split_frames
 from soccer import Match, Opponent
 
 REPO = Path(__file__).resolve().parents[2]
-LEARNERS = ["cmac_model", "cmac_q", "pipe", "random"]
+LEARNERS = learners.order()  # the learners and the baseline (registry)
 
 
 def trained(name, team_size=1, games=None, seed=0):
@@ -59,7 +60,7 @@ def test_a_full_game_has_5000_frames():
     assert s[-1] == sum(score) and np.all(np.diff(s) >= 0)
 
 
-@pytest.mark.parametrize("name", ["cmac_model", "cmac_q", "pipe"])
+@pytest.mark.parametrize("name", learners.names("learner"))
 def test_saved_and_reloaded_policies_act_identically(name):
     cfg, m, lrn = trained(name)
     state = unpack_policy(pack_policy(lrn.policy_state()))
