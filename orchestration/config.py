@@ -170,13 +170,26 @@ def check_group_overrides(overrides: list[str], multirun: bool = True) -> None:
         if ov.is_sweep_override() and not multirun:
             raise ValueError(f"{ov.key_or_group}: {ov.get_value_string()!r} is a sweep "
                              f"(allowed: one value; add -m to run a sweep)")
-        values = override_values(ov)
+        override_values(ov)  # an interval, an empty sweep
         if ov.key_or_group in GROUPS and not ov.is_delete():
-            options = group_options(ov.key_or_group)
-            for value in values:
-                if value not in options:
-                    raise ValueError(f"{ov.key_or_group}: {value!r} is not allowed "
-                                     f"(allowed: {' | '.join(options)})")
+            check_group_values(ov)
+
+
+def check_group_values(ov) -> None:
+    """Every value of a config group override (one, or each of a sweep) must be an option, and a
+    string: Hydra reads ``team=3`` as the number 3, which it cannot look up."""
+    from hydra.core.override_parser.types import QuotedString
+
+    key = ov.key_or_group
+    options = group_options(key)
+    for item in (ov.sweep_iterator() if ov.is_sweep_override() else [ov.value()]):
+        value = item.text if isinstance(item, QuotedString) else item
+        if str(value) not in options:
+            raise ValueError(f"{key}: {value!r} is not allowed (allowed: {' | '.join(options)})")
+        if not isinstance(value, str):
+            hint = f"; or {key}.size={value}" if key == "team" else ""
+            raise ValueError(f"{key}: {value!r} is a number, not an option name (allowed: "
+                             f"{key}='\"{value}\"'{hint})")
 
 
 def compose(overrides: list[str] | None = None) -> DictConfig:

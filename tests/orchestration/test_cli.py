@@ -63,6 +63,7 @@ def launch(args, cwd, timeout=300):
     (["learner=pipe", "reading=paper_fit"], "learner.n_c", "name, population"),  # ... set by a reading
     (["seeds=abc"], "seeds", "an integer"),  # a top-level type error (Hydra's)
     (["learner=random,still"], "learner", "one value; add -m"),  # a sweep without -m
+    (["team=3"], "team", "team='\"3\"'; or team.size=3"),  # Hydra reads 3 as a number, not an option
     # sweeps: the pre-check reads Hydra's grammar; the launcher composes and validates every job
     (["-m", "learner=choice(random,nope)"], "learner", "cmac_model | cmac_q"),
     (["-m", "learner=glob(z*)"], "learner", "cmac_model | cmac_q"),
