@@ -200,3 +200,15 @@ def test_unknown_learner_and_missing_schedule_are_one_line():
         learners.entry("nope")
     with pytest.raises(ValueError, match=r"^protocol\.schedules\.pipe: missing in protocol 'paper'.*allowed: "):
         validate(compose(["learner=pipe", "~protocol.schedules.pipe"]))
+
+
+def test_the_registry_is_light():
+    """The report and the MLflow code may ask the registry for names and roles: importing it loads
+    no learner, no simulator and no numba."""
+    import subprocess
+    import sys
+
+    code = ("import sys, learners\nlearners.order(), learners.entry('pipe')\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('learners', 'soccer', 'numba')))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert res.stdout.strip() == "['learners']"
