@@ -194,7 +194,7 @@ class LearnerConf:
     """The settings every learner has; a learner's schema subclasses it. Fields hold types and
     allowed values only: the values are in ``conf/learner/<name>.yaml``."""
 
-    name: str = MISSING
+    name: str = setting(Rule("a learner's name (conf/learner/<name>.yaml)"))
 
     @classmethod
     def typed(cls, cfg, ignore: Collection[str] | bool = ()):
@@ -202,9 +202,12 @@ class LearnerConf:
         checked (ValueError: one line naming the key and the allowed values); ``cfg`` itself if
         it is one already. ``ignore``: dotted keys to drop although the learner lacks them
         (True: every such key)."""
-        if isinstance(cfg, cls):
+        if type(cfg) is cls:
             return cfg
-        data = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+        if isinstance(cfg, DictConfig):
+            data = OmegaConf.to_container(cfg, resolve=True)
+        else:
+            data = dataclasses.asdict(cfg) if dataclasses.is_dataclass(cfg) else dict(cfg)
         data = _check_keys(cls, data, "", str(data.get("name", cls.__name__)), ignore)
         try:
             obj = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), data))
