@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from orchestration import statistics as stats
-from orchestration.collect import LEARNER_ORDER, PAPER_PRS, Cell, method
+from orchestration.collect import BASELINES, LEARNER_ORDER, PAPER_PRS, Cell, method
 
 FIGURE_NUMBER = {1: 3, 3: 4}
 
@@ -36,7 +36,7 @@ def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Pat
     learners += sorted({k[2] for k in grid if k[0] == protocol and k[1] == team_size} - set(learners))
     fig, axes = plt.subplots(1, len(prs), figsize=(3.2 * len(prs), 3.4), sharey=True, squeeze=False)
     drawn = {"panels": [], "lines": {}, "missing": []}
-    colors = {ln: ("grey" if method(ln) == "random" else f"C{i}") for i, ln in enumerate(learners)}
+    colors = {ln: ("grey" if method(ln) in BASELINES else f"C{i}") for i, ln in enumerate(learners)}
     for ax, pr in zip(axes[0], prs):
         drawn["panels"].append(pr)
         ax.set_title(f"Opponent({pr:g})")
@@ -57,7 +57,7 @@ def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Pat
                 target = twin
                 twin.set_xlabel("PIPE training games", color=colors[ln], fontsize=8)
                 twin.tick_params(axis="x", colors=colors[ln], labelsize=7)
-            style = "--" if method(ln) == "random" else "-"  # the baseline, not a method of the paper
+            style = "--" if method(ln) in BASELINES else "-"  # the baseline, not a method of the paper
             (line,) = target.plot(cell.games, mean, style, marker="o", ms=3, color=colors[ln], label=f"{ln} (n={cell.n})")
             target.fill_between(cell.games, lo, hi, color=colors[ln], alpha=0.2, linewidth=0)
             lines.append(line)

@@ -12,6 +12,8 @@ import json
 
 from omegaconf import DictConfig, OmegaConf
 
+import learners  # the registry only (no learner module, no numba)
+
 # The version of what a trial computes. Bump it in the commit that changes the record some
 # (configuration, seed) produces (a simulator rule, a learner's arithmetic, a stream's draws):
 # resume then reruns the trials finished under an older version, and the report prefers the
@@ -21,9 +23,19 @@ BEHAVIOUR = 1
 
 
 def trial_config(cfg: DictConfig) -> dict:
-    """The part of the configuration that determines a trial's result (no stage/mlflow/ray)."""
+    """The part of the configuration that names a trial's result (no stage/mlflow/ray).
+
+    The protocol enters with the one schedule this learner trains by (its registry entry's), not
+    the whole ``protocol.schedules`` table, so adding a learner or a schedule changes no other
+    learner's keys. The reading's name enters too: two readings whose overrides resolve to the
+    same configuration are still two experiments, and neither may skip the other's trials."""
     c = OmegaConf.to_container(cfg, resolve=True)
-    return {k: c[k] for k in ("sim", "learner", "opponent", "team", "protocol")}
+    protocol = dict(c["protocol"])
+    schedules = protocol.pop("schedules", None) or {}
+    protocol["schedule"] = schedules.get(learners.entry(c["learner"]["name"]).schedule)
+    out = {k: c[k] for k in ("sim", "learner", "opponent", "team")}
+    out.update(protocol=protocol, reading=c.get("reading", "default"))
+    return out
 
 
 def trial_key(cfg: DictConfig, seed: int) -> str:

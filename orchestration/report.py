@@ -35,7 +35,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from orchestration import statistics as stats
 # the report's parts, importable from here as before the split
-from orchestration.collect import (COLUMNS, FACT_TEAMS, LEARNER_ORDER, PAPER_PRS, REFERENCE, Cell,  # noqa: F401
+from orchestration.collect import (BASELINES, COLUMNS, FACT_TEAMS, LEARNER_ORDER, PAPER_PRS, REFERENCE, Cell,  # noqa: F401
                                    cells, collect, load_reference, method, paper_test_phase, phase_shape, side_by_side)
 from orchestration.figures import FIGURE_NUMBER, figure  # noqa: F401
 from orchestration.tables import (TABLE_COLUMNS, TABLE_NUMBER, baseline_for, best_phase, compare_with_paper,  # noqa: F401
@@ -169,7 +169,7 @@ def best_replay(cfg: DictConfig, rows: list[dict], out: Path) -> dict | None:
 
     last: dict[str, dict] = {}
     for r in rows:
-        if method(r["learner"]) in FACT_TEAMS or method(r["learner"]) == "random":
+        if method(r["learner"]) in FACT_TEAMS + BASELINES:
             continue
         if r["run_id"] not in last or r["games"] > last[r["run_id"]]["games"]:
             last[r["run_id"]] = r

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from orchestration import statistics as stats
-from orchestration.collect import COLUMNS, LEARNER_ORDER, PAPER_PRS, Cell, method, paper_test_phase
+from orchestration.collect import BASELINES, COLUMNS, LEARNER_ORDER, PAPER_PRS, Cell, method, paper_test_phase
 
 TABLE_NUMBER = {1: 1, 3: 2}
 
@@ -114,7 +114,7 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
                 row.update(ours=f"{b['goals_for']:.1f}-{b['goals_against']:.1f}", best_games=b["games"],
                            goals_for=b["goals_for"], goals_against=b["goals_against"],
                            final_points=round(b["final_points"], 3))
-                if base is not None and method(ln) != "random":
+                if base is not None and method(ln) not in BASELINES:
                     row["vs_random"] = versus_baseline(cell, base, (seed, "vs_random", protocol, team_size, ln, pr),
                                                        n_boot)
             if paper is not None:

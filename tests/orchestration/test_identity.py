@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from omegaconf import OmegaConf
+
 from orchestration import identity, trial
 from orchestration.config import compose
 
@@ -15,7 +17,9 @@ REPO = Path(__file__).resolve().parents[2]
 LIGHT = ("orchestration.identity", "orchestration.tracking", "orchestration.statistics", "orchestration.collect",
          "orchestration.tables", "orchestration.figures", "orchestration.report", "orchestration.fidelity",
          "orchestration.farm", "orchestration.inbox")
-HEAVY = ("numba", "soccer", "learners", "orchestration.trial", "orchestration.replay")
+# the learners package itself is the registry (light); its learner modules are not
+HEAVY = ("numba", "soccer", "learners.base", "learners.cmac", "learners.cmac_model", "learners.cmac_q", "learners.pipe",
+         "learners.scripted", "orchestration.trial", "orchestration.replay")
 
 
 def imported_after(modules: tuple[str, ...]) -> set[str]:
@@ -35,7 +39,7 @@ def test_the_stage_and_tracking_modules_are_light():
 @pytest.mark.parametrize("module", LIGHT)
 def test_each_light_module_alone(module):
     loaded = imported_after((module,))
-    assert "numba" not in loaded and "learners" not in loaded and "soccer" not in loaded
+    assert not {m for m in HEAVY if m in loaded}, sorted(m for m in HEAVY if m in loaded)
 
 
 def test_tracking_does_not_import_replay_and_replay_uses_its_names():
@@ -62,4 +66,22 @@ def test_the_key_is_the_result_determining_config_and_the_seed():
     # where results go and how the stage runs are not part of a trial
     for other in ("mlflow.experiment=elsewhere", "stage=report", "ray.num_cpus=1", "report.seed=3", "seeds=9"):
         assert identity.trial_key(compose(["protocol=smoke", other]), 0) == key, other
-    assert set(identity.trial_config(base)) == {"sim", "learner", "opponent", "team", "protocol"}
+    assert set(identity.trial_config(base)) == {"sim", "learner", "opponent", "team", "protocol", "reading"}
+
+
+def test_readings_with_the_same_overrides_do_not_share_trials():
+    """paper_fit is nc10 under another name: the same resolved learner, two experiments."""
+    nc10, fit = compose(["protocol=smoke", "reading=nc10"]), compose(["protocol=smoke", "reading=paper_fit"])
+    assert OmegaConf.to_container(nc10.learner) == OmegaConf.to_container(fit.learner)
+    assert identity.trial_key(nc10, 0) != identity.trial_key(fit, 0)
+    assert identity.trial_key(nc10, 0) != identity.trial_key(compose(["protocol=smoke"]), 0)
+
+
+def test_the_key_holds_the_learners_own_schedule_only():
+    """Another learner's schedule is not part of a trial: changing it keeps the key; changing the
+    learner's own changes it."""
+    base = compose(["protocol=smoke", "learner=cmac_q"])
+    key = identity.trial_key(base, 0)
+    assert identity.trial_config(base)["protocol"]["schedule"] == {"train_games": 4, "test_every": 2}
+    assert identity.trial_key(compose(["protocol=smoke", "learner=cmac_q", "protocol.schedules.pipe.train_games=30"]), 0) == key
+    assert identity.trial_key(compose(["protocol=smoke", "learner=cmac_q", "protocol.schedules.cmac_q.train_games=6"]), 0) != key
