@@ -3,7 +3,9 @@
 MLflow (:mod:`orchestration.tracking`, the one writer) while the trials run.
 
 Resume: trials whose ``trial_key`` already has a FINISHED child run are skipped; runs left
-RUNNING by an interrupted driver are marked FAILED and their trials rerun. A task whose
+RUNNING by an interrupted driver are marked FAILED by the next sweep that starts while no other
+sweep writes to the store, and their trials rerun. Sweeps may start together on one store, new
+or not (:func:`orchestration.tracking.store_lock`). A task whose
 worker or node dies is retried by Ray (``ray.max_retries``); each attempt gets its own child
 run and a superseded attempt's run is marked FAILED, so a sweep ends with exactly one
 FINISHED child per trial. Ctrl-C cancels the queue and leaves no run RUNNING.
@@ -53,6 +55,7 @@ class SweepResult:
     wall_s: float = 0.0
     max_running: int = 0  # most trials that ran at the same time (worker clocks)
     failures: list[str] = field(default_factory=list)
+    experiment_id: str = ""  # the MLflow experiment the sweep wrote to
 
 
 def _worker_trial(cfg_container: dict, seed: int, queue, keep_policies: str = "none"
@@ -158,7 +161,8 @@ class _SweepRun:
         self.spans: list[tuple[float, float]] = []
         self.containers = [OmegaConf.to_container(c, resolve=True) for c in cfgs]
         self.result = SweepResult(records=[[None] * int(c.seeds) for c in cfgs],
-                                  summaries=[[None] * int(c.seeds) for c in cfgs])
+                                  summaries=[[None] * int(c.seeds) for c in cfgs],
+                                  experiment_id=self.tracker.experiment_id)
 
     def run(self) -> SweepResult:
         try:
@@ -168,6 +172,8 @@ class _SweepRun:
         except KeyboardInterrupt:
             self._stop_cleanly()
             raise
+        finally:
+            self.tracker.close()
         return self.result
 
     def _take_stop(self) -> None:
@@ -179,7 +185,6 @@ class _SweepRun:
         from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
         tracker, cfgs = self.tracker, self.cfgs
-        tracker.mark_stale_runs()
         finished = tracker.finished_trials()
         for i, c in enumerate(cfgs):
             for s in range(int(c.seeds)):

@@ -150,16 +150,13 @@ def replay_run(client, run_id: str, out_dir: Path, phase: int | None = None, gam
 
 def run_replay(cfg: DictConfig) -> Path:
     """The stage: ``replay.*`` keys -> a GIF in ``replay.dir``, logged to the run."""
-    from mlflow.tracking import MlflowClient
+    from orchestration.tracking import check_tracking_uri, open_client
 
-    from orchestration.tracking import check_tracking_uri, quiet_mlflow_logs
-
-    quiet_mlflow_logs()
     rc = cfg.replay
     if not rc.run_id:
         raise ValueError("replay.run_id: missing (allowed: the id of a trial's child run in MLflow)")
     check_tracking_uri(cfg.mlflow.tracking_uri)
-    client = MlflowClient(cfg.mlflow.tracking_uri)
+    client = open_client(cfg.mlflow.tracking_uri)
     gif, scores = replay_run(client, str(rc.run_id), Path(rc.dir).resolve(), rc.phase, int(rc.games), int(rc.seed),
                              int(rc.frame_every), int(rc.fps))
     print(f"replay: {gif} (score {', '.join(f'{a}-{b}' for a, b in scores)})")

@@ -35,7 +35,7 @@ import numpy as np
 import yaml
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from orchestration.tracking import check_tracking_uri, quiet_mlflow_logs, run_behaviour
+from orchestration.tracking import check_tracking_uri, open_client, run_behaviour
 
 REFERENCE = Path(__file__).with_name("paper_reference.yaml")
 PAPER_PRS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -50,13 +50,8 @@ COLUMNS = ("learner", "opponent_pr", "team_size", "protocol", "seed", "games", "
 # ---- collect ----------------------------------------------------------------------------------
 def collect(tracking_uri: str, experiment: str) -> list[dict]:
     """Tidy rows (dicts with COLUMNS) of every test phase of every FINISHED trial run."""
-    from mlflow.tracking import MlflowClient
-
-    quiet_mlflow_logs()
     check_tracking_uri(tracking_uri)
-    if tracking_uri.startswith("sqlite:///") and not Path(tracking_uri[len("sqlite:///"):]).exists():
-        raise ValueError(f"mlflow.tracking_uri: {tracking_uri!r} has no MLflow store yet (run a sweep first)")
-    client = MlflowClient(tracking_uri)
+    client = open_client(tracking_uri)  # (a store a starting sweep is creating: once complete)
     exp = client.get_experiment_by_name(experiment)
     if exp is None:
         raise ValueError(f"mlflow.experiment: {experiment!r} does not exist in {tracking_uri}")

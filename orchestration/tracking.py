@@ -11,6 +11,8 @@ the resolved configuration, flattened.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import json
 import logging
@@ -72,25 +74,154 @@ def check_tracking_uri(uri: str) -> None:
         raise ValueError(f"mlflow.tracking_uri: {uri!r} is not allowed (allowed: sqlite:///PATH, a directory, or http(s)://)")
 
 
+def _beside(uri: str, suffix: str) -> Path | None:
+    """``<store><suffix>`` next to a local store (SQLite file or file-store folder); None for a
+    tracking server, which creates its store when it starts."""
+    parsed = urlparse(uri)
+    if parsed.scheme == "sqlite":
+        path = Path(uri[len("sqlite:///"):])
+    elif parsed.scheme in ("", "file"):
+        path = Path(parsed.path if parsed.scheme else uri)
+    else:
+        return None
+    path = path.resolve()
+    return path.with_name(path.name + suffix)
+
+
+@contextlib.contextmanager
+def store_lock(uri: str, create: bool = True):
+    """Hold an exclusive lock on ``<store>.lock`` beside a local store.
+
+    MLflow creates a new SQLite store (its tables, its migrations, the Default experiment)
+    on first open without guarding against a second process doing the same: two sweeps
+    started together on a new store would fail one of them. Every first open in this
+    project (:class:`Tracker`, :func:`open_client`) and the experiment's get-or-create
+    happen under this lock. The lock is the operating system's (``flock``), so a process
+    that dies releases it. Not reentrant: do not nest.
+
+    ``create=False`` (a reader of an existing store) writes nothing: a store made without
+    the lock file has no creator to wait for, and a creator makes the lock file before the
+    store."""
+    path = _beside(uri, ".lock")
+    try:
+        if path is None or not (create or path.exists()):
+            handle = None
+        else:
+            handle = open(path, "a")  # "a": create, never truncate
+    except OSError:  # a file store in a folder whose parent is read-only: no lock to take
+        handle = None
+    if handle is None:
+        yield
+        return
+    with handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        yield
+
+
+def _take_lease(uri: str):
+    """A shared lock on ``<store>.sweeps`` held while a sweep writes, and whether no other
+    sweep held one (then runs left RUNNING belong to no live driver). Take it under
+    :func:`store_lock` (the try-exclusive-then-share below is not atomic on its own). For a
+    tracking server there is no file: (None, True), every sweep counts as alone."""
+    path = _beside(uri, ".sweeps")
+    try:
+        handle = open(path, "a") if path is not None else None
+    except OSError:
+        handle = None
+    if handle is None:
+        return None, True
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        alone = True
+    except BlockingIOError:
+        alone = False
+    fcntl.flock(handle, fcntl.LOCK_SH)
+    return handle, alone
+
+
+def open_client(uri: str):
+    """An ``MlflowClient`` to read the store at ``uri`` (checked by :func:`check_tracking_uri`
+    first), opened under :func:`store_lock` (``create=False``) so that a store a starting
+    sweep is creating is read once it is complete. Raises ValueError (one line) for a SQLite
+    store that does not exist: a reader neither creates one nor races a sweep creating it."""
+    from mlflow.tracking import MlflowClient
+
+    quiet_mlflow_logs()
+    if uri.startswith("sqlite:///") and not Path(uri[len("sqlite:///"):]).exists():
+        raise ValueError(f"mlflow.tracking_uri: {uri!r} has no MLflow store yet (run a sweep first)")
+    with store_lock(uri, create=False):
+        return MlflowClient(uri)
+
+
+def experiment_id(client, name: str) -> str:
+    """The id of experiment ``name``, created if missing. Two processes may both find it
+    missing on a tracking server (no :func:`store_lock` there): the one that loses the
+    creation reads the winner's."""
+    from mlflow.exceptions import MlflowException
+
+    exp = client.get_experiment_by_name(name)
+    if exp is not None:
+        return exp.experiment_id
+    try:
+        return client.create_experiment(name)
+    except MlflowException as exc:
+        if exc.error_code != "RESOURCE_ALREADY_EXISTS":
+            raise
+        return client.get_experiment_by_name(name).experiment_id
+
+
+def ui_hint(tracking_uri: str, experiment_id: str, server: str = "http://127.0.0.1:5000") -> tuple[str | None, str]:
+    """How to see an experiment's runs as charts in the MLflow UI: the ``mlflow server``
+    command for a local store (absolute path: it works from any folder; None for a tracking
+    server), and the URL of the experiment's runs view in chart mode (each metric, e.g.
+    ``points_mean``, one chart, a line per parent run).
+
+    ``workflowType=machine_learning`` is MLflow 3's "Model training" switch: without it a
+    new browser opens an experiment on the GenAI page ("send your first trace")."""
+    view = f"#/experiments/{experiment_id}/runs?workflowType=machine_learning&compareRunsMode=CHART"
+    parsed = urlparse(tracking_uri)
+    if parsed.scheme in ("http", "https"):
+        return None, f"{tracking_uri.rstrip('/')}/{view}"
+    if parsed.scheme == "sqlite":
+        store = "sqlite:///" + str(Path(tracking_uri[len("sqlite:///"):]).resolve())
+    else:
+        store = str(Path(parsed.path if parsed.scheme else tracking_uri).resolve())
+    host, port = urlparse(server).hostname, urlparse(server).port
+    return f"mlflow server --backend-store-uri {store} --host {host} --port {port} --workers 1", f"{server}/{view}"
+
+
 def quiet_mlflow_logs() -> None:
     for name in ("alembic", "mlflow", "sqlalchemy"):
         logging.getLogger(name).setLevel(logging.WARNING)
 
 
 class Tracker:
-    """The sweep's MLflow writer. Metrics are buffered and written in batches by :meth:`flush`."""
+    """The sweep's MLflow writer. Metrics are buffered and written in batches by :meth:`flush`.
+
+    Opening it creates the store and the experiment if needed (under :func:`store_lock`) and,
+    if no other sweep holds the store (:func:`_take_lease`), marks runs left RUNNING by an
+    interrupted driver FAILED (:attr:`stale_marked`). :meth:`close` ends the lease."""
 
     def __init__(self, tracking_uri: str, experiment: str):
         from mlflow.tracking import MlflowClient
 
         quiet_mlflow_logs()
         check_tracking_uri(tracking_uri)
-        self.client = MlflowClient(tracking_uri)
-        exp = self.client.get_experiment_by_name(experiment)
-        self.experiment_id = exp.experiment_id if exp else self.client.create_experiment(experiment)
+        with store_lock(tracking_uri):
+            self.client = MlflowClient(tracking_uri)
+            self.experiment_id = experiment_id(self.client, experiment)
+            self._lease, alone = _take_lease(tracking_uri)
+            # only a sweep that starts alone knows that RUNNING runs have no live driver
+            self.stale_marked = self.mark_stale_runs() if alone else 0
         self._buffer: dict[str, list] = defaultdict(list)
         self._points: dict[str, dict[str, dict[int, int]]] = defaultdict(dict)
         self._open: set[str] = set()  # runs this writer set RUNNING and has not ended
+
+    def close(self) -> None:
+        """Give up the store's sweep lease (a later sweep may then mark stale runs)."""
+        if self._lease is not None:
+            self._lease.close()
+            self._lease = None
 
     # ---- queries -------------------------------------------------------------------------
     def _search(self, filter_string: str) -> list:
