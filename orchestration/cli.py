@@ -63,6 +63,7 @@ def run_configs(cfgs: list[DictConfig]) -> list[dict]:
     except KeyboardInterrupt:
         fail("interrupted: finished trials are kept; rerun the same command to resume", 130)
     print_summary(cfgs, result)
+    print_ui_hint(cfgs[0], result)
     if result.failed:
         for line in result.failures:
             console.print(f"[red]failed:[/] {line}", highlight=False)
@@ -90,3 +91,13 @@ def print_summary(cfgs: list[DictConfig], result) -> None:
             cells = (f"{mean['final_points']:.2f}", f"{mean['best_goals_for']:.1f}-{mean['best_goals_against']:.1f}")
         table.add_row(*(str(_label(cfg, k)) for k in extra), cfg.learner.name, f"{cfg.opponent.pr:g}", str(cfg.team.size), f"{len(done)}/{len(sums)}", *cells)
     Console().print(table)
+
+
+def print_ui_hint(cfg: DictConfig, result) -> None:
+    """After the summary table: how to open the sweep's runs as charts in the MLflow UI."""
+    from orchestration.tracking import ui_hint
+
+    command, url = ui_hint(cfg.mlflow.tracking_uri, result.experiment_id)
+    lines = [f"MLflow UI: {command}", f"  then open {url}"] if command else [f"MLflow UI: open {url}"]
+    for line in lines:
+        Console().print(line, highlight=False, markup=False, soft_wrap=True)

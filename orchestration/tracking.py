@@ -5,8 +5,14 @@ opponent.pr, team.size, protocol and every other key of the resolved configurati
 run per trial (tag ``mlflow.parentRunId``). Child tags ``learner``, ``opponent_pr``,
 ``team_size``, ``seed``, ``trial_key``, ``behaviour``; child metrics ``test_points``,
 ``test_goals_for``, ``test_goals_against``, ``restarts`` with step = training games
-completed; parent metric ``points_mean`` (over the seeds finished so far) per step. Params:
-the resolved configuration, flattened.
+completed; parent metric ``points_mean`` (over the seeds finished so far) per step, and
+``seeds_finished``. Params: the resolved configuration, flattened.
+
+``points_mean`` is written once per step: when the sweep's last seed of the configuration
+finishes, or when its parent run ends before that (a stopped sweep, a failed trial). MLflow
+keeps every value ever logged at a step and its charts draw them all, so re-logging the mean
+at each seed's finish drew a vertical zigzag per step (and the UI fetches at most 320 values a
+line, fewer than 20 seeds × 20 steps). ``seeds_finished`` counts the seeds as they finish.
 """
 
 from __future__ import annotations
@@ -24,7 +30,7 @@ from urllib.parse import urlparse
 
 from omegaconf import DictConfig, OmegaConf
 
-from orchestration.trial import BEHAVIOUR, trial_config
+from orchestration.trial import BEHAVIOUR, trial_config, trial_key
 
 FINISHED, FAILED, KILLED, RUNNING = "FINISHED", "FAILED", "KILLED", "RUNNING"
 
@@ -215,6 +221,8 @@ class Tracker:
             self.stale_marked = self.mark_stale_runs() if alone else 0
         self._buffer: dict[str, list] = defaultdict(list)
         self._points: dict[str, dict[str, dict[int, int]]] = defaultdict(dict)
+        self._expected: dict[str, set[str]] = {}  # parent -> trial keys of this sweep's seeds
+        self._unlogged: set[str] = set()  # parents with finished seeds not yet in points_mean
         self._open: set[str] = set()  # runs this writer set RUNNING and has not ended
 
     def close(self) -> None:
@@ -250,6 +258,11 @@ class Tracker:
     # ---- runs ------------------------------------------------------------------------------
     def parent_run(self, cfg: DictConfig) -> str:
         """The configuration's parent run (reused on resume), status RUNNING."""
+        run_id = self._parent_run(cfg)
+        self._expected[run_id] = {trial_key(cfg, int(cfg.seed_base) + s) for s in range(int(cfg.seeds))}
+        return run_id
+
+    def _parent_run(self, cfg: DictConfig) -> str:
         key = config_key(cfg)
         found = self._search(f"tags.config_key = '{key}' and tags.kind = 'config'")
         if found:
@@ -334,10 +347,15 @@ class Tracker:
         self.client.log_dict(run_id, record, "trial.json")
         self.client.set_terminated(run_id, FINISHED)
         self._open.discard(run_id)
-        self._points[parent_id][record["trial_key"]] = {p["games"]: p["points"] for p in phases}
-        self._log_points_mean(parent_id)
+        finished = self._points[parent_id]
+        finished[record["trial_key"]] = {p["games"]: p["points"] for p in phases}
+        self._unlogged.add(parent_id)
+        self.client.log_batch(parent_id, metrics=[Metric("seeds_finished", float(len(finished)), ts, 0)])
+        if self._expected.get(parent_id, set()) <= finished.keys():
+            self._log_points_mean(parent_id)
 
     def _log_points_mean(self, parent_id: str) -> None:
+        """``points_mean`` at every step over the parent's finished seeds (see the module)."""
         from mlflow.entities import Metric
 
         per_step: dict[int, list[int]] = defaultdict(list)
@@ -346,11 +364,13 @@ class Tracker:
                 per_step[step].append(pts)
         ts = int(time.time() * 1000)
         metrics = [Metric("points_mean", sum(v) / len(v), ts, step) for step, v in sorted(per_step.items())]
-        metrics.append(Metric("seeds_finished", float(len(self._points[parent_id])), ts, 0))
         self.client.log_batch(parent_id, metrics=metrics)
+        self._unlogged.discard(parent_id)
 
     def end_run(self, run_id: str, status: str) -> None:
         self.flush()
+        if run_id in self._unlogged:  # a parent ending before all its seeds finished
+            self._log_points_mean(run_id)
         self.client.set_terminated(run_id, status)
         self._open.discard(run_id)
 

@@ -64,6 +64,63 @@ def test_sweep_records(ray_local, mlflow_uri):
         assert p.data.tags["learner"] in ("cmac_model", "random")
 
 
+def mean_per_step(c, children):
+    """[(step, mean of the children's test_points)]: the oracle of a parent's points_mean."""
+    per_step = {}
+    for ch in children:
+        for m in c.get_metric_history(ch.info.run_id, "test_points"):
+            per_step.setdefault(m.step, []).append(m.value)
+    return [(s, sum(v) / len(v)) for s, v in sorted(per_step.items())]
+
+
+def test_points_mean_one_value_per_step(ray_local, mlflow_uri, monkeypatch):
+    """A parent's ``points_mean`` has one value per step (a chart of it is one line, not a
+    zigzag of partial means): the mean over its seeds, written when the last one finishes, or
+    over the seeds finished by then when the parent ends early (a stop)."""
+    c = MlflowClient(mlflow_uri)
+    run_sweep(configs(mlflow_uri, [["learner=cmac_model", "opponent.pr=1"]], "seeds=3"), progress=False)
+    (parent,) = runs(mlflow_uri, "config")
+    hist = [(m.step, m.value) for m in c.get_metric_history(parent.info.run_id, "points_mean")]
+    assert sorted(hist) == mean_per_step(c, runs(mlflow_uri, "trial", "FINISHED")) and len(hist) > 1
+    assert sorted(m.value for m in c.get_metric_history(parent.info.run_id, "seeds_finished")) == [1, 2, 3]
+    # a sweep stopped after its first finished trial: the parent ends with the mean so far
+    cfgs = configs(mlflow_uri, [["learner=random", "opponent.pr=0.5"]], "seeds=4", "mlflow.experiment=t3")
+    stop = _Stop()
+    finish = Tracker.finish_child
+
+    def finish_then_stop(self, *args):
+        finish(self, *args)
+        stop.set()
+
+    monkeypatch.setattr(Tracker, "finish_child", finish_then_stop)
+    with pytest.raises(KeyboardInterrupt):
+        _SweepRun(cfgs, stop, progress=False).run()
+    exp = c.get_experiment_by_name("t3").experiment_id
+    (parent,) = c.search_runs([exp], "tags.kind = 'config'")
+    finished = c.search_runs([exp], "tags.kind = 'trial' and attributes.status = 'FINISHED'")
+    assert parent.info.status == "KILLED" and 1 <= len(finished) < 4
+    hist = [(m.step, m.value) for m in c.get_metric_history(parent.info.run_id, "points_mean")]
+    assert sorted(hist) == mean_per_step(c, finished)
+
+
+def test_summary_prints_the_runs_chart_url_of_the_experiment(ray_local, mlflow_uri, tmp_path, capsys):
+    """After the table: the ``mlflow server`` command for this store and the URL of this
+    experiment's runs view as charts, in "Model training" mode (not MLflow 3's GenAI page)."""
+    from orchestration.cli import run_configs
+
+    c = MlflowClient(mlflow_uri)
+    for other in ("a", "b"):  # so that the sweep's experiment is not the first one
+        c.create_experiment(other)
+    run_configs(configs(mlflow_uri, [["learner=random"]], "seeds=1"))
+    out = capsys.readouterr().out
+    exp = c.get_experiment_by_name("t").experiment_id
+    assert exp not in ("0", "1")
+    command = f"MLflow UI: mlflow server --backend-store-uri sqlite:///{tmp_path}/mlflow.db --host 127.0.0.1 --port 5000"
+    url = f"then open http://127.0.0.1:5000/#/experiments/{exp}/runs?workflowType=machine_learning&compareRunsMode=CHART"
+    lines = [ln.strip() for ln in out.splitlines()]
+    assert any(ln.startswith(command) for ln in lines) and url in lines, out
+
+
 def test_results_match_plain_process_on_any_worker(ray_local, mlflow_uri):
     """The same trial on Ray workers gives the metrics of an in-process run."""
     cfgs = configs(mlflow_uri, [["learner=cmac_model", "opponent.pr=0.5"]], "seeds=2")
