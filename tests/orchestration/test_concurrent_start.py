@@ -49,31 +49,28 @@ def experiments(uri):
 
 @pytest.mark.slow
 def test_first_opens_of_a_new_store_at_the_same_moment(tmp_path):
-    """Three sweep writers and one reader open a store that does not exist yet, twice over
-    (without the lock the first round already fails): every process exits 0, one
-    experiment, every writer's run is there."""
+    """Three sweep writers and one reader open a store that does not exist yet: every
+    process exits 0, one experiment, every writer's run is there. (Without the lock this
+    fails every time: MLflow's table creation takes a second or more, and the barrier lines
+    the four opens up within milliseconds. One round: each costs four imports of the farm.)"""
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    writers = 3
-    for round_ in range(2):
-        uri = f"sqlite:///{tmp_path}/new{round_}.db"
-        barrier = tmp_path / f"barrier{round_}"
-        barrier.mkdir()
-        kinds = ["sweep"] * writers + ["read"]
-        procs = [subprocess.Popen([sys.executable, "-c", OPENER, uri, kind, str(barrier), str(i), str(len(kinds))],
-                                  cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-                 for i, kind in enumerate(kinds)]
-        outs = [p.communicate(timeout=300) for p in procs]
-        for p, (out, err) in zip(procs, outs):
-            assert p.returncode == 0, err
-        ids = {out.strip() for (out, _), kind in zip(outs, kinds) if kind == "sweep"}
-        assert len(ids) == 1  # all writers use the one experiment
-        read = outs[-1][0]
-        assert read.startswith("refused: mlflow.tracking_uri:") or read.strip() == "read 2", read
-        assert experiments(uri) == ["Default", "t"]
-        c = MlflowClient(uri)
-        found = c.search_runs([ids.pop()])
-        assert sorted(r.data.tags["by"] for r in found) == [str(i) for i in range(writers)]
-        assert {r.info.status for r in found} == {"FINISHED"}
+    uri, barrier, writers = f"sqlite:///{tmp_path}/new.db", tmp_path / "barrier", 3
+    barrier.mkdir()
+    kinds = ["sweep"] * writers + ["read"]
+    procs = [subprocess.Popen([sys.executable, "-c", OPENER, uri, kind, str(barrier), str(i), str(len(kinds))],
+                              cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for i, kind in enumerate(kinds)]
+    outs = [p.communicate(timeout=300) for p in procs]
+    for p, (out, err) in zip(procs, outs):
+        assert p.returncode == 0, err
+    ids = {out.strip() for (out, _), kind in zip(outs, kinds) if kind == "sweep"}
+    assert len(ids) == 1  # all writers use the one experiment
+    read = outs[-1][0]
+    assert read.startswith("refused: mlflow.tracking_uri:") or read.strip() == "read 2", read
+    assert experiments(uri) == ["Default", "t"]
+    found = MlflowClient(uri).search_runs([ids.pop()])
+    assert sorted(r.data.tags["by"] for r in found) == [str(i) for i in range(writers)]
+    assert {r.info.status for r in found} == {"FINISHED"}
 
 
 @pytest.mark.slow
