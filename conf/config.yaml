@@ -12,7 +12,7 @@ defaults:
   - override hydra/hydra_logging: none
   - override hydra/launcher: farm
 
-stage: run                 # run | report | replay | fidelity
+stage: run                 # run | report | replay | fidelity | export
 seeds: ${protocol.seeds}   # trials per configuration (paper: 20)
 seed_base: 0               # trial i of a configuration uses seed seed_base + i
 mlflow:
@@ -34,6 +34,8 @@ replay:                    # stage=replay: watch a trial's learned team
   frame_every: 10          # animate every 10th step (a 5000-step game -> 500 frames)
   fps: 25
   dir: replays             # output folder
+export:                    # stage=export: the results as one CSV, a row per (trial, test phase)
+  path: results.csv        # the file written (relative to the working folder)
 ray:
   address: null            # null: a local Ray on all cores; auto or ray://host:port: a cluster
   num_cpus: null           # local Ray only: cores to use (null: all)

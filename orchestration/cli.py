@@ -44,11 +44,12 @@ def run_configs(cfgs: list[DictConfig]) -> list[dict]:
     if len(stages) > 1:
         fail("stage: one sweep runs one stage, not several")
     if stages != {"run"}:
+        from orchestration.export import run_export
         from orchestration.fidelity import run_fidelity
         from orchestration.replay import run_replay
         from orchestration.report import run_report
 
-        stage_fn = {"report": run_report, "replay": run_replay, "fidelity": run_fidelity}
+        stage_fn = {"report": run_report, "replay": run_replay, "fidelity": run_fidelity, "export": run_export}
         try:
             for cfg in cfgs:
                 stage_fn[cfg.stage](cfg)

@@ -31,7 +31,10 @@ COLUMNS = ("learner", "opponent_pr", "team_size", "protocol", "seed", "games", "
 
 
 def collect(tracking_uri: str, experiment: str) -> list[dict]:
-    """Tidy rows (dicts with COLUMNS) of every test phase of every FINISHED trial run."""
+    """Tidy rows (dicts with COLUMNS) of every test phase of every FINISHED trial run, the
+    newest run of each cell and seed; besides COLUMNS each row has ``behaviour``, ``restarts``
+    (the run's ``restarts`` metric at that step, None if not logged), ``trial_key``,
+    ``test_games`` and ``game_steps``."""
     from mlflow.tracking import MlflowClient
 
     quiet_mlflow_logs()
@@ -70,7 +73,7 @@ def collect(tracking_uri: str, experiment: str) -> list[dict]:
         tags = r.data.tags
         shape = phase_shape(r.data.params)
         hist = {name: {int(m.step): m.value for m in client.get_metric_history(r.info.run_id, name)}
-                for name in ("test_points", "test_goals_for", "test_goals_against")}
+                for name in ("test_points", "test_goals_for", "test_goals_against", "restarts")}
         for games in sorted(hist["test_points"]):
             rows.append({"learner": tags["learner"], "opponent_pr": float(tags["opponent_pr"]),
                          "team_size": int(tags["team_size"]), "protocol": tags.get("protocol", "?"),
@@ -78,6 +81,7 @@ def collect(tracking_uri: str, experiment: str) -> list[dict]:
                          "goals_for": int(hist["test_goals_for"][games]),
                          "goals_against": int(hist["test_goals_against"][games]),
                          "points": int(hist["test_points"][games]), "reading": tags.get("reading", "default"),
+                         "restarts": _int_or_none(hist["restarts"].get(games)), "trial_key": tags.get("trial_key", ""),
                          "behaviour": run_behaviour(r), **shape,
                          "train_goals_for_mean": r.data.metrics.get("train_goals_for_mean", float("nan")),
                          "run_id": r.info.run_id})
@@ -85,6 +89,10 @@ def collect(tracking_uri: str, experiment: str) -> list[dict]:
         raise ValueError(f"mlflow.experiment: {experiment!r} has no finished trials in {tracking_uri}")
     rows.sort(key=lambda x: tuple(x[c] for c in COLUMNS))
     return rows
+
+
+def _int_or_none(value):
+    return None if value is None else int(value)
 
 
 def phase_shape(params: dict) -> dict:

@@ -14,7 +14,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 
 from soccer.config import CONF_DIR, SimConf, check_pr, check_team_size, validate_sim
 
-STAGES = ("run", "report", "replay", "fidelity")
+STAGES = ("run", "report", "replay", "fidelity", "export")
 POLICY_KEEP = ("final", "every_phase", "none")
 
 
@@ -73,6 +73,11 @@ class ReportConf:
 
 
 @dataclass
+class ExportConf:
+    path: str = MISSING  # the CSV file stage=export writes
+
+
+@dataclass
 class RayConf:
     address: Optional[str] = None
     num_cpus: Optional[int] = None
@@ -95,6 +100,7 @@ class Config:
     mlflow: MlflowConf = field(default_factory=MlflowConf)
     report: ReportConf = field(default_factory=ReportConf)
     replay: ReplayConf = field(default_factory=ReplayConf)
+    export: ExportConf = field(default_factory=ExportConf)
     ray: RayConf = field(default_factory=RayConf)
 
 
