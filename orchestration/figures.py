@@ -4,6 +4,12 @@ Pr) and the fidelity study's learning curves, drawn with matplotlib (Agg) into f
 Plotting only: the cells come from :mod:`orchestration.collect`, the bands from
 :mod:`orchestration.statistics` (seeded by ``(seed, "band", protocol, team size, learner,
 opponent Pr)``, so a line's band does not depend on which other lines are drawn).
+
+Readable at a glance (issue 15): one legend for the whole figure, outside the panels; bands
+translucent and below every line; a colour, marker and line style per learner (a second
+reading's learners dash-dotted, the random team a grey dashed reference on top); PIPE's 5x
+longer trials on the CMAC learners' x scale with a top axis of their own ("Note the varying
+x-axis scalings", the paper's captions).
 """
 
 from __future__ import annotations
@@ -14,6 +20,13 @@ from orchestration import statistics as stats
 from orchestration.collect import LEARNER_ORDER, PAPER_PRS, Cell, method
 
 FIGURE_NUMBER = {1: 3, 3: 4}
+#: each method's colour and marker; the random team is the grey dashed reference of every panel
+STYLE = {"cmac_model": ("tab:blue", "o"), "cmac_q": ("tab:orange", "s"), "pipe": ("tab:green", "D"),
+         "random": ("0.45", "")}
+#: colours of the lines of a second reading (``"learner [reading]"``), in order of appearance
+READING_COLOURS = ("tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
+POINT_TICKS = ((0, "0 loss"), (1, "1 tie"), (2, "2 win"))
+BAND_ALPHA = 0.11
 
 
 def _pyplot():
@@ -25,54 +38,119 @@ def _pyplot():
     return plt
 
 
-def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Path, seed: int, n_boot: int) -> dict:
-    """Figure 3/4 into ``out_base.png`` and ``.svg``: one panel per opponent Pr, one line per
-    learner (seed-mean points, 95% bootstrap band of ``n_boot`` resamples). Returns what was
-    drawn: ``panels`` (Prs), ``lines`` (Pr -> learners), ``missing`` ((learner, Pr) pairs)."""
-    plt = _pyplot()
+def line_styles(learners: list[str]) -> dict[str, dict]:
+    """Matplotlib keyword arguments of each learner label's line: a colour and marker per
+    method, a second reading's learners dash-dotted in colours of their own, every random team
+    dashed grey (a second reading's dotted), so that no two labels of a figure look alike.
+    Markers get smaller in drawing order, so where lines coincide (all at 0 points, say) each
+    point shows every learner's marker nested in the previous one; the random team is thin and
+    dashed, drawn on top of them."""
+    styles, spare = {}, iter(READING_COLOURS * (1 + len(learners) // len(READING_COLOURS)))
+    learning = [ln for ln in learners if method(ln) != "random"]
+    for ln in learners:
+        colour, marker = STYLE.get(method(ln), (None, "D"))
+        variant = ln != method(ln)
+        if method(ln) == "random":
+            styles[ln] = dict(color="0.2" if variant else colour, ls=":" if variant else "--", marker="", lw=1.5,
+                              zorder=6)
+            continue
+        if variant or colour is None:
+            colour = next(spare)
+        rank = learning.index(ln) / max(1, len(learning) - 1)  # 0 first drawn .. 1 last
+        styles[ln] = dict(color=colour, ls="-." if variant else "-", marker=marker, lw=2.1 - 0.5 * rank,
+                          ms=7.5 - 3.5 * rank, markeredgewidth=0, zorder=4 + rank)
+    return styles
 
-    prs = sorted({k[3] for k in grid if k[0] == protocol and k[1] == team_size} | set(PAPER_PRS), reverse=True)
-    learners = [ln for ln in LEARNER_ORDER if any(k[2] == ln for k in grid if k[0] == protocol and k[1] == team_size)]
-    learners += sorted({k[2] for k in grid if k[0] == protocol and k[1] == team_size} - set(learners))
-    fig, axes = plt.subplots(1, len(prs), figsize=(3.2 * len(prs), 3.4), sharey=True, squeeze=False)
-    drawn = {"panels": [], "lines": {}, "missing": []}
-    colors = {ln: ("grey" if method(ln) == "random" else f"C{i}") for i, ln in enumerate(learners)}
-    for ax, pr in zip(axes[0], prs):
-        drawn["panels"].append(pr)
-        ax.set_title(f"Opponent({pr:g})")
-        ax.set_ylim(-0.05, 2.05)
-        ax.set_xlabel("training games")
-        ax.grid(alpha=0.3)
-        lines = []
-        twin = None
-        for ln in learners:
-            cell = grid.get((protocol, team_size, ln, pr))
-            if cell is None:
-                drawn["missing"].append((ln, pr))
-                continue
-            mean, lo, hi = stats.interval(cell.points, (seed, "band", protocol, team_size, ln, pr), n_boot)
-            target = ax
-            if method(ln) == "pipe" and len(learners) > 1:  # PIPE plays 5x more games: its own x scale (top)
-                twin = twin or ax.twiny()
-                target = twin
-                twin.set_xlabel("PIPE training games", color=colors[ln], fontsize=8)
-                twin.tick_params(axis="x", colors=colors[ln], labelsize=7)
-            style = "--" if method(ln) == "random" else "-"  # the baseline, not a method of the paper
-            (line,) = target.plot(cell.games, mean, style, marker="o", ms=3, color=colors[ln], label=f"{ln} (n={cell.n})")
-            target.fill_between(cell.games, lo, hi, color=colors[ln], alpha=0.2, linewidth=0)
-            lines.append(line)
-            drawn["lines"].setdefault(pr, []).append(ln)
-        if lines:
-            ax.legend(handles=lines, fontsize=7, loc="lower right")
-        else:
-            ax.text(0.5, 0.5, "no trials", ha="center", va="center", transform=ax.transAxes, color="grey")
-    axes[0][0].set_ylabel("points: seed mean, 95% bootstrap band")
-    fig.suptitle(f"Figure {FIGURE_NUMBER.get(team_size, '?')}: {team_size} player(s) per team, protocol {protocol}")
-    fig.tight_layout()
+
+def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Path, seed: int, n_boot: int) -> dict:
+    """Figure 3/4 (:func:`draw_figure`) into ``out_base.png`` and ``.svg``; returns what was drawn."""
+    plt = _pyplot()
+    fig, drawn = draw_figure(grid, protocol, team_size, seed, n_boot)
     fig.savefig(out_base.with_suffix(".png"), dpi=110)
     fig.savefig(out_base.with_suffix(".svg"))
     plt.close(fig)
     return drawn
+
+
+def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int, seed: int, n_boot: int) -> tuple:
+    """Figure 3/4 of ``grid``'s cells of ``protocol`` and ``team_size``, as (matplotlib Figure,
+    what was drawn): one panel per opponent Pr (1 to 0, in two rows), one line per learner
+    (seed-mean points, 95% bootstrap band of ``n_boot`` resamples), one legend for the figure in
+    the sixth cell. Bands are translucent and drawn below every
+    line. PIPE trains 5x more games: its games are drawn on the CMAC learners' x scale (PIPE's
+    last game at the others' last game) and labelled on a top axis of its own, as the paper's
+    "varying x-axis scalings". What was drawn: ``panels`` (Prs), ``lines`` (Pr -> learners),
+    ``missing`` ((learner, Pr) pairs)."""
+    plt = _pyplot()
+
+    here = {k: v for k, v in grid.items() if k[0] == protocol and k[1] == team_size}
+    prs = sorted({k[3] for k in here} | set(PAPER_PRS), reverse=True)
+    learners = sorted({k[2] for k in here}, key=_legend_order)
+    styles = line_styles(learners)
+    pipe_end = max((c.games.max() for k, c in here.items() if method(k[2]) == "pipe" and c.games.size), default=0)
+    other_end = max((c.games.max() for k, c in here.items() if method(k[2]) != "pipe" and c.games.size), default=0)
+    pipe_scale = other_end / pipe_end if pipe_end and other_end else 1.0  # PIPE's games -> the shared x axis
+    cols = 3 if len(prs) > 3 else len(prs)
+    rows = -(-(len(prs) + 1) // cols)  # one more cell for the legend
+    fig, axes = plt.subplots(rows, cols, figsize=(4.3 * cols, 3.3 * rows + 0.6), sharey=True, squeeze=False,
+                             layout="constrained")
+    cells_ = list(axes.flat)
+    drawn = {"panels": [], "lines": {}, "missing": []}
+    handles: dict[str, object] = {}
+    seeds: dict[str, set] = {}
+    for ax, pr in zip(cells_, prs):
+        drawn["panels"].append(pr)
+        ax.set_title(f"Opponent({pr:g})", fontsize=11, fontweight="bold")
+        ax.set_ylim(-0.15, 2.15)
+        ax.set_yticks([v for v, _ in POINT_TICKS], [t for _, t in POINT_TICKS])
+        ax.set_yticks([0.5, 1.5], minor=True)
+        ax.grid(alpha=0.3, which="both")
+        ax.set_xlabel("training games")
+        ax.set_xlim(0, 1.03 * (other_end or pipe_end) or None)  # every panel the same, empty ones too
+        for ln in learners:
+            cell = here.get((protocol, team_size, ln, pr))
+            if cell is None:
+                drawn["missing"].append((ln, pr))
+                continue
+            mean, lo, hi = stats.interval(cell.points, (seed, "band", protocol, team_size, ln, pr), n_boot)
+            x = cell.games * (pipe_scale if method(ln) == "pipe" else 1.0)
+            st = styles[ln]
+            ax.fill_between(x, lo, hi, color=st["color"], alpha=BAND_ALPHA, linewidth=0, zorder=1)
+            (line,) = ax.plot(x, mean, label=ln, **st)
+            handles.setdefault(ln, line)
+            seeds.setdefault(ln, set()).add(cell.n)
+            drawn["lines"].setdefault(pr, []).append(ln)
+        if pipe_scale != 1.0 and any(method(ln) == "pipe" for ln in drawn["lines"].get(pr, [])):
+            top = ax.secondary_xaxis("top", functions=(lambda g: g / pipe_scale, lambda g: g * pipe_scale))
+            pipe_colour = styles[next(ln for ln in learners if method(ln) == "pipe")]["color"]
+            top.set_xlabel("PIPE training games", color=pipe_colour, fontsize=8)
+            top.tick_params(axis="x", colors=pipe_colour, labelsize=7)
+        if pr not in drawn["lines"]:
+            ax.text(0.5, 0.5, "no trials", ha="center", va="center", transform=ax.transAxes, color="grey")
+    for ax in cells_[:len(prs)]:
+        if ax.get_subplotspec().is_first_col():
+            ax.set_ylabel("points (seed mean)")
+    legend_ax = cells_[len(prs)]
+    for ax in cells_[len(prs):]:
+        ax.axis("off")
+    if handles:
+        shown = [ln for ln in learners if ln in handles]
+        legend_ax.legend([handles[ln] for ln in shown], [f"{ln} ({_seed_count(seeds[ln])})" for ln in shown],
+                         loc="center", fontsize=10, frameon=False, title_fontsize=9,
+                         title="learner (seeds); band: 95% bootstrap\nof the seed mean")
+    fig.suptitle(f"Figure {FIGURE_NUMBER.get(team_size, '?')}: {team_size} player{'s' if team_size > 1 else ''} "
+                 f"per team, protocol {protocol}: points per test phase against training games", fontsize=12)
+    return fig, drawn
+
+
+def _legend_order(label: str) -> tuple:
+    """The learners in the paper's order, each followed by its other readings, the random team(s) last."""
+    m = method(label)
+    return (m == "random", LEARNER_ORDER.index(m) if m in LEARNER_ORDER else len(LEARNER_ORDER), m, label != m, label)
+
+
+def _seed_count(ns: set) -> str:
+    return f"n={min(ns)}" if len(ns) == 1 else f"n={min(ns)}-{max(ns)}"
 
 
 def fidelity_curves(curves: dict, chosen: list[str], baseline: str, path: Path) -> None:

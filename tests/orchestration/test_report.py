@@ -197,3 +197,44 @@ def test_side_by_side_readings(mlflow_uri, tmp_path):
                    f"report.dir={tmp_path}/rep2"])
     with pytest.raises(ValueError, match="report.reading: no finished trials of reading 'nothing_here'"):
         run_report(one)
+
+
+def test_figure_is_readable_at_a_glance(mlflow_uri):
+    """Issue 15: one legend for the figure, outside every panel; bands translucent and below every
+    line; no two learners drawn alike, the random team a grey dashed line; PIPE's games on the
+    CMAC learners' x scale with its own top axis."""
+    from matplotlib.collections import PolyCollection
+    from matplotlib.colors import to_rgba
+
+    from orchestration.figures import draw_figure
+
+    rows = collect(mlflow_uri, write_synthetic(mlflow_uri))
+    rows += [dict(r, learner=f"{r['learner']} [joint]", reading="joint") for r in rows if r["learner"] == "cmac_model"]
+    fig, drawn = draw_figure(cells(rows), "paper", 1, 0, 200)
+    panels = [ax for ax in fig.axes if ax.get_title().startswith("Opponent(")]
+    assert [ax.get_title() for ax in panels] == [f"Opponent({pr:g})" for pr in drawn["panels"]]
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + fig.legends
+    assert len(legends) == 1 and all(ax.get_legend() is None for ax in panels)
+    holder = next(ax for ax in fig.axes if ax.get_legend() is not None)
+    assert holder not in panels and not holder.axison and not holder.lines
+    assert [t.get_text() for t in legends[0].get_texts()] == [
+        "cmac_model (n=1-2)", "cmac_model [joint] (n=1-2)", "pipe (n=3)", "random (n=3)"]
+    looks = {}
+    for ax in panels:
+        if not ax.lines:
+            continue
+        bands = [c for c in ax.collections if isinstance(c, PolyCollection)]
+        assert len(bands) == len(ax.lines)
+        assert max(b.get_zorder() for b in bands) < min(ln.get_zorder() for ln in ax.lines)
+        assert all(b.get_alpha() <= 0.2 for b in bands)
+        for ln in ax.lines:
+            look = (to_rgba(ln.get_color()), ln.get_linestyle(), ln.get_marker())
+            assert looks.setdefault(ln.get_label(), look) == look  # the same in every panel
+    assert sorted(looks) == ["cmac_model", "cmac_model [joint]", "pipe", "random"]
+    assert len(set(looks.values())) == len(looks)  # no two learners alike
+    grey, dashes, _ = looks["random"]
+    assert grey[0] == grey[1] == grey[2] and dashes == "--"
+    opp1 = panels[0]
+    x = {ln.get_label(): ln.get_xdata() for ln in opp1.lines}
+    assert max(x["pipe"]) == max(x["cmac_model"]) == 20  # PIPE's 100 games at the CMAC learners' 20
+    assert [a.get_xlabel() for a in opp1.child_axes] == ["PIPE training games"]
