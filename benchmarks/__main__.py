@@ -40,7 +40,7 @@ def _unit(key: str) -> str:
         return "s"
     if "_over_" in leaf:
         return "×"
-    if key.split(".", 1)[0].endswith("_s") or leaf.endswith("_s"):
+    if key.split(".", 1)[0].endswith("_s") or leaf.endswith("_s") or leaf.startswith(("wall_s_", "cpu_s_")):
         return "s"
     if leaf.endswith("steps_per_game"):
         return "steps"
@@ -48,6 +48,8 @@ def _unit(key: str) -> str:
 
 
 def _fmt(x: float) -> str:
+    if x == 0:
+        return "0"
     if x == int(x) and abs(x) >= 1:
         return f"{int(x):,}"
     if abs(x) >= 1000:

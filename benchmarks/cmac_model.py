@@ -13,10 +13,12 @@ the random opponent, with the paper's settings from ``conf/learner/cmac_model.ya
 * ``learner.cmac_model.L.ps_updates_per_s``: prioritized-sweeping predecessor updates made in
   those games per second of them; ``...ps_updates_per_sweep`` the mean updates per sweep.
 * ``learner.cmac_model.L.ms_per_test_game``: a greedy test game (no learning), averaged.
-* ``learner.cmac_model.L.s_per_paper_trial_estimate``: 200 training games and 20 test phases
+* ``learner.cmac_model.1v1.s_per_paper_trial_estimate``: 200 training games and 20 test phases
   of 20 test games (SPEC section 3) at those rates: 200 x s_per_train_game + 400 x test game.
-  Training games later in a trial can cost more or less than these early ones (the model
-  grows, the sweeps change); a whole measured trial is in the commit that added this file.
+  Training games later in a trial cost more than these early ones (the model grows, the sweeps
+  with it): in 3 players the estimate undercounted ~3x (65 s estimated, ~180 s measured), so
+  there is none for 3v3. The measured whole trials are ``learner.cmac_model.{1v1,3v3}.
+  s_per_paper_trial`` of :mod:`benchmarks.grid` (``--only grid``).
 
 Targets (issue "CMAC model speed"): 1v1 <= 0.25 s and 3v3 <= 0.8 s per training game, a 1v1
 paper trial <= 1 minute.
@@ -72,14 +74,16 @@ def _speed(team_size: int, quick: bool) -> dict[str, float]:
     per_train = sum(train_s) / len(train_s)
     per_test = sum(test_s) / len(test_s)
     sweeps = cfg["train_games"] * match.t_end * team_size
-    return {
+    out = {
         f"{label}.s_per_train_game": per_train,
         f"{label}.s_per_train_game_max": max(train_s),
         f"{label}.ps_updates_per_s": updates / sum(train_s),
         f"{label}.ps_updates_per_sweep": updates / sweeps,
         f"{label}.ms_per_test_game": 1e3 * per_test,
-        f"{label}.s_per_paper_trial_estimate": PAPER_TRAIN_GAMES * per_train + PAPER_TEST_GAMES * per_test,
     }
+    if team_size == 1:  # in 3 players the early games undercount a trial too much (see above)
+        out[f"{label}.s_per_paper_trial_estimate"] = PAPER_TRAIN_GAMES * per_train + PAPER_TEST_GAMES * per_test
+    return out
 
 
 @benchmark("learner", name="cmac_model.1v1", targets={

@@ -72,6 +72,8 @@ from benchmarks.registry import at_least, at_most, benchmark, run_in_subprocess
 GRID_PRS = (1.0, 0.5)
 SEEDS = 10
 QUICK_SEEDS = 2
+#: the figures of this process's last full (not --quick) farm benchmark, for benchmarks.grid
+MEASURED: dict[str, float] = {}
 BASE = ["protocol=paper", "learner=cmac_model", "team.size=1", f"seeds={SEEDS}"]
 QUICK_BASE = ["protocol=smoke", "learner=cmac_model", "team.size=1", "protocol.t_end=100",
               "protocol.learners.cmac_model.train_games=2", "protocol.learners.cmac_model.test_every=1",
@@ -225,4 +227,5 @@ def farm(*, quick: bool = False) -> dict[str, float]:
     })
     if marginal < 5.0:  # else no grid is big enough
         out["farm.grid_cpu_s_for_5pct"] = 100.0 * fixed / (5.0 - marginal)
+    MEASURED.update(out)
     return out

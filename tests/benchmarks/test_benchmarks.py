@@ -17,7 +17,8 @@ REQUIRED = [
     for s in ("1v1", "3v3")
     for k in ("env_steps_per_s", "sensing_steps_per_s", "nojit_sensing_steps_per_s",
               "jit_over_nojit", "ms_per_game_sensing")
-] + ["compile_s.cold", "compile_s.cached", "import_s.cached"]
+] + ["compile_s.cold", "compile_s.cached", "import_s.cached",
+     "grid.paper.cpu_s", "grid.paper.wall_s_2cores", "learner.cmac_model.3v3.s_per_paper_trial"]
 
 
 def test_registry_runs_selects_and_records_errors():
