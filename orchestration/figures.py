@@ -82,6 +82,7 @@ def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int, seed: in
     "varying x-axis scalings". What was drawn: ``panels`` (Prs), ``lines`` (Pr -> learners),
     ``missing`` ((learner, Pr) pairs)."""
     plt = _pyplot()
+    from matplotlib.ticker import MaxNLocator
 
     here = {k: v for k, v in grid.items() if k[0] == protocol and k[1] == team_size}
     prs = sorted({k[3] for k in here} | set(PAPER_PRS), reverse=True)
@@ -107,6 +108,7 @@ def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int, seed: in
         ax.grid(alpha=0.3, which="both")
         ax.set_xlabel("training games")
         ax.set_xlim(0, 1.03 * (other_end or pipe_end) or None)  # every panel the same, empty ones too
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # games
         for ln in learners:
             cell = here.get((protocol, team_size, ln, pr))
             if cell is None:
@@ -125,6 +127,7 @@ def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int, seed: in
             pipe_colour = styles[next(ln for ln in learners if method(ln) == "pipe")]["color"]
             top.set_xlabel("PIPE training games", color=pipe_colour, fontsize=8)
             top.tick_params(axis="x", colors=pipe_colour, labelsize=7)
+            top.xaxis.set_major_locator(MaxNLocator(integer=True))
         if pr not in drawn["lines"]:
             ax.text(0.5, 0.5, "no trials", ha="center", va="center", transform=ax.transAxes, color="grey")
     for ax in cells_[:len(prs)]:
