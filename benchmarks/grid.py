@@ -16,8 +16,8 @@ two workers end close together.
 Figures (``CELL`` = ``LEARNER.TvT.prNNN``, NNN the Pr in percent: ``cmac_model.3v3.pr100``):
 
 * ``grid.cell.CELL_cpu_s``: the sampled trial's CPU seconds; ``grid.cell.CELL_restarts``: its
-  restarts (a CMAC model restart empties the model, so its later sweeps are cheaper: the
-  restarts say why two cells of one learner differ).
+  restarts (a CMAC model restart empties the model and its sweeps start small again: how a
+  trial went, which partly explains why two cells of one learner differ).
 * ``grid.paper.LEARNER.TvT_cpu_s``: 20 x the sum of that learner's five cells: its share of
   the grid.
 * ``grid.paper.cpu_s``: the whole grid's trial CPU, 20 x the sum over the 40 cells.
@@ -37,11 +37,12 @@ Figures (``CELL`` = ``LEARNER.TvT.prNNN``, NNN the Pr in percent: ``cmac_model.3
   the sampled whole trials of the CMAC model vs Opponent(1.0) (seed 0), CPU seconds: measured,
   not extrapolated from early games (``benchmarks.cmac_model`` reports that estimate for 1v1).
 
-Uncertainty: each cell is one seed. Seeds differ a lot (a restart, or a model that grows
-faster, changes a CMAC model trial's time by a factor up to ~3 vs Opponent(1.0) in 3 players),
-so a cell's figure is one draw, not a mean; the grid total is a sum of 40 such draws, dominated
-by the five 3-player CMAC model cells. To sample more seeds, raise ``SAMPLE_SEEDS`` (the
-totals then use the per-cell means).
+Uncertainty: each cell is one seed, one draw, not a mean. Seeds differ: the 3-player CMAC
+model vs Opponent(1.0) took 185, 117 and 173 s of CPU for seeds 0, 1, 2 (2026-12-15, 15-21
+restarts each), and its five Pr cells 56-185 s (seed 0). The grid total is a sum of 40 such
+draws, about 77% of it the five 3-player CMAC model cells: if each of them varies by seed as
+the three above (a standard deviation of ~23%) and independently, the total's is ~10%. To
+sample more seeds, raise ``SAMPLE_SEEDS`` (the totals then use the per-cell means).
 
 ``--quick`` plays the same 40 cells on a tiny protocol (100-step games, a few of them), without
 the warm-up, to check the machinery; its figures mean nothing.
