@@ -57,8 +57,8 @@ def as_tuple(row):
 @pytest.fixture(scope="module")
 def smoke_store(tmp_path_factory, ray_local):
     """A real smoke grid (cmac_model, random x Opponent(0), (1), 2 seeds) through the farm into a
-    fresh SQLite store, plus runs export must leave out: an older behaviour's finished trial and
-    an unfinished one."""
+    fresh SQLite store, plus runs export must leave out (an older behaviour's finished trial, an
+    unfinished one) and one hand-made finished trial of known numbers."""
     folder = tmp_path_factory.mktemp("export")
     uri = f"sqlite:///{folder}/mlflow.db"
     cfgs = []
@@ -78,6 +78,13 @@ def smoke_store(tmp_path_factory, ray_local):
         c.log_batch(run.info.run_id, metrics=[Metric(n, 1, 0, 2) for n in
                                               ("test_points", "test_goals_for", "test_goals_against", "restarts")])
         c.set_terminated(run.info.run_id, status)
+    # smoke games rarely score and never restart: one finished run of the current behaviour with
+    # a different number in every column and step, so that a swapped column or step shows
+    run = c.create_run(eid, tags={**tags, "seed": "9", "behaviour": str(BEHAVIOUR), "trial_key": "x9"})
+    c.log_batch(run.info.run_id, metrics=[
+        Metric(name, value, 0, step) for step, values in ((2, (2, 7, 3, 1)), (4, (0, 4, 6, 5)))
+        for name, value in zip(("test_points", "test_goals_for", "test_goals_against", "restarts"), values)])
+    c.set_terminated(run.info.run_id, "FINISHED")
     return folder, uri
 
 
@@ -92,11 +99,12 @@ def test_export_writes_what_mlflow_holds(smoke_store, capsys):
                            "goals_against", "points", "restarts"]  # SPEC section 5's columns first
     got = [as_tuple(r) for r in rows]
     truth = mlflow_truth(uri, "grid")
-    assert len(truth) == len(GRID) * SEEDS * PHASES  # every phase of every trial, nothing else
+    assert len(truth) == len(GRID) * SEEDS * PHASES + 2  # every phase of every trial, nothing else
     assert sorted(got) == sorted(truth)
+    assert [r[5:10] for r in got if r[4] == 9] == [(2, 7, 3, 2, 1), (4, 4, 6, 0, 5)]
     # the order: learner, reading, Pr, team size, seed, training games
     assert got == sorted(truth, key=lambda r: (r[0], r[1], r[2], r[3], r[4], r[5], r[10], r[13]))
-    assert {r[4] for r in got} == {0, 1}  # the older behaviour's seed 7 and the failed seed 8 are left out
+    assert {r[4] for r in got} == {0, 1, 9}  # the older behaviour's seed 7 and the failed seed 8 are left out
     assert [r[5] for r in got[:PHASES]] == [2, 4]
     assert "1 trial run(s) of older behaviour versions left out" in capsys.readouterr().out
     # the same store, the same file
