@@ -65,12 +65,12 @@ def _speed(team_size: int, quick: bool) -> dict[str, float]:
         test_s.append(timed(test_game))
         sens_s.append(timed(sensing_game))
     # plain vs fast on the same state and uniforms
-    state = [a.copy() for a in learner._arrays()]
+    state = [a.copy() for a in learner.tables]
     fast_s, plain_s = [], []
     for _ in range(cfg["plain_repeats"]):
         U = match.uniforms(rng)
         for mode, out in ((QK.MODE_FAST, fast_s), (QK.MODE_PLAIN, plain_s)):
-            for a, b in zip(learner._arrays(), state):
+            for a, b in zip(learner.tables, state):
                 a[...] = b
             learner.mode = mode
             out.append(timed(lambda: learner.play(match, opp, U, True, learner.p_max())))

@@ -33,11 +33,23 @@ non-pessimistic update is memoised per (filter, cell, action).
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
 from soccer import _kernels as SK
+
+#: The kernels' view of a filter layout (:class:`learners.cmac.Filters`): ``comp`` int64 (z,),
+#: ``kind`` int64 (z,), ``n_c`` int.
+Layout = namedtuple("Layout", ("comp", "kind", "n_c"))
+#: The learning team's cells in a game loop: ``cells``, ``cells_next`` int64 (P, z) (before /
+#: after the step; the loop swaps them) and ``qv`` float64 (A,) scratch of the action choice.
+Work = namedtuple("Work", ("cells", "cells_next", "qv"))
+#: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), and
+#: ``vbuf`` float64 (C,), the sweep's scratch.
+Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "n_iaj", "r_iaj", "succ", "succ_n", "pred", "pred_n",
+                             "heap", "hpos", "hpri", "hsize", "lp", "lst", "wil", "vbuf"))
 
 FK_BOOL = 0
 FK_DIST = 1
@@ -172,10 +184,28 @@ def max_random_rule(qv, u_coin, u_pick, p_max, ties_first):
 
 
 # ---- world model ------------------------------------------------------------------------
+def new_model(z, C, lp):
+    """A zero world model of z filters with C cells each (the last one terminal) and the
+    parameters ``lp`` float64 (N_LP,): a :data:`Model` with Q = V = 0, no counts, an empty
+    queue (``hpos`` = -1) and empty sweep caches. (Python: the wrapper allocates, once.)"""
+    A = SK.N_ACTIONS
+    n_ia = np.zeros((z, C, A))
+    lst, wil = new_caches(n_ia)
+    return Model(Q=np.zeros((z, C, A)), V=np.zeros((z, C)), Delta=np.zeros((z, C)), n_ia=n_ia,
+                 n_iaj=np.zeros((z, C, A, C)), r_iaj=np.zeros((z, C, A, C)),
+                 succ=np.zeros((z, C, A, C), np.int64), succ_n=np.zeros((z, C, A), np.int64),
+                 pred=np.zeros((z, C, C), np.int64), pred_n=np.zeros((z, C), np.int64),
+                 heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
+                 hsize=np.zeros(1, np.int64), lp=lp, lst=lst, wil=wil, vbuf=np.zeros(C))
+
+
 @njit(**SK.INLINE)
-def model_add(n_ia, n_iaj, r_iaj, succ, succ_n, pred, pred_n, k, i, a, j, r):
-    """Count one transition i --a--> j of filter k with reward r. Returns the position of j in
-    the successor list of (k, i, a)."""
+def model_add(model, k, i, a, j, r):
+    """Count one transition i --a--> j of filter k with reward r in ``model`` (a
+    :data:`Model`; its sweep caches are not touched). Returns the position of j in the
+    successor list of (k, i, a)."""
+    n_ia, n_iaj, r_iaj = model.n_ia, model.n_iaj, model.r_iaj
+    succ, succ_n, pred, pred_n = model.succ, model.succ_n, model.pred, model.pred_n
     m_n = succ_n[k, i, a]
     if n_iaj[k, i, a, j] == 0.0:
         pos = m_n
@@ -232,8 +262,9 @@ N_W = 3
 
 
 @njit(**SK.INLINE)
-def _cache_row(n_ia, n_iaj, r_iaj, succ, succ_n, lst, k, i, a, pos):
+def _cache_row(model, k, i, a, pos):
     """lst[k, i, a] after the counts of (k, i, a) changed at list position ``pos``."""
+    n_ia, n_iaj, r_iaj, succ, succ_n, lst = model.n_ia, model.n_iaj, model.r_iaj, model.succ, model.succ_n, model.lst
     j = succ[k, i, a, pos]
     c = n_iaj[k, i, a, j]
     lst[k, i, a, pos, L_COUNT] = c
@@ -245,21 +276,23 @@ def _cache_row(n_ia, n_iaj, r_iaj, succ, succ_n, lst, k, i, a, pos):
 
 
 @njit(**SK.INLINE)
-def model_add_cached(n_ia, n_iaj, r_iaj, succ, succ_n, pred, pred_n, lst, k, i, a, j, r):
+def model_add_cached(model, k, i, a, j, r):
     """``model_add``, keeping the sweep cache ``lst`` in step."""
-    pos = model_add(n_ia, n_iaj, r_iaj, succ, succ_n, pred, pred_n, k, i, a, j, r)
-    _cache_row(n_ia, n_iaj, r_iaj, succ, succ_n, lst, k, i, a, pos)
+    pos = model_add(model, k, i, a, j, r)
+    _cache_row(model, k, i, a, pos)
 
 
 @njit(**SK.NO_NRT)
-def build_caches(n_ia, n_iaj, r_iaj, succ, succ_n, lst, wil):
-    """Both sweep caches from the model alone (what ``model_add_cached`` maintains)."""
+def build_caches(model):
+    """Both sweep caches (``model.lst``, ``model.wil``) rebuilt from the counts alone (what
+    ``model_add_cached`` maintains)."""
+    n_ia, succ_n, wil = model.n_ia, model.succ_n, model.wil
     for k in range(n_ia.shape[0]):
         for i in range(n_ia.shape[1]):
             for a in range(n_ia.shape[2]):
                 wil[k, i, a, W_N] = 0.0  # no memo (n = 0 never reaches the bound)
                 for m in range(succ_n[k, i, a]):
-                    _cache_row(n_ia, n_iaj, r_iaj, succ, succ_n, lst, k, i, a, m)
+                    _cache_row(model, k, i, a, m)
 
 
 @njit(cache=True)
@@ -270,9 +303,11 @@ def new_caches(n_ia):
 
 
 @njit(**SK.INLINE)
-def _q_update(Q, V, n_ia, lst, succ, succ_n, wil, vbuf, k, i, a, gamma, nonpess, z_alpha):
-    """``q_update`` from the sweep caches (the same arithmetic, operation for operation).
-    vbuf float64 (C,): scratch for the successors' values."""
+def _q_update(model, k, i, a, gamma, nonpess, z_alpha):
+    """``q_update`` from the sweep caches (the same arithmetic, operation for operation;
+    ``model.vbuf`` is scratch for the successors' values)."""
+    Q, V, n_ia, lst, succ, succ_n, wil, vbuf = (model.Q, model.V, model.n_ia, model.lst, model.succ,
+                                                model.succ_n, model.wil, model.vbuf)
     n = n_ia[k, i, a]
     if n == 0.0:
         return
@@ -315,17 +350,17 @@ def _q_update(Q, V, n_ia, lst, succ, succ_n, wil, vbuf, k, i, a, gamma, nonpess,
     Q[k, i, a] = q
 
 
-@njit(cache=True)
-def q_update(Q, V, n_ia, n_iaj, r_iaj, succ, succ_n, k, i, a, gamma, nonpess, z_alpha):
+@njit(**SK.NO_NRT)
+def q_update(model, k, i, a):
     """Q_k(i, a) := sum_j P_k(j | i, a) (R_k(i, a, j) + gamma V_k(j)), with the
-    non-pessimistic probabilities of the appendix when ``nonpess``. Unvisited (i, a) keep Q.
+    non-pessimistic probabilities of the appendix when ``lp[LP_NONPESS]``. Unvisited (i, a)
+    keep Q.
 
-    The reference entry point on the model alone (it builds the sweep caches first); the sweep
-    runs ``_q_update`` on the caches it keeps."""
-    lst, wil = new_caches(n_ia)
-    build_caches(n_ia, n_iaj, r_iaj, succ, succ_n, lst, wil)
-    vbuf = np.zeros(n_ia.shape[1])
-    _q_update(Q, V, n_ia, lst, succ, succ_n, wil, vbuf, k, i, a, gamma, nonpess, z_alpha)
+    The reference entry point on the model's counts alone (it rebuilds the sweep caches
+    first); the sweep runs ``_q_update`` on the caches it keeps."""
+    build_caches(model)
+    lp = model.lp
+    _q_update(model, k, i, a, lp[LP_GAMMA], lp[LP_NONPESS] != 0.0, lp[LP_Z])
 
 
 @njit(**SK.INLINE)
@@ -418,12 +453,13 @@ def _refresh_v(Q, V, n_ia, k, i, tried_only):
 
 
 @njit(**SK.NO_NRT)
-def sweep(cells, Q, V, Delta, n_ia, lst, succ, succ_n, pred, pred_n, heap, hpos, hpri, hsize, lp,
-          wil, vbuf):
+def sweep(cells, model):
     """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` (z,), on
-    the sweep caches ``lst``, ``wil`` (vbuf float64 (C,): scratch).
+    the sweep caches ``model.lst``, ``model.wil``.
 
     Returns the number of predecessor updates made (at most U_max)."""
+    Q, V, Delta, n_ia, pred, pred_n, lp = model.Q, model.V, model.Delta, model.n_ia, model.pred, model.pred_n, model.lp
+    heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
     z = cells.shape[0]
     C = Q.shape[1]
     A = Q.shape[2]
@@ -436,7 +472,7 @@ def sweep(cells, Q, V, Delta, n_ia, lst, succ, succ_n, pred, pred_n, heap, hpos,
     for k in range(z):
         c = cells[k]
         for a in range(A):
-            _q_update(Q, V, n_ia, lst, succ, succ_n, wil, vbuf, k, c, a, gamma, nonpess, z_alpha)
+            _q_update(model, k, c, a, gamma, nonpess, z_alpha)
         _refresh_v(Q, V, n_ia, k, c, tried_only)
         Delta[k, c] = np.inf
         heap_push(heap, hpos, hpri, hsize, k * C + c, np.inf)
@@ -450,7 +486,7 @@ def sweep(cells, Q, V, Delta, n_ia, lst, succ, succ_n, pred, pred_n, heap, hpos,
             i = pred[k, c, m]
             v_old = V[k, i]
             for a in range(A):
-                _q_update(Q, V, n_ia, lst, succ, succ_n, wil, vbuf, k, i, a, gamma, nonpess, z_alpha)
+                _q_update(model, k, i, a, gamma, nonpess, z_alpha)
             _refresh_v(Q, V, n_ia, k, i, tried_only)
             Delta[k, i] += V[k, i] - v_old
             if abs(Delta[k, i]) > eps:
@@ -462,113 +498,90 @@ def sweep(cells, Q, V, Delta, n_ia, lst, succ, succ_n, pred, pred_n, heap, hpos,
     return n
 
 
-@njit(cache=True)
-def prioritized_sweep(cells, Q, V, Delta, n_ia, n_iaj, r_iaj, succ, succ_n, pred, pred_n,
-                      heap, hpos, hpri, hsize, lp):
+@njit(**SK.NO_NRT)
+def prioritized_sweep(cells, model):
     """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` (z,).
 
-    The reference entry point on the model alone: it builds the sweep caches, then runs
-    ``sweep`` (which the game loop calls on the caches it keeps). Returns the number of
+    The reference entry point on the model's counts alone: it rebuilds the sweep caches, then
+    runs ``sweep`` (which the game loop calls on the caches it keeps). Returns the number of
     predecessor updates made (at most U_max)."""
-    lst, wil = new_caches(n_ia)
-    build_caches(n_ia, n_iaj, r_iaj, succ, succ_n, lst, wil)
-    vbuf = np.zeros(Q.shape[1])
-    return sweep(cells, Q, V, Delta, n_ia, lst, succ, succ_n, pred, pred_n, heap, hpos, hpri, hsize, lp,
-                 wil, vbuf)
+    build_caches(model)
+    return sweep(cells, model)
 
 
 @njit(**SK.NO_NRT)
-def learn_transition(cells_t, a, r, cells_next, terminal, Q, V, Delta, n_ia, n_iaj, r_iaj,
-                     succ, succ_n, pred, pred_n, heap, hpos, hpri, hsize, lp, lst, wil, vbuf):
+def learn_transition(cells_t, a, r, cells_next, terminal, model):
     """Update every filter's model (and the sweep cache) with one player's transition, then
     sweep from cells_t.
 
     ``terminal``: a goal ended the transition; every filter moves to its terminal cell."""
     z = cells_t.shape[0]
-    term = Q.shape[1] - 1
+    term = model.Q.shape[1] - 1
     for k in range(z):
         j = term if terminal else cells_next[k]
-        model_add_cached(n_ia, n_iaj, r_iaj, succ, succ_n, pred, pred_n, lst, k, cells_t[k], a, j, r)
-    return sweep(cells_t, Q, V, Delta, n_ia, lst, succ, succ_n, pred, pred_n, heap, hpos, hpri, hsize, lp,
-                 wil, vbuf)
+        model_add_cached(model, k, cells_t[k], a, j, r)
+    return sweep(cells_t, model)
 
 
 # ---- a whole game -----------------------------------------------------------------------
-@njit(**SK.NO_NRT)
-def team_actions(obs, side, ts, comp, kind, n_c, Q, n_ia, cells, qv, u, lp, actions):
-    """Active cells and max-random actions of every player of the learning team."""
-    p_max = lp[LP_PMAX]
-    ties_first = lp[LP_TIES] != 0.0
-    for p in range(ts):
-        i = side * ts + p
-        active_cells(obs[i], comp, kind, n_c, cells[p])
-        if lp[LP_COMBINE] != 0.0:
+@njit(**SK.INLINE)
+def team_cells(obs, first, layout, cells):
+    """cells int64 (P, z) := the active cells of the learning players first .. first + P - 1,
+    from their rows of obs float64 (n, d)."""
+    for p in range(cells.shape[0]):
+        active_cells(obs[first + p], layout.comp, layout.kind, layout.n_c, cells[p])
+
+
+@njit(**SK.INLINE)
+def team_actions(Q, n_ia, tried, cells, u, first, p_max, ties_first, qv, actions):
+    """Max-random actions (:func:`max_random_rule`) of the learning players first ..
+    first + P - 1 from their active cells int64 (P, z) into ``actions``; Q(x, a) is the mean
+    over all filters, or with ``tried`` over the filters that tried (f_k, a)
+    (:func:`q_values_tried`, which reads ``n_ia``)."""
+    for p in range(cells.shape[0]):
+        i = first + p
+        if tried:
             q_values_tried(Q, n_ia, cells[p], qv)
         else:
             q_values(Q, cells[p], qv)
         actions[i] = max_random_rule(qv, u[i, SK.U_COIN], u[i, SK.U_PICK], p_max, ties_first)
 
 
-@njit(cache=True)
-def play_game(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, learn,
-              comp, kind, n_c, Q, V, Delta, n_ia, n_iaj, r_iaj, succ, succ_n, pred, pred_n,
-              heap, hpos, hpri, hsize, lp, lst, wil, traj):
-    """One game of the CMAC-model team (side 0 west / 1 east) against a scripted team.
-
-    With ``learn`` every learning player's transition updates the filter models and runs a
-    prioritized sweep after the step (goal transitions are terminal). traj float64 (t_end or 0,
-    frame_size): one recorded frame per step (replays). Returns
-    (goals for, goals against, predecessor updates made)."""
-    n = pos.shape[0]
-    ts = n // 2
-    z = comp.shape[0]
-    obs = np.zeros((n, SK.obs_dim(ts)))
-    actions = np.zeros(n, np.int64)
-    order = np.zeros(n, np.int64)
-    sd = np.zeros(n)
-    si = np.zeros(n, np.int64)
-    cells = np.zeros((ts, z), np.int64)
-    cells_next = np.zeros((ts, z), np.int64)
-    qv = np.zeros(Q.shape[2])
-    vbuf = np.zeros(Q.shape[1])
-    return _game_loop(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, learn,
-                      comp, kind, n_c, Q, V, Delta, n_ia, n_iaj, r_iaj, succ, succ_n, pred, pred_n,
-                      heap, hpos, hpri, hsize, lp, lst, wil, traj,
-                      obs, actions, order, sd, si, cells, cells_next, qv, vbuf)
-
-
 @njit(**SK.NO_NRT)
-def _game_loop(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, learn,
-               comp, kind, n_c, Q, V, Delta, n_ia, n_iaj, r_iaj, succ, succ_n, pred, pred_n,
-               heap, hpos, hpri, hsize, lp, lst, wil, traj,
-               obs, actions, order, sd, si, cells, cells_next, qv, vbuf):
-    """The step loop of ``play_game`` on preallocated scratch arrays."""
-    n = pos.shape[0]
-    ts = n // 2
+def play_game(m, s, game, learn, layout, model, work):
+    """One game of the CMAC-model team (side ``game.side``) against the scripted team of
+    ``game`` (m, s, game: the match's :data:`~soccer._kernels.MatchState`,
+    :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`).
+
+    Around the shared step (:func:`soccer._kernels.game_step`) the loop adds: the learning
+    players' Max-random actions from their active cells before the step, their new active
+    cells after it (computed once, and the next step's action choice reuses them), and with
+    ``learn`` every learning player's transition updating the filter models and running a
+    prioritized sweep (goal transitions are terminal). Returns (goals for, goals against,
+    predecessor updates made)."""
+    ts = m.pos.shape[0] // 2
+    first = game.side * ts
+    lp = model.lp
+    p_max = lp[LP_PMAX]
+    ties_first = lp[LP_TIES] != 0.0
+    tried = lp[LP_COMBINE] != 0.0
     bootstrap_goals = lp[LP_GOAL] != 0.0
     last_rule = int(lp[LP_LAST])
+    cells = work.cells
+    cells_next = work.cells_next
     updates = 0
-    SK.reset_game(pos, ori, ball, ist, home)
-    SK.sense_all(pos, ori, ball, ist, params, obs, sd, si)
-    t_end = int(params[SK.P_T_END])
+    SK.begin_game(m, s, game)
+    team_cells(s.obs, first, layout, cells)
+    t_end = SK.game_length(m)
     for t in range(t_end):
-        u = U[t]
-        team_actions(obs, side, ts, comp, kind, n_c, Q, n_ia, cells, qv, u, lp, actions)
-        SK.scripted_actions(pos, ori, ball, ist, params, 1 - side, opp_kind, opp_pr, u, actions)
-        g = SK.step(pos, ori, ball, ist, home, params, actions, u, order)
-        SK.record_frame(pos, ori, ball, ist, traj, t)
-        SK.sense_all(pos, ori, ball, ist, params, obs, sd, si)
+        team_actions(model.Q, model.n_ia, tried, cells, game.U[t], first, p_max, ties_first, work.qv, s.actions)
+        r = SK.game_step(m, s, game, t)
+        team_cells(s.obs, first, layout, cells_next)
         last = t == t_end - 1
         if learn and not (last and last_rule == 2):
-            r = float(g) if side == 0 else -float(g)
-            terminal = (g != 0 and not bootstrap_goals) or (last and last_rule == 1)
+            terminal = (r != 0.0 and not bootstrap_goals) or (last and last_rule == 1)
             for p in range(ts):
-                active_cells(obs[side * ts + p], comp, kind, n_c, cells_next[p])
-                updates += learn_transition(cells[p], actions[side * ts + p], r, cells_next[p], terminal,
-                                            Q, V, Delta, n_ia, n_iaj, r_iaj, succ, succ_n, pred, pred_n,
-                                            heap, hpos, hpri, hsize, lp, lst, wil, vbuf)
-    west = ist[SK.I_WEST]
-    east = ist[SK.I_EAST]
-    if side == 0:
-        return west, east, updates
-    return east, west, updates
+                updates += learn_transition(cells[p], s.actions[first + p], r, cells_next[p], terminal, model)
+        cells, cells_next = cells_next, cells
+    gf, ga = SK.side_score(m, game.side)
+    return gf, ga, updates

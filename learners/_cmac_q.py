@@ -89,10 +89,12 @@ is not much slower than the lazy one
 whose cost does not grow with the live traces, as the paper's appendix and SPEC ask.
 """
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
-from learners._cmac import active_cells, max_random, q_values
+from learners._cmac import team_actions, team_cells
 from soccer import _kernels as SK
 
 # learner parameter vector (float64)
@@ -113,6 +115,12 @@ N_TS = 3
 MODE_FAST = 0
 MODE_PLAIN = 1
 
+#: The learner's arrays (module docstring "Arrays") as the one structure the kernels take.
+Tables = namedtuple("Tables", ("Q", "alpha", "nupd", "E", "dl", "Dl", "atab", "tstate", "lp"))
+#: A recorded game's learning stream: ``cells`` int64 (t_end + 1, P, z), ``actions`` int64
+#: (t_end, P), ``rewards`` float64 (t_end,), ``goals`` bool (t_end,); all of length 0: none.
+Record = namedtuple("Record", ("cells", "actions", "rewards", "goals"))
+
 #: actions per FCAP row (compile-time constant)
 A = SK.N_ACTIONS
 
@@ -131,8 +139,9 @@ def alpha_table(alpha_c, beta, out):
 
 # ---- fast (lazy) form -------------------------------------------------------------------
 @njit(**SK.NO_NRT)
-def flush(Q, alpha, E, dl, Dl):
+def flush(tab):
     """Apply every postponed update of every FCAP (O(table)): a local update of every cell."""
+    Q, alpha, E, dl, Dl = tab.Q, tab.alpha, tab.E, tab.dl, tab.Dl
     P, z, C, _ = E.shape
     for q in range(P):
         for k in range(z):
@@ -146,9 +155,10 @@ def flush(Q, alpha, E, dl, Dl):
 
 
 @njit(**SK.NO_NRT)
-def rescale(Q, alpha, E, dl, Dl, tstate):
+def rescale(tab):
     """Flush, then fold phi into the traces: E *= phi, Dl = dl = 0, phi = 1."""
-    flush(Q, alpha, E, dl, Dl)
+    flush(tab)
+    E, dl, Dl, tstate = tab.E, tab.dl, tab.Dl, tab.tstate
     phi = tstate[TS_PHI]
     P, z, C, _ = E.shape
     for q in range(P):
@@ -164,12 +174,14 @@ def rescale(Q, alpha, E, dl, Dl, tstate):
 
 
 @njit(**SK.NO_NRT)
-def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp):
+def fast_step(cells, actions, r, cells_next, terminal, tab):
     """The lazy form of one step's transitions of all P players (in order within each filter).
 
     Decays phi (rescaling first if it would fall below LP_RESCALE). Afterwards the Q-values
     of every player's new active cells are up to date, so action selection reads them as they
     are. A local update whose ``Dl - dl`` is 0 is skipped (it would add exactly 0)."""
+    Q, alpha, nupd, E, dl, Dl = tab.Q, tab.alpha, tab.nupd, tab.E, tab.dl, tab.Dl
+    atab, tstate, lp = tab.atab, tab.tstate, tab.lp
     P = cells.shape[0]
     z = cells.shape[1]
     gamma = lp[LP_GAMMA]
@@ -177,7 +189,7 @@ def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl
     beta = lp[LP_BETA]
     gl = gamma * lp[LP_LAMBDA]
     if tstate[TS_PHI] * gl < lp[LP_RESCALE]:
-        rescale(Q, alpha, E, dl, Dl, tstate)
+        rescale(tab)
     phi = tstate[TS_PHI] * gl
     tstate[TS_PHI] = phi
     inv_phi = 1.0 / phi
@@ -248,9 +260,10 @@ def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl
 
 # ---- plain (reference) form -------------------------------------------------------------
 @njit(**SK.NO_NRT)
-def plain_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, atab, lp):
+def plain_step(cells, actions, r, cells_next, terminal, tab):
     """One step's transitions of all P players, updating every trace. Filters are independent;
     within a filter the players are taken in order."""
+    Q, alpha, nupd, E, atab, lp = tab.Q, tab.alpha, tab.nupd, tab.E, tab.atab, tab.lp
     P = cells.shape[0]
     z = cells.shape[1]
     C = Q.shape[1]
@@ -300,129 +313,82 @@ def plain_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, atab,
 
 # ---- one step, one episode --------------------------------------------------------------
 @njit(**SK.NO_NRT)
-def end_episode(mode, Q, alpha, E, dl, Dl, tstate):
+def end_episode(mode, tab):
     """A goal or the end of the game: apply what is postponed, clear every player's traces."""
     if mode == MODE_FAST:
-        flush(Q, alpha, E, dl, Dl)
-    E[:] = 0.0
-    dl[:] = 0.0
-    Dl[:] = 0.0
-    tstate[TS_PHI] = 1.0
-    tstate[TS_EPISODES] += 1.0
+        flush(tab)
+    tab.E[:] = 0.0
+    tab.dl[:] = 0.0
+    tab.Dl[:] = 0.0
+    tab.tstate[TS_PHI] = 1.0
+    tab.tstate[TS_EPISODES] += 1.0
 
 
-@njit(**SK.NO_NRT)
-def learn_step(mode, cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp):
+@njit(**SK.INLINE)
+def learn_step(mode, cells, actions, r, cells_next, terminal, tab):
     """The transitions of all P learning players of one time step, in player order.
 
     cells, cells_next int64 (P, z): active cells before/after the step; actions int64 (P,);
     r float: the team's reward; terminal: a goal was scored (then the episode ends)."""
     if mode == MODE_FAST:
-        fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp)
+        fast_step(cells, actions, r, cells_next, terminal, tab)
     else:
-        plain_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, atab, lp)
+        plain_step(cells, actions, r, cells_next, terminal, tab)
     if terminal:
-        end_episode(mode, Q, alpha, E, dl, Dl, tstate)
+        end_episode(mode, tab)
 
 
 @njit(**SK.NO_NRT)
-def replay(mode, rec_cells, rec_act, rec_r, rec_goal, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp):
-    """Learn from a recorded game: rec_cells int64 (T + 1, P, z), rec_act int64 (T, P),
-    rec_r float64 (T,), rec_goal bool (T,) (as :func:`play_game` records them)."""
-    for t in range(rec_act.shape[0]):
-        learn_step(mode, rec_cells[t], rec_act[t], rec_r[t], rec_cells[t + 1], rec_goal[t],
-                   Q, alpha, nupd, E, dl, Dl, atab, tstate, lp)
-    end_episode(mode, Q, alpha, E, dl, Dl, tstate)
+def replay(mode, rec, tab):
+    """Learn from a recorded game ``rec`` (a :data:`Record`, as :func:`play_game` records it)."""
+    for t in range(rec.actions.shape[0]):
+        learn_step(mode, rec.cells[t], rec.actions[t], rec.rewards[t], rec.cells[t + 1], rec.goals[t], tab)
+    end_episode(mode, tab)
 
 
 # ---- a whole game -----------------------------------------------------------------------
-@njit(cache=True)
-def play_game(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, learn, mode,
-              comp, kind, n_c, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp,
-              record, rec_cells, rec_act, rec_r, rec_goal, traj):
-    """One game of the CMAC-Q team (side 0 west / 1 east) against a scripted team.
-
-    Each step: the learning players' active cells (up to date: see :func:`fast_step`) give
-    Max-random actions with P_max = lp[LP_PMAX] (uniforms U[t, i, U_COIN / U_PICK]), the
-    scripted team acts, the simulator steps, the learning players sense, and with ``learn``
-    every player's transition is learnt (:func:`learn_step`). U float64 (t_end, n, 4).
-    With ``record`` the stream is written to rec_cells int64 (t_end + 1, P, z), rec_act int64
-    (t_end, P), rec_r float64 (t_end,), rec_goal bool (t_end,). traj float64 (t_end or 0,
-    frame_size): one recorded frame per step (replays). Returns (goals for, against).
-    """
-    n = pos.shape[0]
-    ts = n // 2
-    z = comp.shape[0]
-    obs = np.zeros((n, SK.obs_dim(ts)))
-    actions = np.zeros(n, np.int64)
-    team_act = np.zeros(ts, np.int64)
-    order = np.zeros(n, np.int64)
-    sd = np.zeros(n)
-    si = np.zeros(n, np.int64)
-    cells = np.zeros((ts, z), np.int64)
-    cells_next = np.zeros((ts, z), np.int64)
-    qv = np.zeros(A)
-    return _game_loop(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, learn, mode,
-                      comp, kind, n_c, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp,
-                      record, rec_cells, rec_act, rec_r, rec_goal, traj,
-                      obs, actions, team_act, order, sd, si, cells, cells_next, qv)
-
-
 @njit(**SK.NO_NRT)
-def _game_loop(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, learn, mode,
-               comp, kind, n_c, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp,
-               record, rec_cells, rec_act, rec_r, rec_goal, traj,
-               obs, actions, team_act, order, sd, si, cells, cells_next, qv):
-    """The step loop of ``play_game`` on preallocated scratch arrays (no reference counting:
-    ``soccer._kernels.NO_NRT``)."""
-    n = pos.shape[0]
-    ts = n // 2
-    p_max = lp[LP_PMAX]
-    SK.reset_game(pos, ori, ball, ist, home)
-    for p in range(ts):
-        i = side * ts + p
-        SK.sense(pos, ori, ball, ist, params, i, obs[i], sd, si)
-        active_cells(obs[i], comp, kind, n_c, cells[p])
-    t_end = int(params[SK.P_T_END])
+def play_game(m, s, game, learn, mode, layout, tab, work, rec):
+    """One game of the CMAC-Q team (side ``game.side``) against the scripted team of ``game``
+    (m, s, game: the match's :data:`~soccer._kernels.MatchState`,
+    :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`; layout, work: the
+    filters' :data:`~learners._cmac.Layout` and :data:`~learners._cmac.Work`).
+
+    Around the shared step (:func:`soccer._kernels.game_step`) the loop adds: the learning
+    players' Max-random actions (P_max = lp[LP_PMAX], uniforms U[t, i, U_COIN / U_PICK]) from
+    their active cells, which are up to date (see :func:`fast_step`), before the step; their
+    new active cells after it; with ``learn`` every player's transition (:func:`learn_step`,
+    a goal ends the episode, and so does the end of the game). With a non-empty ``rec`` (a
+    :data:`Record`) the stream is recorded into it. Returns (goals for, against).
+    """
+    ts = m.pos.shape[0] // 2
+    first = game.side * ts
+    p_max = tab.lp[LP_PMAX]
+    record = rec.rewards.shape[0] > 0
+    acts = s.actions[first:first + ts]  # the learning players' actions (a view)
+    cells = work.cells
+    cells_next = work.cells_next
+    SK.begin_game(m, s, game)
+    team_cells(s.obs, first, layout, cells)
+    t_end = SK.game_length(m)
     for t in range(t_end):
-        u = U[t]
-        for p in range(ts):
-            i = side * ts + p
-            q_values(Q, cells[p], qv)
-            a = max_random(qv, u[i, SK.U_COIN], u[i, SK.U_PICK], p_max)
-            actions[i] = a
-            team_act[p] = a
-        SK.scripted_actions(pos, ori, ball, ist, params, 1 - side, opp_kind, opp_pr, u, actions)
-        g = SK.step(pos, ori, ball, ist, home, params, actions, u, order)
-        SK.record_frame(pos, ori, ball, ist, traj, t)
-        for p in range(ts):
-            i = side * ts + p
-            SK.sense(pos, ori, ball, ist, params, i, obs[i], sd, si)
-            active_cells(obs[i], comp, kind, n_c, cells_next[p])
-        r = float(g) if side == 0 else -float(g)
+        team_actions(tab.Q, tab.Q, False, cells, game.U[t], first, p_max, False, work.qv, s.actions)
+        r = SK.game_step(m, s, game, t)
+        team_cells(s.obs, first, layout, cells_next)
         if record:
             for p in range(ts):  # element by element: a slice copy would allocate
-                rec_act[t, p] = team_act[p]
+                rec.actions[t, p] = acts[p]
                 for k in range(cells.shape[1]):
-                    rec_cells[t, p, k] = cells[p, k]
-            rec_r[t] = r
-            rec_goal[t] = g != 0
-        if learn:  # learn_step, one call level less
-            if mode == MODE_FAST:
-                fast_step(cells, team_act, r, cells_next, g != 0, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp)
-            else:
-                plain_step(cells, team_act, r, cells_next, g != 0, Q, alpha, nupd, E, atab, lp)
-            if g != 0:
-                end_episode(mode, Q, alpha, E, dl, Dl, tstate)
+                    rec.cells[t, p, k] = cells[p, k]
+            rec.rewards[t] = r
+            rec.goals[t] = r != 0.0
+        if learn:
+            learn_step(mode, cells, acts, r, cells_next, r != 0.0, tab)
         cells, cells_next = cells_next, cells
     if record:
         for p in range(ts):
             for k in range(cells.shape[1]):
-                rec_cells[t_end, p, k] = cells[p, k]
+                rec.cells[t_end, p, k] = cells[p, k]
     if learn:
-        end_episode(mode, Q, alpha, E, dl, Dl, tstate)
-    west = ist[SK.I_WEST]
-    east = ist[SK.I_EAST]
-    if side == 0:
-        return west, east
-    return east, west
+        end_episode(mode, tab)
+    return SK.side_score(m, game.side)

@@ -34,6 +34,7 @@ step's uniform ``u[i, U_PICK]`` by inverse CDF. The opponent team is scripted
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -63,6 +64,13 @@ EP_DIV_EPS = 1
 EP_LOG_EPS = 2
 EP_BOUND = 3
 N_EP = 4
+
+
+#: A team program as the kernels take it: ``ops``, ``consts``, ``starts`` (above).
+TeamProgram = namedtuple("TeamProgram", ("ops", "consts", "starts"))
+#: Evaluation inputs: ``ep`` float64 (N_EP,) the operators' constants, and scratch: ``stack``
+#: float64 (>= the longest tree), ``outs`` float64 (A,) the trees' outputs.
+Evaluator = namedtuple("Evaluator", ("ep", "stack", "outs"))
 
 
 def op_r(n_inputs: int) -> int:
@@ -172,61 +180,30 @@ def softmax_pick(o, u_pick):
     return last
 
 
-@njit(**SK.NO_NRT)
-def program_actions(pos, ori, ball, ist, params, side, ops, consts, starts, ep, u, obs, sd, si,
-                    stack, outs, actions):
-    """Sense, evaluate the shared program and draw the action of every learning player.
-
-    obs float64 (ts, d), outs float64 (A,), stack float64 (>= longest tree), sd/si (n,)."""
-    ts = pos.shape[0] // 2
-    for p in range(ts):
-        i = side * ts + p
-        SK.sense(pos, ori, ball, ist, params, i, obs[p], sd, si)
-        eval_program(ops, consts, starts, obs[p], stack, ep, outs)
-        actions[i] = softmax_pick(outs, u[i, SK.U_PICK])
-
-
-@njit(cache=True)
-def play_game(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, ops, consts, starts, ep, traj):
-    """One game of the PIPE team (side 0 west / 1 east) with one team program against a
-    scripted team (SCRIPT_* kind, Pr). U float64 (t_end, n, 4): the game's uniforms.
-
-    Every step, every learning player senses, evaluates the 4 trees and samples its action
-    (softmax, ``U_PICK``); the scripted team acts; the simulator steps.
-    traj float64 (t_end or 0, frame_size): one recorded frame per step (replays).
-    Returns (goals for, goals against) of the PIPE team."""
-    n = pos.shape[0]
-    ts = n // 2
-    obs = np.zeros((ts, SK.obs_dim(ts)))
-    actions = np.zeros(n, np.int64)
-    order = np.zeros(n, np.int64)
-    sd = np.zeros(n)
-    si = np.zeros(n, np.int64)
-    longest = 1
-    for a in range(starts.shape[0] - 1):
-        longest = max(longest, starts[a + 1] - starts[a])
-    stack = np.zeros(longest)
-    outs = np.zeros(starts.shape[0] - 1)
-    return _game_loop(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, ops, consts, starts, ep, traj,
-                      obs, actions, order, sd, si, stack, outs)
+@njit(**SK.INLINE)
+def program_actions(prog, ev, obs, first, ts, u, actions):
+    """Evaluate the shared program on each learning player's observation (row i of obs
+    float64 (n, d), i = first .. first + ts - 1) and draw its action into ``actions``."""
+    for i in range(first, first + ts):
+        eval_program(prog.ops, prog.consts, prog.starts, obs[i], ev.stack, ev.ep, ev.outs)
+        actions[i] = softmax_pick(ev.outs, u[i, SK.U_PICK])
 
 
 @njit(**SK.NO_NRT)
-def _game_loop(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, ops, consts, starts, ep, traj,
-               obs, actions, order, sd, si, stack, outs):
-    """The step loop of ``play_game`` on preallocated scratch arrays (no reference counting:
-    ``soccer._kernels.NO_NRT``)."""
-    SK.reset_game(pos, ori, ball, ist, home)
-    t_end = int(params[SK.P_T_END])
-    for t in range(t_end):
-        u = U[t]
-        program_actions(pos, ori, ball, ist, params, side, ops, consts, starts, ep, u, obs, sd, si,
-                        stack, outs, actions)
-        SK.scripted_actions(pos, ori, ball, ist, params, 1 - side, opp_kind, opp_pr, u, actions)
-        SK.step(pos, ori, ball, ist, home, params, actions, u, order)
-        SK.record_frame(pos, ori, ball, ist, traj, t)
-    west = ist[SK.I_WEST]
-    east = ist[SK.I_EAST]
-    if side == 0:
-        return west, east
-    return east, west
+def play_game(m, s, game, prog, ev):
+    """One game of the PIPE team (side ``game.side``) with one team program ``prog`` (a
+    :data:`TeamProgram`; ``ev`` an :data:`Evaluator`) against the scripted team of ``game``
+    (m, s, game: the match's :data:`~soccer._kernels.MatchState`,
+    :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`).
+
+    Around the shared step (:func:`soccer._kernels.game_step`) the loop adds only the action
+    choice: every learning player evaluates the 4 trees on its observation and samples its
+    action (softmax, ``U_PICK``); PIPE learns between games. Returns (goals for, goals
+    against) of the PIPE team."""
+    ts = m.pos.shape[0] // 2
+    first = game.side * ts
+    SK.begin_game(m, s, game)
+    for t in range(SK.game_length(m)):
+        program_actions(prog, ev, s.obs, first, ts, game.U[t], s.actions)
+        SK.game_step(m, s, game, t)
+    return SK.side_score(m, game.side)

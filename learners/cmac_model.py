@@ -65,22 +65,12 @@ class CMACModel(Learner):
         for key, index in (("ties", CK.LP_TIES), ("combine", CK.LP_COMBINE), ("v_untried", CK.LP_V_UNTRIED),
                            ("goal", CK.LP_GOAL), ("last_step", CK.LP_LAST)):
             self.lp[index] = reading_code(cfg, key)
-        self.Q = np.zeros((z, C, A))
-        self.V = np.zeros((z, C))
+        # every array of the model (Q, V, counts, queue, sweep caches), held as the one
+        # structure the kernels take; only ever changed in place
+        self.model = CK.new_model(z, C, self.lp)
         self._init_values()
-        self.Delta = np.zeros((z, C))
-        self.n_ia = np.zeros((z, C, A))
-        self.n_iaj = np.zeros((z, C, A, C))
-        self.r_iaj = np.zeros((z, C, A, C))
-        self.succ = np.zeros((z, C, A, C), np.int64)
-        self.succ_n = np.zeros((z, C, A), np.int64)
-        self.pred = np.zeros((z, C, C), np.int64)
-        self.pred_n = np.zeros((z, C), np.int64)
-        self.heap = np.zeros(z * C, np.int64)
-        self.hpos = np.full(z * C, -1, np.int64)
-        self.hpri = np.zeros(z * C)
-        self.hsize = np.zeros(1, np.int64)
-        self.lst, self.wil = CK.new_caches(self.n_ia)  # the sweep's caches of the model
+        self.layout = CK.Layout(self.filters.comp, self.filters.kind, self.filters.n_c)
+        self.work = CK.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
         self.updates = 0
         self.history: list[tuple[int, int]] = []  # (goals for, against) of each training game
         self.restart_every = int(cfg.restart.every)
@@ -90,6 +80,13 @@ class CMACModel(Learner):
         if self.restart_rule not in RESTART_RULES:
             raise ValueError(f"learner.restart.rule: {self.restart_rule!r} is not allowed "
                              f"(allowed: {' | '.join(RESTART_RULES)})")
+
+    def __getattr__(self, name):
+        """The model's arrays by name (``self.Q`` is ``self.model.Q``, ...)."""
+        model = self.__dict__.get("model")
+        if model is not None and name in CK.Model._fields:
+            return getattr(model, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def _init_values(self) -> None:
         """Q = V = q_init (the paper: 0) in every cell but the terminal one (V = 0 there).
@@ -110,18 +107,10 @@ class CMACModel(Learner):
             raise ValueError(f"learner.restart.rule: {cfg.restart.rule!r} is not allowed "
                              f"(allowed: {' | '.join(RESTART_RULES)})")
 
-    # model arrays in the order the kernels take them
-    def _model(self):
-        return (self.Q, self.V, self.Delta, self.n_ia, self.n_iaj, self.r_iaj, self.succ, self.succ_n,
-                self.pred, self.pred_n, self.heap, self.hpos, self.hpri, self.hsize, self.lp, self.lst, self.wil)
-
     def _play(self, match: Match, opponent: Scripted, U: np.ndarray, learn: bool,
               traj: np.ndarray | None = None) -> tuple[int, int]:
-        f = self.filters
-        gf, ga, n = CK.play_game(match.pos, match.ori, match.ball, match.ist, match.home, match.params,
-                                 self.side, opponent.kind, opponent.pr, U, learn,
-                                 f.comp, f.kind, f.n_c, *self._model(),
-                                 match.no_trajectory if traj is None else traj)
+        gf, ga, n = CK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), learn,
+                                 self.layout, self.model, self.work)
         self.updates += n
         return int(gf), int(ga)
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from omegaconf import DictConfig
 
+from learners import _cmac as CK
 from learners import _cmac_q as QK
 from learners.base import Learner, per_team
 from learners.cmac import make_filters
@@ -78,19 +79,31 @@ class CMACQ(Learner):
         self.p_max_end = float(cfg.p_max_end)
         self.lp[QK.LP_PMAX] = self.p_max_start
         self.q_init = float(cfg.q_init)
-        self.Q = np.full((z, C, A), self.q_init)
-        self.alpha = np.zeros((z, C, A))
-        self.nupd = np.zeros((z, C, A))
-        self.E = np.zeros((ts, z, C, A))
-        self.dl = np.zeros((ts, z, C))
-        self.Dl = np.zeros((ts, z))
-        self.atab = np.zeros(int(cfg.alpha_table))
+        # every array of the learner, held as the one structure the kernels take (only ever
+        # changed in place)
+        self.tables = QK.Tables(Q=np.full((z, C, A), self.q_init), alpha=np.zeros((z, C, A)),
+                                nupd=np.zeros((z, C, A)), E=np.zeros((ts, z, C, A)), dl=np.zeros((ts, z, C)),
+                                Dl=np.zeros((ts, z)), atab=np.zeros(int(cfg.alpha_table)),
+                                tstate=np.zeros(QK.N_TS), lp=self.lp)
         QK.alpha_table(float(cfg.alpha_c), float(cfg.beta), self.atab)
-        self.tstate = np.zeros(QK.N_TS)
         self.tstate[QK.TS_PHI] = 1.0
+        self.layout = CK.Layout(self.filters.comp, self.filters.kind, self.filters.n_c)
+        self.work = CK.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
         self.loaded_p_max: float | None = None  # set by load_policy_state (replays)
-        self._no_rec = (np.zeros((0, ts, z), np.int64), np.zeros((0, ts), np.int64), np.zeros(0),
-                        np.zeros(0, np.bool_))
+        self._no_rec = self._record(0)
+
+    def __getattr__(self, name):
+        """The learner's arrays by name (``self.Q`` is ``self.tables.Q``, ...)."""
+        tables = self.__dict__.get("tables")
+        if tables is not None and name in QK.Tables._fields:
+            return getattr(tables, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def _record(self, T: int) -> QK.Record:
+        """Buffers of a recorded stream of T steps (T = 0: no recording)."""
+        P, z = self.team_size, self.filters.z
+        return QK.Record(np.zeros((T + 1 if T else 0, P, z), np.int64), np.zeros((T, P), np.int64), np.zeros(T),
+                         np.zeros(T, np.bool_))
 
     # ---- exploration schedule --------------------------------------------------------------
     def p_max(self, game: int | None = None) -> float:
@@ -107,29 +120,18 @@ class CMACQ(Learner):
         return self.p_max(self.games_trained - 1)
 
     # ---- games -----------------------------------------------------------------------------
-    def _arrays(self):
-        return (self.Q, self.alpha, self.nupd, self.E, self.dl, self.Dl, self.atab, self.tstate, self.lp)
-
     def play(self, match: Match, opponent: Scripted, U: np.ndarray, learn: bool, p_max: float,
              record: bool = False, traj: np.ndarray | None = None):
         """One game in compiled code. Returns (goals for, goals against), plus with ``record``
         the stream dict ``cells`` int64 (t_end + 1, P, z), ``actions`` int64 (t_end, P),
         ``rewards`` float64 (t_end,), ``goals`` bool (t_end,)."""
-        f = self.filters
         self.lp[QK.LP_PMAX] = p_max
-        if record:
-            T = int(match.params[SK.P_T_END])
-            rec = (np.zeros((T + 1, self.team_size, f.z), np.int64), np.zeros((T, self.team_size), np.int64),
-                   np.zeros(T), np.zeros(T, np.bool_))
-        else:
-            rec = self._no_rec
-        gf, ga = QK.play_game(match.pos, match.ori, match.ball, match.ist, match.home, match.params,
-                              self.side, opponent.kind, opponent.pr, U, learn, self.mode,
-                              f.comp, f.kind, f.n_c, *self._arrays(), record, *rec,
-                              match.no_trajectory if traj is None else traj)
+        rec = self._record(int(match.params[SK.P_T_END])) if record else self._no_rec
+        gf, ga = QK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), learn,
+                              self.mode, self.layout, self.tables, self.work, rec)
         score = (int(gf), int(ga))
         if record:
-            return score, dict(zip(("cells", "actions", "rewards", "goals"), rec))
+            return score, rec._asdict()
         return score
 
     def train_game(self, match, opponent, U):
@@ -142,8 +144,7 @@ class CMACQ(Learner):
 
     def replay(self, stream: dict, mode: int | None = None) -> None:
         """Learn from a recorded stream (as :meth:`play` records it) with the fast or plain form."""
-        QK.replay(self.mode if mode is None else mode, stream["cells"], stream["actions"], stream["rewards"],
-                  stream["goals"], *self._arrays())
+        QK.replay(self.mode if mode is None else mode, QK.Record(**stream), self.tables)
 
     def reset(self) -> None:
         self.Q.fill(self.q_init)

@@ -505,10 +505,14 @@ class PIPE(Learner):
     def play(self, match: Match, opponent: Scripted, U: np.ndarray, prog: Program,
              traj: Optional[np.ndarray] = None) -> tuple[int, int]:
         """One game of ``prog`` in compiled code; (goals for, goals against)."""
-        gf, ga = PK.play_game(match.pos, match.ori, match.ball, match.ist, match.home, match.params,
-                              self.side, opponent.kind, opponent.pr, U, prog.ops, prog.consts, prog.starts,
-                              self.ep, match.no_trajectory if traj is None else traj)
+        gf, ga = PK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj),
+                              PK.TeamProgram(prog.ops, prog.consts, prog.starts), self.evaluator(prog))
         return int(gf), int(ga)
+
+    def evaluator(self, prog: Program) -> PK.Evaluator:
+        """The evaluation constants and scratch for ``prog`` (a stack as long as its longest tree)."""
+        longest = int(np.diff(prog.starts).max(initial=1))
+        return PK.Evaluator(self.ep, np.zeros(max(longest, 1)), np.zeros(SK.N_ACTIONS))
 
     def train_game(self, match, opponent, U):
         prog = self.population[self._next]

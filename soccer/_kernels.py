@@ -4,14 +4,15 @@ Everything that runs per step lives here, compiled by numba (``cache=True``); th
 wrappers in :mod:`soccer.sim` own the arrays. The same functions run unchanged under
 ``NUMBA_DISABLE_JIT=1``: that is the readable reference, and a test keeps both paths equal.
 
-State of a match (all preallocated by the wrapper, ``n = 2 * team_size`` players, the west team
-first):
+State of a match: one :data:`MatchState`, built once by :class:`soccer.sim.Match` (all arrays
+preallocated, ``n = 2 * team_size`` players, the west team first):
 
 * ``pos``  float64 (n, 2): player centres.
 * ``ori``  float64 (n,):   player orientations in radians.
 * ``ball`` float64 (4,):   x, y, direction of motion (radians), speed (units per step).
 * ``ist``  int64 (4,):     owner (player index or -1), t, west goals, east goals.
 * ``home`` float64 (n + 1, 3): initial x, y, orientation of every player, then the ball.
+* ``params`` float64 (N_PARAMS,): the rules (below).
 
 Every rule that the paper leaves open is read from the float64 parameter vector ``params``
 (indices ``P_*`` below), so a sweep over ``sim.*`` values never recompiles.
@@ -20,12 +21,40 @@ Randomness is never drawn here: the caller passes ``u``, float64 (n, 4) uniforms
 per step (``U[t]`` of a (t_end, n, 4) block drawn from a ``numpy.random.Generator``):
 column ``U_ORDER`` orders the players' actions, ``U_COIN`` decides random vs. scripted/greedy
 action, ``U_PICK`` picks the random action or breaks ties, ``U_NOISE`` is the shot noise.
+
+Game loops. Every compiled game (the scripted one here, each learner's in ``learners/_*.py``)
+is the same loop around one shared, inlined step, :func:`game_step`: the scripted team(s)
+act, the simulator steps, the frame is recorded, the players the loop needs sense, and the
+reward is returned from the learning side's point of view. A :data:`Game` describes one game
+(uniforms, scripted teams, learning side, sensed players, trajectory buffer); a
+:data:`Scratch` holds the match's per-step work arrays. A learner's loop adds only its own
+action choice before the step and its learning after it::
+
+    begin_game(m, s, game)
+    for t in range(game_length(m)):
+        ...                                  # the learning team's actions into s.actions
+        r = game_step(m, s, game, t)         # scripted team, step, frame, sensing, reward
+        ...                                  # learning from s.obs and r
+    return side_score(m, game.side)
 """
 
 import math
+from collections import namedtuple
 
-import numpy as np
 from numba import njit
+
+#: The state arrays of one match (see the module docstring), built once by soccer.sim.Match.
+MatchState = namedtuple("MatchState", ("pos", "ori", "ball", "ist", "home", "params"))
+#: Per-step work arrays of a match: ``actions`` int64 (n,) (every game loop's action vector),
+#: ``order`` int64 (n,), ``sd`` float64 (n,), ``si`` int64 (n,) (sorting scratch) and ``obs``
+#: float64 (n, obs_dim) (player i's observation in row i).
+Scratch = namedtuple("Scratch", ("actions", "order", "sd", "si", "obs"))
+#: One game: ``U`` float64 (t_end, n, 4) its uniforms; ``kind`` (west, east) SCRIPT_* per team,
+#: SCRIPT_NONE for a team whose actions the loop chooses itself, ``pr`` (west, east) float Pr
+#: per team; ``side`` the team rewards are reported for (0 west, 1 east); players
+#: ``sense_from <= i < sense_to`` sense after every step; ``traj`` float64 (t_end or 0,
+#: frame_size) the recorded frames (replays).
+Game = namedtuple("Game", ("U", "kind", "pr", "side", "sense_from", "sense_to", "traj"))
 
 # ---- parameter vector layout ------------------------------------------------------------
 P_LENGTH = 0
@@ -77,6 +106,7 @@ I_EAST = 3
 SCRIPT_OPPONENT = 0  # Opponent(Pr): random with probability Pr, else the good program
 SCRIPT_STILL = 1  # never moves
 SCRIPT_FORWARD = 2  # always go_forward
+SCRIPT_NONE = -1  # not scripted: the game loop chooses this team's actions (a learner)
 
 TWO_PI = 2.0 * math.pi
 
@@ -84,8 +114,8 @@ TWO_PI = 2.0 * math.pi
 # Every kernel that never allocates is compiled without numba's reference counting (NRT),
 # with ``_nrt=False``, the option numba's own non-allocating helpers use: with NRT every array
 # argument, array view and call costs an atomic incref/decref pair, which was about half of a
-# step's time. Only the game loops that allocate their scratch arrays keep NRT, and hand the
-# arrays to a ``NO_NRT`` loop. Small hot helpers are ``INLINE``: also marked for LLVM to inline
+# step's time. The game loops allocate nothing (the Python wrappers own every array, scratch
+# included), so they run without NRT too. Small hot helpers are ``INLINE``: also marked for LLVM to inline
 # (``forceinline``; numba's own ``inline="always"`` does the same at its IR level but retypes
 # the body at every call site, which tripled the compile time of ``step``).
 # Neither option changes a result; NUMBA_DISABLE_JIT=1 ignores both.
@@ -159,12 +189,13 @@ def reset_positions(pos, ori, ball, ist, home):
 
 
 @njit(**NO_NRT)
-def reset_game(pos, ori, ball, ist, home):
-    """A new game: kick-off positions, t = 0, score 0-0."""
-    reset_positions(pos, ori, ball, ist, home)
-    ist[I_T] = 0
-    ist[I_WEST] = 0
-    ist[I_EAST] = 0
+def reset_game(m):
+    """A new game of the match ``m`` (a :data:`MatchState`): kick-off positions, t = 0,
+    score 0-0."""
+    reset_positions(m.pos, m.ori, m.ball, m.ist, m.home)
+    m.ist[I_T] = 0
+    m.ist[I_WEST] = 0
+    m.ist[I_EAST] = 0
 
 
 @njit(**INLINE)
@@ -397,14 +428,16 @@ def _score(pos, ori, ball, ist, home, g):
 
 
 @njit(**NO_NRT)
-def step(pos, ori, ball, ist, home, params, actions, u, order):
-    """One time step: every player acts once in random order, then the ball moves.
+def step(m, actions, u, order):
+    """One time step of the match ``m`` (a :data:`MatchState`): every player acts once in
+    random order, then the ball moves.
 
     actions: int64 (n,), in {0..3} or IDLE. u: float64 (n, 4) uniforms of this step.
     order: int64 (n,) scratch. Returns +1 if the west team scored this step, -1 if the east
     team did, else 0. A goal ends the step (the remaining actions are not executed) and
     resets every player and the ball; t advances by one either way.
     """
+    pos, ori, ball, ist, home, params = m.pos, m.ori, m.ball, m.ist, m.home, m.params
     n = pos.shape[0]
     ts = n // 2
     _sort_order(u, order)
@@ -549,33 +582,35 @@ def _ball_goal_polar(ball, params, gx):
     return d, wrap_2pi(math.atan2(dy, dx) - ball[2])
 
 
+@njit(**INLINE)
+def _sense_players(m, s, first, stop):
+    """Observations of the players first <= i < stop into s.obs[i] (s: a :data:`Scratch`).
+    The goals as seen from the ball are the same for every player and computed once."""
+    if first >= stop:
+        return
+    params = m.params
+    dist_w, ang_w = _ball_goal_polar(m.ball, params, 0.0)
+    dist_e, ang_e = _ball_goal_polar(m.ball, params, params[P_LENGTH])
+    for i in range(first, stop):
+        _sense_into(m.pos, m.ori, m.ball, m.ist, params, i, s.obs[i], s.sd, s.si,
+                    dist_w, ang_w, dist_e, ang_e)
+
+
 @njit(**NO_NRT)
-def sense(pos, ori, ball, ist, params, i, out, scratch_d, scratch_i):
-    """Observation of player i into ``out`` float64 (obs_dim,), SPEC section 5 order.
-
-    scratch_d float64 (n,), scratch_i int64 (n,): preallocated work arrays."""
-    dist_w, ang_w = _ball_goal_polar(ball, params, 0.0)
-    dist_e, ang_e = _ball_goal_polar(ball, params, params[P_LENGTH])
-    _sense_into(pos, ori, ball, ist, params, i, out, scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e)
-
-
-@njit(**NO_NRT)
-def sense_all(pos, ori, ball, ist, params, obs, scratch_d, scratch_i):
-    """Observations of every player: obs float64 (n, obs_dim). The goals as seen from the
-    ball are the same for every player and computed once."""
-    dist_w, ang_w = _ball_goal_polar(ball, params, 0.0)
-    dist_e, ang_e = _ball_goal_polar(ball, params, params[P_LENGTH])
-    for i in range(pos.shape[0]):
-        _sense_into(pos, ori, ball, ist, params, i, obs[i], scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e)
+def sense_all(m, s):
+    """Observations of every player of the match ``m`` into s.obs float64 (n, obs_dim), SPEC
+    section 5 order (s: a :data:`Scratch`)."""
+    _sense_players(m, s, 0, m.pos.shape[0])
 
 
 # ---- scripted policies ------------------------------------------------------------------
 @njit(**INLINE)
-def good_action(pos, ori, ball, ist, params, i):
-    """The paper's good program for player i (SPEC section 1, Opponents)."""
+def good_action(m, i):
+    """The paper's good program for player i of the match ``m`` (SPEC section 1, Opponents)."""
+    pos, ori, ball, params = m.pos, m.ori, m.ball, m.params
     ts = pos.shape[0] // 2
     tol = params[P_FACING_TOL]
-    if ist[I_OWNER] == i:
+    if m.ist[I_OWNER] == i:
         tx = goal_x(i // ts, params)
         ty = 0.5 * params[P_WIDTH]
         if angle_diff(math.atan2(ty - pos[i, 1], tx - pos[i, 0]), ori[i]) > tol:
@@ -589,9 +624,9 @@ def good_action(pos, ori, ball, ist, params, i):
 
 
 @njit(**NO_NRT)
-def scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
+def scripted_actions(m, team, kind, pr, u, actions):
     """Fill ``actions`` of ``team``'s players with a scripted policy (SCRIPT_*)."""
-    ts = pos.shape[0] // 2
+    ts = m.pos.shape[0] // 2
     for i in range(team * ts, (team + 1) * ts):
         if kind == SCRIPT_STILL:
             actions[i] = IDLE
@@ -600,42 +635,7 @@ def scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
         elif u[i, U_COIN] < pr:
             actions[i] = min(int(u[i, U_PICK] * N_ACTIONS), N_ACTIONS - 1)
         else:
-            actions[i] = good_action(pos, ori, ball, ist, params, i)
-
-
-@njit(cache=True)
-def play_scripted_game(pos, ori, ball, ist, home, params, kinds, prs, U, sense_every, obs, traj):
-    """A whole game of two scripted teams inside compiled code.
-
-    kinds int64 (2,), prs float64 (2,): SCRIPT_* kind and Pr per team (west, east).
-    U float64 (t_end, n, 4): the game's uniforms. With ``sense_every`` true every player's
-    observation is computed each step into obs float64 (n, obs_dim) (benchmarks, tests).
-    traj float64 (t_end or 0, frame_size): one recorded frame per step (replays).
-    Returns nothing; the score is in ``ist``.
-    """
-    n = pos.shape[0]
-    actions = np.zeros(n, np.int64)
-    order = np.zeros(n, np.int64)
-    scratch_d = np.zeros(n, np.float64)
-    scratch_i = np.zeros(n, np.int64)
-    _scripted_game_loop(pos, ori, ball, ist, home, params, kinds, prs, U, sense_every, obs, traj,
-                        actions, order, scratch_d, scratch_i)
-
-
-@njit(**NO_NRT)
-def _scripted_game_loop(pos, ori, ball, ist, home, params, kinds, prs, U, sense_every, obs, traj,
-                        actions, order, scratch_d, scratch_i):
-    """The step loop of ``play_scripted_game`` on preallocated scratch arrays."""
-    reset_game(pos, ori, ball, ist, home)
-    t_end = int(params[P_T_END])
-    for t in range(t_end):
-        if sense_every:
-            sense_all(pos, ori, ball, ist, params, obs, scratch_d, scratch_i)
-        u = U[t]
-        for team in range(2):
-            scripted_actions(pos, ori, ball, ist, params, team, kinds[team], prs[team], u, actions)
-        step(pos, ori, ball, ist, home, params, actions, u, order)
-        record_frame(pos, ori, ball, ist, traj, t)
+            actions[i] = good_action(m, i)
 
 
 # ---- trajectories (replays) -------------------------------------------------------------
@@ -647,11 +647,12 @@ def frame_size(n):
 
 
 @njit(**INLINE)
-def record_frame(pos, ori, ball, ist, traj, t):
-    """traj[t] := the state after step t (a no-op when traj has no row t: unrecorded games
-    pass an empty (0, frame) array and pay one comparison per step)."""
+def record_frame(m, traj, t):
+    """traj[t] := the state of the match ``m`` after step t (a no-op when traj has no row t:
+    unrecorded games pass an empty (0, frame) array and pay one comparison per step)."""
     if t >= traj.shape[0]:
         return
+    pos, ori, ball, ist = m.pos, m.ori, m.ball, m.ist
     n = pos.shape[0]
     row = traj[t]
     for i in range(n):
@@ -663,3 +664,56 @@ def record_frame(pos, ori, ball, ist, traj, t):
     row[3 * n + 2] = ist[I_OWNER]
     row[3 * n + 3] = ist[I_WEST]
     row[3 * n + 4] = ist[I_EAST]
+
+
+# ---- the game step every game loop shares -----------------------------------------------
+@njit(**INLINE)
+def begin_game(m, s, game):
+    """Kick-off of a new game and the first observations of the players ``game`` senses."""
+    reset_game(m)
+    _sense_players(m, s, game.sense_from, game.sense_to)
+
+
+@njit(**INLINE)
+def game_step(m, s, game, t):
+    """Step t of a game, after the caller has put its own team's actions into s.actions.
+
+    The scripted teams (``game.kind[team] != SCRIPT_NONE``) choose their actions, the
+    simulator steps (:func:`step`, uniforms ``game.U[t]``), the frame is recorded into
+    ``game.traj`` and the players ``game.sense_from <= i < game.sense_to`` sense the new
+    state into s.obs. Returns the step's reward of the team ``game.side``: +1.0 if it scored,
+    -1.0 if it conceded, else 0.0 (so ``r != 0`` is a goal)."""
+    u = game.U[t]
+    for team in range(2):
+        if game.kind[team] != SCRIPT_NONE:
+            scripted_actions(m, team, game.kind[team], game.pr[team], u, s.actions)
+    g = step(m, s.actions, u, s.order)
+    record_frame(m, game.traj, t)
+    _sense_players(m, s, game.sense_from, game.sense_to)
+    return float(g) if game.side == 0 else -float(g)
+
+
+@njit(**INLINE)
+def game_length(m):
+    """Steps of a game (``sim.t_end``)."""
+    return int(m.params[P_T_END])
+
+
+@njit(**INLINE)
+def side_score(m, side):
+    """(goals for, goals against) of the team ``side`` (0 west, 1 east)."""
+    west = m.ist[I_WEST]
+    east = m.ist[I_EAST]
+    if side == 0:
+        return west, east
+    return east, west
+
+
+@njit(**NO_NRT)
+def play_scripted_game(m, s, game):
+    """A whole game of two scripted teams (``game.kind``, ``game.pr``: SCRIPT_* kind and Pr
+    per team, west first) inside compiled code; ``game`` senses every player each step for
+    benchmarks and tests, or none. The score is in ``m.ist``."""
+    begin_game(m, s, game)
+    for t in range(game_length(m)):
+        game_step(m, s, game, t)

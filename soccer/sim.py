@@ -1,7 +1,10 @@
 """The match: state arrays owned by Python, stepped by the compiled kernels (paper section 2).
 
-:class:`Match` preallocates every array of one match (SPEC section 1 geometry and state) and
-exposes the compiled step, sensing and whole-game loops of :mod:`soccer._kernels`.
+:class:`Match` preallocates every array of one match (SPEC section 1 geometry and state),
+holds them as the one structure the kernels take (``state``, a
+:data:`soccer._kernels.MatchState`, and ``scratch``, a :data:`soccer._kernels.Scratch`) and
+exposes the compiled step, sensing and whole-game loops of :mod:`soccer._kernels`;
+:meth:`Match.game` describes a learner's game for the learners' compiled loops.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ class Match:
     Attributes (all preallocated, float64 unless noted; n = 2 * team_size, west first):
     ``pos`` (n, 2), ``ori`` (n,), ``ball`` (4,) = x, y, direction, speed,
     ``ist`` int64 (4,) = owner, t, west goals, east goals, ``home`` (n + 1, 3),
-    ``params`` (N_PARAMS,), ``obs`` (n, obs_dim).
+    ``params`` (N_PARAMS,), ``obs`` (n, obs_dim). ``state`` and ``scratch`` bundle them for
+    the kernels (the same arrays: they are only ever changed in place).
     """
 
     def __init__(self, team_size: int = 1, sim: DictConfig | dict | None = None):
@@ -41,12 +45,14 @@ class Match:
         self._si = np.zeros(self.n, np.int64)
         self.frame_size = K.frame_size(self.n)
         self.no_trajectory = np.zeros((0, self.frame_size))  # what unrecorded games pass
+        self.state = K.MatchState(self.pos, self.ori, self.ball, self.ist, self.home, self.params)
+        self.scratch = K.Scratch(self.actions, self._order, self._sd, self._si, self.obs)
         self.reset()
 
     # ---- state ---------------------------------------------------------------------------
     def reset(self) -> None:
         """A new game: kick-off positions, t = 0, score 0-0."""
-        K.reset_game(self.pos, self.ori, self.ball, self.ist, self.home)
+        K.reset_game(self.state)
 
     @property
     def t(self) -> int:
@@ -84,13 +90,27 @@ class Match:
     # ---- stepping ------------------------------------------------------------------------
     def step(self, actions: np.ndarray, u: np.ndarray) -> int:
         """One step with int64 (n,) actions and float64 (n, 4) uniforms; +1/-1/0 goal code."""
-        return K.step(self.pos, self.ori, self.ball, self.ist, self.home, self.params,
-                      np.asarray(actions, np.int64), u, self._order)
+        return K.step(self.state, np.asarray(actions, np.int64), u, self._order)
 
     def observe(self) -> np.ndarray:
         """Every player's observation into ``self.obs`` (n, obs_dim); returns it."""
-        K.sense_all(self.pos, self.ori, self.ball, self.ist, self.params, self.obs, self._sd, self._si)
+        K.sense_all(self.state, self.scratch)
         return self.obs
+
+    def _game(self, U, kinds, prs, side, sensed, traj) -> K.Game:
+        first, stop = sensed
+        return K.Game(U, (int(kinds[0]), int(kinds[1])), (float(prs[0]), float(prs[1])), int(side),
+                      int(first), int(stop), self.no_trajectory if traj is None else traj)
+
+    def game(self, side: int, opponent, U: np.ndarray, traj: np.ndarray | None = None) -> K.Game:
+        """A learner's game for its compiled loop: the team ``side`` (0 west, 1 east) is the
+        loop's own (its players sense after every step; rewards are its own), the other one
+        plays the scripted ``opponent``. U float64 (t_end, n, 4); ``traj``: a
+        :meth:`trajectory` to record, or None."""
+        kinds, prs = [K.SCRIPT_NONE] * 2, [0.0] * 2
+        kinds[1 - side], prs[1 - side] = opponent.kind, opponent.pr
+        first = side * self.team_size
+        return self._game(U, kinds, prs, side, (first, first + self.team_size), traj)
 
     def play_scripted(self, west, east, rng, sense: bool = False, traj: np.ndarray | None = None
                       ) -> tuple[int, int]:
@@ -98,11 +118,9 @@ class Match:
 
         ``rng``: a ``numpy.random.Generator`` (the game's uniforms are drawn from it) or the
         uniforms themselves, float64 (t_end, n, 4). ``traj``: a :meth:`trajectory` to record."""
-        kinds = np.array([west.kind, east.kind], np.int64)
-        prs = np.array([west.pr, east.pr], np.float64)
         U = rng if isinstance(rng, np.ndarray) else self.uniforms(rng)
-        K.play_scripted_game(self.pos, self.ori, self.ball, self.ist, self.home, self.params,
-                             kinds, prs, U, sense, self.obs, self.no_trajectory if traj is None else traj)
+        game = self._game(U, (west.kind, east.kind), (west.pr, east.pr), 0, (0, self.n if sense else 0), traj)
+        K.play_scripted_game(self.state, self.scratch, game)
         return self.score
 
 

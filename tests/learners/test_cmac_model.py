@@ -16,31 +16,20 @@ GAMMA = 0.98
 
 
 def make_model(n_cells, gamma=GAMMA, eps=1e-10, u_max=100000, nonpess=False, z=1.96):
-    """Arrays of a one-filter model with ``n_cells`` cells plus the terminal cell."""
+    """Arrays of a one-filter model with ``n_cells`` cells plus the terminal cell (by name)."""
     C = n_cells + 1
-    A = 4
-    m = dict(
-        Q=np.zeros((1, C, A)), V=np.zeros((1, C)), Delta=np.zeros((1, C)), n_ia=np.zeros((1, C, A)),
-        n_iaj=np.zeros((1, C, A, C)), r_iaj=np.zeros((1, C, A, C)), succ=np.zeros((1, C, A, C), np.int64),
-        succ_n=np.zeros((1, C, A), np.int64), pred=np.zeros((1, C, C), np.int64), pred_n=np.zeros((1, C), np.int64),
-        heap=np.zeros(C, np.int64), hpos=np.full(C, -1, np.int64), hpri=np.zeros(C), hsize=np.zeros(1, np.int64),
-    )
     lp = np.zeros(CK.N_LP)
     lp[CK.LP_GAMMA], lp[CK.LP_EPS], lp[CK.LP_UMAX], lp[CK.LP_NONPESS], lp[CK.LP_Z] = gamma, eps, u_max, nonpess, z
-    m["lp"] = lp
-    return m
-
-
-ORDER = ["Q", "V", "Delta", "n_ia", "n_iaj", "r_iaj", "succ", "succ_n", "pred", "pred_n", "heap", "hpos", "hpri", "hsize", "lp"]
+    return CK.new_model(1, C, lp)._asdict()
 
 
 def add(m, i, a, j, r, times=1):
     for _ in range(times):
-        CK.model_add(m["n_ia"], m["n_iaj"], m["r_iaj"], m["succ"], m["succ_n"], m["pred"], m["pred_n"], 0, i, a, j, r)
+        CK.model_add(CK.Model(**m), 0, i, a, j, r)
 
 
 def sweep(m, cell):
-    return CK.prioritized_sweep(np.array([cell], np.int64), *[m[k] for k in ORDER])
+    return CK.prioritized_sweep(np.array([cell], np.int64), CK.Model(**m))
 
 
 def chain():
@@ -104,7 +93,7 @@ def test_non_pessimistic_by_hand():
     m["V"][0, 1] = 1.0
     add(m, 0, 0, 1, 0.0, times=3)
     add(m, 0, 0, 3, -1.0, times=1)  # the worst transition: a goal against
-    CK.q_update(m["Q"], m["V"], m["n_ia"], m["n_iaj"], m["r_iaj"], m["succ"], m["succ_n"], 0, 0, 0, GAMMA, True, 1.96)
+    CK.q_update(CK.Model(**m), 0, 0, 0)
     # by hand: P_hat(worst) = 1/4; Wilson lower bound with n = 4, z = 1.96
     p_low = 0.0455861  # (0.25 + 0.4802 - 1.96 sqrt(0.046875 + 0.060025)) / 1.9604
     assert wilson(0.25, 4) == pytest.approx(p_low, abs=1e-6)
@@ -119,7 +108,7 @@ def test_non_pessimistic_single_transition_not_renormalised():
     m = make_model(3, nonpess=True)
     m["V"][0, 1] = 1.0
     add(m, 0, 0, 1, 0.0, times=2)
-    CK.q_update(m["Q"], m["V"], m["n_ia"], m["n_iaj"], m["r_iaj"], m["succ"], m["succ_n"], 0, 0, 0, GAMMA, True, 1.96)
+    CK.q_update(CK.Model(**m), 0, 0, 0)
     assert m["Q"][0, 0, 0] == pytest.approx(wilson(1.0, 2) * GAMMA)
     assert wilson(1.0, 2) < 1.0  # the "probabilities" do not sum to 1
 

@@ -48,14 +48,11 @@ def tables(n_cells, players=1, alpha_c=1.0, beta=0.3, lam=0.8, gamma=GAMMA, resc
     return t
 
 
-ORDER = ["Q", "alpha", "nupd", "E", "dl", "Dl", "atab", "tstate", "lp"]
-
-
 def run_stream(t, mode, cells, actions, rewards, goals):
     """One filter, one player: cells (T + 1,), actions/rewards/goals (T,)."""
-    QK.replay(MODES[mode], np.asarray(cells, np.int64).reshape(-1, 1, 1),
-              np.asarray(actions, np.int64).reshape(-1, 1), np.asarray(rewards, np.float64),
-              np.asarray(goals, np.bool_), *[t[k] for k in ORDER])
+    rec = QK.Record(np.asarray(cells, np.int64).reshape(-1, 1, 1), np.asarray(actions, np.int64).reshape(-1, 1),
+                    np.asarray(rewards, np.float64), np.asarray(goals, np.bool_))
+    QK.replay(MODES[mode], rec, QK.Tables(**t))
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -201,8 +198,8 @@ def test_players_have_their_own_traces():
     actions = np.array([[0, 1], [2, 3]], np.int64)
     for mode in MODES:
         t = tables(3, players=2, lam=0.8)
-        QK.replay(MODES[mode], cells, actions, np.array([0.0, 1.0]), np.array([False, True]),
-                  *[t[k] for k in ORDER])
+        QK.replay(MODES[mode], QK.Record(cells, actions, np.array([0.0, 1.0]), np.array([False, True])),
+                  QK.Tables(**t))
         gL = GAMMA * 0.8
         # player 0's step 1 (terminal, +1): e'(2, 2) = 1, e = 1 - V(2) = 1 -> Q(0, 0) += gL
         # player 1's step 1: e'(2, 3) = 1, e = 1 - V(2) = 0 (player 0 just set Q(2, 2) = 1)

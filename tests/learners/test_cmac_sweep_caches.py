@@ -28,7 +28,7 @@ def trained(team_size, games=2):
 def test_kept_caches_equal_rebuilt_ones(team_size):
     lrn = trained(team_size)
     lst, wil = CK.new_caches(lrn.n_ia)
-    CK.build_caches(lrn.n_ia, lrn.n_iaj, lrn.r_iaj, lrn.succ, lrn.succ_n, lst, wil)
+    CK.build_caches(lrn.model._replace(lst=lst, wil=wil))
     used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[..., None]  # list slots in use
     assert used.sum() > 1000
     np.testing.assert_array_equal(lrn.lst[used], lst[used])
@@ -44,20 +44,19 @@ def test_kept_caches_equal_rebuilt_ones(team_size):
 def test_learning_on_caches_equals_reference_kernels(team_size):
     lrn = trained(team_size)
     ref = {k: getattr(lrn, k).copy() for k in MODEL}
-    heap = (np.zeros_like(lrn.heap), np.full_like(lrn.hpos, -1), np.zeros_like(lrn.hpri), np.zeros(1, np.int64))
-    rng = np.random.default_rng(11)
     z, C = lrn.V.shape
-    vbuf = np.zeros(C)
+    # the reference: a copy of the counts and values, with its own queue and (rebuilt) caches
+    ref_model = CK.new_model(z, C, lrn.lp)._replace(**ref)
+    rng = np.random.default_rng(11)
     total = 0
     for _ in range(20):  # transitions between cells the model knows, some terminal
         cells = lrn.succ[:, :, 0, 0][np.arange(z), rng.integers(0, 3, z)]
         cells_next = rng.integers(0, C - 1, z)
         a, r, terminal = int(rng.integers(0, 4)), float(rng.choice([0.0, 1.0, -1.0])), bool(rng.random() < 0.2)
-        n_fast = CK.learn_transition(cells, a, r, cells_next, terminal, *lrn._model(), vbuf)
+        n_fast = CK.learn_transition(cells, a, r, cells_next, terminal, lrn.model)
         for k in range(z):
-            CK.model_add(ref["n_ia"], ref["n_iaj"], ref["r_iaj"], ref["succ"], ref["succ_n"], ref["pred"],
-                         ref["pred_n"], k, cells[k], a, C - 1 if terminal else cells_next[k], r)
-        n_ref = CK.prioritized_sweep(cells, *[ref[k] for k in MODEL], *heap, lrn.lp)
+            CK.model_add(ref_model, k, cells[k], a, C - 1 if terminal else cells_next[k], r)
+        n_ref = CK.prioritized_sweep(cells, ref_model)
         assert n_fast == n_ref
         total += n_fast
         for k in MODEL:

@@ -367,8 +367,9 @@ def short_game(team_size, t_end, seed, nodes):
     rng = np.random.default_rng(seed)
     prog = P.random_program(rng, SK.obs_dim(team_size), nodes, p_function=0.5)
     U = m.uniforms(rng)
-    gf, ga = PK.play_game(m.pos, m.ori, m.ball, m.ist, m.home, m.params, 0, SK.SCRIPT_OPPONENT, 0.5, U,
-                          prog.ops, prog.consts, prog.starts, P.eval_params(c), m.no_trajectory)
+    stack = np.zeros(int(np.diff(prog.starts).max()))
+    gf, ga = PK.play_game(m.state, m.scratch, m.game(0, Opponent(0.5), U), PK.TeamProgram(prog.ops, prog.consts, prog.starts),
+                          PK.Evaluator(P.eval_params(c), stack, np.zeros(SK.N_ACTIONS)))
     state = np.concatenate([m.pos.ravel(), m.ori, m.ball, m.ist.astype(float)])
     return {"score": [int(gf), int(ga)], "t": int(m.ist[SK.I_T]),
             "state": hashlib.sha256(state.tobytes()).hexdigest()}
