@@ -26,6 +26,16 @@ the last cell ``C - 1`` being the absorbing terminal cell of goal transitions, V
 * two caches of values computed from the model, which the sweep reads instead of the model
   (see "sweep caches" below): ``lst`` (z, C, A, C, 4) and ``wil`` (z, C, A, 3) float64.
 
+all held in one :data:`Model` (with the parameters ``lp`` and the sweep's scratch ``vbuf``),
+the structure the kernels take.
+
+A game (:func:`play_game`): every step is :func:`team_step`, the step of a team acting on
+CMAC filters (shared with CMAC-Q, :mod:`learners._cmac_q`): the learning players'
+Max-random actions from their active cells, the simulator's shared step
+(:func:`soccer._kernels.game_step`), and their new active cells, computed once per step and
+reused for the next step's actions; the CMAC model adds the model update and a prioritized
+sweep per learning player's transition.
+
 Speed (all of it without changing a result bit): the kernels run without numba's reference
 counting (``soccer._kernels.NO_NRT``), the sweep reads each successor's count, reward sum,
 mean reward and probability contiguously in list order, and the Wilson bound of the
@@ -525,26 +535,46 @@ def learn_transition(cells_t, a, r, cells_next, terminal, model):
 
 # ---- a whole game -----------------------------------------------------------------------
 @njit(**SK.INLINE)
-def team_cells(obs, first, layout, cells):
-    """cells int64 (P, z) := the active cells of the learning players first .. first + P - 1,
-    from their rows of obs float64 (n, d)."""
+def _team_cells(s, game, layout, cells):
+    """cells int64 (P, z) := the active cells of the learning team's players (side
+    ``game.side``), from their rows of s.obs."""
+    first = game.side * cells.shape[0]
     for p in range(cells.shape[0]):
-        active_cells(obs[first + p], layout.comp, layout.kind, layout.n_c, cells[p])
+        active_cells(s.obs[first + p], layout.comp, layout.kind, layout.n_c, cells[p])
 
 
 @njit(**SK.INLINE)
-def team_actions(Q, n_ia, tried, cells, u, first, p_max, ties_first, qv, actions):
-    """Max-random actions (:func:`max_random_rule`) of the learning players first ..
-    first + P - 1 from their active cells int64 (P, z) into ``actions``; Q(x, a) is the mean
-    over all filters, or with ``tried`` over the filters that tried (f_k, a)
-    (:func:`q_values_tried`, which reads ``n_ia``)."""
+def begin_team_game(m, s, game, layout, cells):
+    """Kick-off (:func:`soccer._kernels.begin_game`) and the learning players' first active
+    cells into ``cells`` int64 (P, z)."""
+    SK.begin_game(m, s, game)
+    _team_cells(s, game, layout, cells)
+
+
+@njit(**SK.INLINE)
+def team_step(m, s, game, t, layout, Q, n_ia, rule, cells, cells_next, qv):
+    """Step t of a game of a team acting on CMAC filters (both CMAC learners): every learning
+    player's Max-random action from its active cells ``cells`` int64 (P, z), the shared step
+    (:func:`soccer._kernels.game_step`), then the players' new active cells into
+    ``cells_next`` (computed once per step: the caller swaps the two for the next step).
+
+    ``rule`` = (p_max, ties_first, tried): P_max, the first maximal action instead of a random
+    one on ties (:func:`max_random_rule`), and Q(x, a) over the filters that tried (f_k, a)
+    (:func:`q_values_tried`, which reads ``n_ia``) instead of all. qv float64 (A,): scratch.
+    Returns the step's reward of the learning team (+1 / -1 / 0; nonzero: a goal)."""
+    p_max, ties_first, tried = rule
+    u = game.U[t]
+    first = game.side * cells.shape[0]
     for p in range(cells.shape[0]):
         i = first + p
         if tried:
             q_values_tried(Q, n_ia, cells[p], qv)
         else:
             q_values(Q, cells[p], qv)
-        actions[i] = max_random_rule(qv, u[i, SK.U_COIN], u[i, SK.U_PICK], p_max, ties_first)
+        s.actions[i] = max_random_rule(qv, u[i, SK.U_COIN], u[i, SK.U_PICK], p_max, ties_first)
+    r = SK.game_step(m, s, game, t)
+    _team_cells(s, game, layout, cells_next)
+    return r
 
 
 @njit(**SK.NO_NRT)
@@ -553,30 +583,24 @@ def play_game(m, s, game, learn, layout, model, work):
     ``game`` (m, s, game: the match's :data:`~soccer._kernels.MatchState`,
     :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`).
 
-    Around the shared step (:func:`soccer._kernels.game_step`) the loop adds: the learning
-    players' Max-random actions from their active cells before the step, their new active
-    cells after it (computed once, and the next step's action choice reuses them), and with
-    ``learn`` every learning player's transition updating the filter models and running a
-    prioritized sweep (goal transitions are terminal). Returns (goals for, goals against,
+    The CMAC team's step (:func:`team_step`: Max-random actions from the active cells, the
+    shared simulator step, the new active cells) plus, with ``learn``, every learning player's
+    transition updating the filter models and running a prioritized sweep (goal transitions
+    are terminal; the game's last one by ``lp[LP_LAST]``). Returns (goals for, goals against,
     predecessor updates made)."""
     ts = m.pos.shape[0] // 2
     first = game.side * ts
     lp = model.lp
-    p_max = lp[LP_PMAX]
-    ties_first = lp[LP_TIES] != 0.0
-    tried = lp[LP_COMBINE] != 0.0
+    rule = (lp[LP_PMAX], lp[LP_TIES] != 0.0, lp[LP_COMBINE] != 0.0)
     bootstrap_goals = lp[LP_GOAL] != 0.0
     last_rule = int(lp[LP_LAST])
     cells = work.cells
     cells_next = work.cells_next
     updates = 0
-    SK.begin_game(m, s, game)
-    team_cells(s.obs, first, layout, cells)
+    begin_team_game(m, s, game, layout, cells)
     t_end = SK.game_length(m)
     for t in range(t_end):
-        team_actions(model.Q, model.n_ia, tried, cells, game.U[t], first, p_max, ties_first, work.qv, s.actions)
-        r = SK.game_step(m, s, game, t)
-        team_cells(s.obs, first, layout, cells_next)
+        r = team_step(m, s, game, t, layout, model.Q, model.n_ia, rule, cells, cells_next, work.qv)
         last = t == t_end - 1
         if learn and not (last and last_rule == 2):
             terminal = (r != 0.0 and not bootstrap_goals) or (last and last_rule == 1)

@@ -72,21 +72,28 @@ action loops unroll), P = players of the learning team):
 * ``atab`` float64 (M,): alpha_c / n^beta for n < M (``atab[0]`` unused), computed by
   :func:`alpha_table` with the same expression as the kernels' fallback for n >= M, so
   tabulated and computed rates are the same numbers (the table only saves a power per update);
-* ``tstate`` float64 (N_TS,): phi and counters; ``lp`` float64 (N_LP,): parameters.
+* ``tstate`` float64 (N_TS,): phi and counters; ``lp`` float64 (N_LP,): parameters;
 
-Performance notes: the local update and V are closures inside the kernels (numba inlines
-closures, while a call per cell of a function taking arrays costs more than the update
-itself). Action selection sums the filters' Q-values in registers
-(:func:`learners._cmac.q_values`). Tried and dropped, since they measured no
-faster: a local update of the traced action only (replacing traces leave one non-zero trace
-per cell; the 4-wide row update is one vector operation, an index load is not cheaper), and
-summing the next step's Q-values inside the filter loop (a sum kept in an array goes through
-memory at every filter). What the learning step's time is spent on is mostly address
-arithmetic: with 9 array arguments of up to 4 dimensions the compiler keeps shapes and strides
-on the stack and reloads them at every filter. With only 10-11 cells per filter the plain form
-is not much slower than the lazy one
-(``python -m benchmarks --only learner.cmac_q`` reports the ratio); the lazy form is the one
-whose cost does not grow with the live traces, as the paper's appendix and SPEC ask.
+all held in one :data:`Tables`, the structure the kernels take.
+
+A game (:func:`play_game`) is the CMAC team's step shared with the CMAC model
+(:func:`learners._cmac.team_step`: Max-random actions from the filters' active cells around
+the simulator's shared step, :func:`soccer._kernels.game_step`) plus the Q(lambda) update
+of every learning player's transition.
+
+Performance notes: the local update is a closure inside the kernel, V and the rate are
+forced-inline functions (``soccer._kernels.INLINE``): both are inlined, while a real call per
+cell of a function taking arrays would cost more than the update itself. Action selection sums
+the filters' Q-values in registers (:func:`learners._cmac.q_values`). Tried and dropped, since
+they measured no faster: a local update of the traced action only (replacing traces leave one
+non-zero trace per cell; the 4-wide row update is one vector operation, an index load is not
+cheaper), and summing the next step's Q-values inside the filter loop (a sum kept in an array
+goes through memory at every filter). What the learning step's time is spent on is mostly
+address arithmetic: with 9 arrays of up to 4 dimensions (the :data:`Tables`) the compiler keeps
+shapes and strides on the stack and reloads them at every filter. With only 10-11 cells per
+filter the plain form is not much slower than the lazy one (``python -m benchmarks --only
+learner.cmac_q`` reports the ratio); the lazy form is the one whose cost does not grow with the
+live traces, as the paper's appendix and SPEC ask.
 """
 
 from collections import namedtuple
@@ -94,7 +101,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from learners._cmac import team_actions, team_cells
+from learners._cmac import begin_team_game, team_step
 from soccer import _kernels as SK
 
 # learner parameter vector (float64)
@@ -135,6 +142,24 @@ def alpha_table(alpha_c, beta, out):
     for i in range(1, out.shape[0]):
         n = float(i)
         out[i] = alpha_c / n ** beta
+
+
+@njit(**SK.INLINE)
+def _rate(n, atab, alpha_c, beta):
+    """alpha_c / n^beta, tabulated below atab.shape[0] (see alpha_table)."""
+    i = int(n)
+    if i < atab.shape[0]:
+        return atab[i]
+    return alpha_c / n ** beta
+
+
+@njit(**SK.INLINE)
+def _vmax(Q, k, c):
+    """V_k(c) = max_a Q_k(c, a)."""
+    v = Q[k, c, 0]
+    for a in range(1, A):
+        v = max(v, Q[k, c, a])
+    return v
 
 
 # ---- fast (lazy) form -------------------------------------------------------------------
@@ -194,12 +219,6 @@ def fast_step(cells, actions, r, cells_next, terminal, tab):
     tstate[TS_PHI] = phi
     inv_phi = 1.0 / phi
 
-    def rate(n):  # alpha_c / n^beta, tabulated below atab.shape[0] (see alpha_table)
-        i = int(n)
-        if i < atab.shape[0]:
-            return atab[i]
-        return alpha_c / n ** beta
-
     def lu(q, k, c):  # the local update of player q's traces on cell c of filter k
         D = Dl[q, k]
         d = D - dl[q, k, c]
@@ -207,12 +226,6 @@ def fast_step(cells, actions, r, cells_next, terminal, tab):
             for a in range(A):
                 Q[k, c, a] += alpha[k, c, a] * (d * E[q, k, c, a])
             dl[q, k, c] = D
-
-    def vmax(k, c):
-        v = Q[k, c, 0]
-        for a in range(1, A):
-            v = max(v, Q[k, c, a])
-        return v
 
     # Filters are independent, so the loop runs filter by filter (cache locality), players in
     # order within each filter. Invariant at the start of a step: every player's active cells
@@ -224,7 +237,7 @@ def fast_step(cells, actions, r, cells_next, terminal, tab):
             c = cells[p, k]
             for q in range(p):
                 lu(q, k, c)
-            v_t = vmax(k, c)
+            v_t = _vmax(Q, k, c)
             v_next = 0.0
             cn = c
             if not terminal:
@@ -234,7 +247,7 @@ def fast_step(cells, actions, r, cells_next, terminal, tab):
                 else:
                     for q in range(P):
                         lu(q, k, cn)
-                    v_next = vmax(k, cn)
+                    v_next = _vmax(Q, k, cn)
             target = r + gamma * v_next
             e_prime = target - Q[k, c, a_t]
             e = target - v_t
@@ -244,7 +257,7 @@ def fast_step(cells, actions, r, cells_next, terminal, tab):
                 lu(p, k, cn)
             n = nupd[k, c, a_t] + 1.0
             nupd[k, c, a_t] = n
-            al = rate(n)
+            al = _rate(n, atab, alpha_c, beta)
             alpha[k, c, a_t] = al
             Q[k, c, a_t] += al * e_prime
             for a in range(A):  # replacing (one select per action: a zeroing loop becomes a memset call)
@@ -272,26 +285,14 @@ def plain_step(cells, actions, r, cells_next, terminal, tab):
     alpha_c = lp[LP_ALPHA_C]
     beta = lp[LP_BETA]
 
-    def rate(n):  # alpha_c / n^beta, tabulated below atab.shape[0] (see alpha_table)
-        i = int(n)
-        if i < atab.shape[0]:
-            return atab[i]
-        return alpha_c / n ** beta
-
-    def vmax(k, c):
-        v = Q[k, c, 0]
-        for a in range(1, A):
-            v = max(v, Q[k, c, a])
-        return v
-
     for k in range(z):
         for p in range(P):
             a_t = actions[p]
             c = cells[p, k]
-            v_next = 0.0 if terminal else vmax(k, cells_next[p, k])
+            v_next = 0.0 if terminal else _vmax(Q, k, cells_next[p, k])
             target = r + gamma * v_next
             e_prime = target - Q[k, c, a_t]
-            e = target - vmax(k, c)
+            e = target - _vmax(Q, k, c)
             for cc in range(C):
                 for a in range(A):
                     l = E[p, k, cc, a]
@@ -303,7 +304,7 @@ def plain_step(cells, actions, r, cells_next, terminal, tab):
                         Q[k, cc, a] += alpha[k, cc, a] * (e * l)
             n = nupd[k, c, a_t] + 1.0
             nupd[k, c, a_t] = n
-            al = rate(n)
+            al = _rate(n, atab, alpha_c, beta)
             alpha[k, c, a_t] = al
             Q[k, c, a_t] += al * e_prime
             for a in range(A):
@@ -354,27 +355,24 @@ def play_game(m, s, game, learn, mode, layout, tab, work, rec):
     :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`; layout, work: the
     filters' :data:`~learners._cmac.Layout` and :data:`~learners._cmac.Work`).
 
-    Around the shared step (:func:`soccer._kernels.game_step`) the loop adds: the learning
-    players' Max-random actions (P_max = lp[LP_PMAX], uniforms U[t, i, U_COIN / U_PICK]) from
-    their active cells, which are up to date (see :func:`fast_step`), before the step; their
-    new active cells after it; with ``learn`` every player's transition (:func:`learn_step`,
-    a goal ends the episode, and so does the end of the game). With a non-empty ``rec`` (a
-    :data:`Record`) the stream is recorded into it. Returns (goals for, against).
+    The CMAC team's step (:func:`learners._cmac.team_step`: Max-random actions with P_max =
+    lp[LP_PMAX] from the active cells, whose Q-values are up to date (see :func:`fast_step`),
+    the shared simulator step, the new active cells) plus, with ``learn``, every player's
+    transition (:func:`learn_step`; a goal ends the episode, and so does the end of the game).
+    With a non-empty ``rec`` (a :data:`Record`) the stream is recorded into it. Returns
+    (goals for, against).
     """
     ts = m.pos.shape[0] // 2
     first = game.side * ts
-    p_max = tab.lp[LP_PMAX]
+    rule = (tab.lp[LP_PMAX], False, False)  # ties at random, Q(x, a) the mean over all filters
     record = rec.rewards.shape[0] > 0
     acts = s.actions[first:first + ts]  # the learning players' actions (a view)
     cells = work.cells
     cells_next = work.cells_next
-    SK.begin_game(m, s, game)
-    team_cells(s.obs, first, layout, cells)
+    begin_team_game(m, s, game, layout, cells)
     t_end = SK.game_length(m)
     for t in range(t_end):
-        team_actions(tab.Q, tab.Q, False, cells, game.U[t], first, p_max, False, work.qv, s.actions)
-        r = SK.game_step(m, s, game, t)
-        team_cells(s.obs, first, layout, cells_next)
+        r = team_step(m, s, game, t, layout, tab.Q, tab.Q, rule, cells, cells_next, work.qv)  # (n_ia unread)
         if record:
             for p in range(ts):  # element by element: a slice copy would allocate
                 rec.actions[t, p] = acts[p]

@@ -29,8 +29,10 @@ Every operand is finite and bounded by value_bound, so no operation can produce 
 
 Actions: each learning player evaluates the 4 trees on its own observation; the outputs o_a
 give p_a = exp(o_a - max o) / sum_b exp(o_b - max o) (softmax), and the action is drawn with the
-step's uniform ``u[i, U_PICK]`` by inverse CDF. The opponent team is scripted
-(:func:`soccer._kernels.scripted_actions`).
+step's uniform ``u[i, U_PICK]`` by inverse CDF. A game (:func:`play_game`) adds only this
+action choice to the simulator's shared step (:func:`soccer._kernels.game_step`: the scripted
+opponent team, the step, the frame, the learning players' observations); PIPE learns between
+games (:mod:`learners.pipe`).
 """
 
 import math

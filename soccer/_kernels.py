@@ -666,6 +666,32 @@ def record_frame(m, traj, t):
     row[3 * n + 4] = ist[I_EAST]
 
 
+# ---- per-step entry points for Python callers ---------------------------------------------
+# numba's dispatcher types a namedtuple argument about 1 us slower than the same arrays passed
+# one by one (arrays have a fast path in C, namedtuples do not). A game loop pays that once
+# per game; a Python loop that steps a match (the PettingZoo env: Match.step, Match.observe)
+# would pay it at every call. These entry points take the arrays (``*match.state``) and build
+# the structure in compiled code, where it costs nothing.
+@njit(**NO_NRT)
+def step_arrays(pos, ori, ball, ist, home, params, actions, u, order):
+    """:func:`step` of the match given by its arrays (the fields of :data:`MatchState`)."""
+    return step(MatchState(pos, ori, ball, ist, home, params), actions, u, order)
+
+
+@njit(**NO_NRT)
+def sense_all_arrays(pos, ori, ball, ist, home, params, actions, order, sd, si, obs):
+    """:func:`sense_all` of the match given by its arrays (the fields of :data:`MatchState`,
+    then of :data:`Scratch`)."""
+    sense_all(MatchState(pos, ori, ball, ist, home, params), Scratch(actions, order, sd, si, obs))
+
+
+@njit(**NO_NRT)
+def scripted_actions_arrays(pos, ori, ball, ist, home, params, team, kind, pr, u, actions):
+    """:func:`scripted_actions` on the match given by its arrays (the fields of
+    :data:`MatchState`)."""
+    scripted_actions(MatchState(pos, ori, ball, ist, home, params), team, kind, pr, u, actions)
+
+
 # ---- the game step every game loop shares -----------------------------------------------
 @njit(**INLINE)
 def begin_game(m, s, game):

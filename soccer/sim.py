@@ -90,11 +90,11 @@ class Match:
     # ---- stepping ------------------------------------------------------------------------
     def step(self, actions: np.ndarray, u: np.ndarray) -> int:
         """One step with int64 (n,) actions and float64 (n, 4) uniforms; +1/-1/0 goal code."""
-        return K.step(self.state, np.asarray(actions, np.int64), u, self._order)
+        return K.step_arrays(*self.state, np.asarray(actions, np.int64), u, self._order)
 
     def observe(self) -> np.ndarray:
         """Every player's observation into ``self.obs`` (n, obs_dim); returns it."""
-        K.sense_all(self.state, self.scratch)
+        K.sense_all_arrays(*self.state, *self.scratch)
         return self.obs
 
     def _game(self, U, kinds, prs, side, sensed, traj) -> K.Game:
