@@ -22,12 +22,13 @@ per step (``U[t]`` of a (t_end, n, 4) block drawn from a ``numpy.random.Generato
 column ``U_ORDER`` orders the players' actions, ``U_COIN`` decides random vs. scripted/greedy
 action, ``U_PICK`` picks the random action or breaks ties, ``U_NOISE`` is the shot noise.
 
-Game loops. Every compiled game (the scripted one here, each learner's in ``learners/_*.py``)
-is the same loop around one shared, inlined step, :func:`game_step`: the scripted team(s)
-act, the simulator steps, the frame is recorded, the players the loop needs sense, and the
-reward is returned from the learning side's point of view. A :data:`Game` describes one game
-(uniforms, scripted teams, learning side, sensed players, trajectory buffer); a
-:data:`Scratch` holds the match's per-step work arrays. A learner's loop adds only its own
+Game loops (paper section 2: a game of two teams, one scripted opponent). Every compiled game
+(the scripted one here, each learner's in ``learners/_*.py``) is the same loop around one
+shared, inlined step, :func:`game_step`: the scripted team(s) act, the simulator steps, the
+frame is recorded, the players the loop needs sense, and the reward is returned from the
+learning side's point of view. So a change of the simulator, of sensing or of the opponents
+is made once. A loop takes the match as one :data:`MatchState` ``m``, its work arrays as one
+:data:`Scratch` ``s`` and the game as one :data:`Game`; a learner's loop adds only its own
 action choice before the step and its learning after it::
 
     begin_game(m, s, game)
@@ -36,6 +37,12 @@ action choice before the step and its learning after it::
         r = game_step(m, s, game, t)         # scripted team, step, frame, sensing, reward
         ...                                  # learning from s.obs and r
     return side_score(m, game.side)
+
+The simulator's primitives (:func:`reset_game`, :func:`step`, :func:`sense_all`,
+:func:`scripted_actions`) take the arrays they read instead: they are also what Python calls
+once per step (``Match.step``, ``Match.observe``, ``Scripted.act``, the environments), and
+numba's dispatcher types loose arrays fastest (a namedtuple argument costs about 1 us more
+per call; inside compiled code either form is free).
 """
 
 import math
@@ -189,13 +196,12 @@ def reset_positions(pos, ori, ball, ist, home):
 
 
 @njit(**NO_NRT)
-def reset_game(m):
-    """A new game of the match ``m`` (a :data:`MatchState`): kick-off positions, t = 0,
-    score 0-0."""
-    reset_positions(m.pos, m.ori, m.ball, m.ist, m.home)
-    m.ist[I_T] = 0
-    m.ist[I_WEST] = 0
-    m.ist[I_EAST] = 0
+def reset_game(pos, ori, ball, ist, home):
+    """A new game: kick-off positions, t = 0, score 0-0."""
+    reset_positions(pos, ori, ball, ist, home)
+    ist[I_T] = 0
+    ist[I_WEST] = 0
+    ist[I_EAST] = 0
 
 
 @njit(**INLINE)
@@ -428,16 +434,14 @@ def _score(pos, ori, ball, ist, home, g):
 
 
 @njit(**NO_NRT)
-def step(m, actions, u, order):
-    """One time step of the match ``m`` (a :data:`MatchState`): every player acts once in
-    random order, then the ball moves.
+def step(pos, ori, ball, ist, home, params, actions, u, order):
+    """One time step: every player acts once in random order, then the ball moves.
 
     actions: int64 (n,), in {0..3} or IDLE. u: float64 (n, 4) uniforms of this step.
     order: int64 (n,) scratch. Returns +1 if the west team scored this step, -1 if the east
     team did, else 0. A goal ends the step (the remaining actions are not executed) and
     resets every player and the ball; t advances by one either way.
     """
-    pos, ori, ball, ist, home, params = m.pos, m.ori, m.ball, m.ist, m.home, m.params
     n = pos.shape[0]
     ts = n // 2
     _sort_order(u, order)
@@ -583,34 +587,31 @@ def _ball_goal_polar(ball, params, gx):
 
 
 @njit(**INLINE)
-def _sense_players(m, s, first, stop):
-    """Observations of the players first <= i < stop into s.obs[i] (s: a :data:`Scratch`).
+def _sense_players(pos, ori, ball, ist, params, obs, scratch_d, scratch_i, first, stop):
+    """Observations of the players first <= i < stop into obs[i] (obs float64 (n, obs_dim)).
     The goals as seen from the ball are the same for every player and computed once."""
     if first >= stop:
         return
-    params = m.params
-    dist_w, ang_w = _ball_goal_polar(m.ball, params, 0.0)
-    dist_e, ang_e = _ball_goal_polar(m.ball, params, params[P_LENGTH])
+    dist_w, ang_w = _ball_goal_polar(ball, params, 0.0)
+    dist_e, ang_e = _ball_goal_polar(ball, params, params[P_LENGTH])
     for i in range(first, stop):
-        _sense_into(m.pos, m.ori, m.ball, m.ist, params, i, s.obs[i], s.sd, s.si,
-                    dist_w, ang_w, dist_e, ang_e)
+        _sense_into(pos, ori, ball, ist, params, i, obs[i], scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e)
 
 
 @njit(**NO_NRT)
-def sense_all(m, s):
-    """Observations of every player of the match ``m`` into s.obs float64 (n, obs_dim), SPEC
-    section 5 order (s: a :data:`Scratch`)."""
-    _sense_players(m, s, 0, m.pos.shape[0])
+def sense_all(pos, ori, ball, ist, params, obs, scratch_d, scratch_i):
+    """Observations of every player: obs float64 (n, obs_dim), SPEC section 5 order.
+    scratch_d float64 (n,), scratch_i int64 (n,): preallocated work arrays."""
+    _sense_players(pos, ori, ball, ist, params, obs, scratch_d, scratch_i, 0, pos.shape[0])
 
 
 # ---- scripted policies ------------------------------------------------------------------
 @njit(**INLINE)
-def good_action(m, i):
-    """The paper's good program for player i of the match ``m`` (SPEC section 1, Opponents)."""
-    pos, ori, ball, params = m.pos, m.ori, m.ball, m.params
+def good_action(pos, ori, ball, ist, params, i):
+    """The paper's good program for player i (SPEC section 1, Opponents)."""
     ts = pos.shape[0] // 2
     tol = params[P_FACING_TOL]
-    if m.ist[I_OWNER] == i:
+    if ist[I_OWNER] == i:
         tx = goal_x(i // ts, params)
         ty = 0.5 * params[P_WIDTH]
         if angle_diff(math.atan2(ty - pos[i, 1], tx - pos[i, 0]), ori[i]) > tol:
@@ -624,9 +625,9 @@ def good_action(m, i):
 
 
 @njit(**NO_NRT)
-def scripted_actions(m, team, kind, pr, u, actions):
+def scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
     """Fill ``actions`` of ``team``'s players with a scripted policy (SCRIPT_*)."""
-    ts = m.pos.shape[0] // 2
+    ts = pos.shape[0] // 2
     for i in range(team * ts, (team + 1) * ts):
         if kind == SCRIPT_STILL:
             actions[i] = IDLE
@@ -635,7 +636,7 @@ def scripted_actions(m, team, kind, pr, u, actions):
         elif u[i, U_COIN] < pr:
             actions[i] = min(int(u[i, U_PICK] * N_ACTIONS), N_ACTIONS - 1)
         else:
-            actions[i] = good_action(m, i)
+            actions[i] = good_action(pos, ori, ball, ist, params, i)
 
 
 # ---- trajectories (replays) -------------------------------------------------------------
@@ -666,38 +667,18 @@ def record_frame(m, traj, t):
     row[3 * n + 4] = ist[I_EAST]
 
 
-# ---- per-step entry points for Python callers ---------------------------------------------
-# numba's dispatcher types a namedtuple argument about 1 us slower than the same arrays passed
-# one by one (arrays have a fast path in C, namedtuples do not). A game loop pays that once
-# per game; a Python loop that steps a match (the PettingZoo env: Match.step, Match.observe)
-# would pay it at every call. These entry points take the arrays (``*match.state``) and build
-# the structure in compiled code, where it costs nothing.
-@njit(**NO_NRT)
-def step_arrays(pos, ori, ball, ist, home, params, actions, u, order):
-    """:func:`step` of the match given by its arrays (the fields of :data:`MatchState`)."""
-    return step(MatchState(pos, ori, ball, ist, home, params), actions, u, order)
-
-
-@njit(**NO_NRT)
-def sense_all_arrays(pos, ori, ball, ist, home, params, actions, order, sd, si, obs):
-    """:func:`sense_all` of the match given by its arrays (the fields of :data:`MatchState`,
-    then of :data:`Scratch`)."""
-    sense_all(MatchState(pos, ori, ball, ist, home, params), Scratch(actions, order, sd, si, obs))
-
-
-@njit(**NO_NRT)
-def scripted_actions_arrays(pos, ori, ball, ist, home, params, team, kind, pr, u, actions):
-    """:func:`scripted_actions` on the match given by its arrays (the fields of
-    :data:`MatchState`)."""
-    scripted_actions(MatchState(pos, ori, ball, ist, home, params), team, kind, pr, u, actions)
-
-
 # ---- the game step every game loop shares -----------------------------------------------
+@njit(**INLINE)
+def _sense_game(m, s, game):
+    """The observations of the players ``game`` senses, into s.obs."""
+    _sense_players(m.pos, m.ori, m.ball, m.ist, m.params, s.obs, s.sd, s.si, game.sense_from, game.sense_to)
+
+
 @njit(**INLINE)
 def begin_game(m, s, game):
     """Kick-off of a new game and the first observations of the players ``game`` senses."""
-    reset_game(m)
-    _sense_players(m, s, game.sense_from, game.sense_to)
+    reset_game(m.pos, m.ori, m.ball, m.ist, m.home)
+    _sense_game(m, s, game)
 
 
 @njit(**INLINE)
@@ -712,10 +693,11 @@ def game_step(m, s, game, t):
     u = game.U[t]
     for team in range(2):
         if game.kind[team] != SCRIPT_NONE:
-            scripted_actions(m, team, game.kind[team], game.pr[team], u, s.actions)
-    g = step(m, s.actions, u, s.order)
+            scripted_actions(m.pos, m.ori, m.ball, m.ist, m.params, team, game.kind[team], game.pr[team], u,
+                             s.actions)
+    g = step(m.pos, m.ori, m.ball, m.ist, m.home, m.params, s.actions, u, s.order)
     record_frame(m, game.traj, t)
-    _sense_players(m, s, game.sense_from, game.sense_to)
+    _sense_game(m, s, game)
     return float(g) if game.side == 0 else -float(g)
 
 

@@ -21,7 +21,8 @@ class Scripted:
 
     def act(self, match, team: int, u: np.ndarray) -> np.ndarray:
         """Write this team's actions for one step into ``match.actions``; returns it."""
-        K.scripted_actions_arrays(*match.state, team, self.kind, self.pr, u, match.actions)
+        K.scripted_actions(match.pos, match.ori, match.ball, match.ist, match.params,
+                           team, self.kind, self.pr, u, match.actions)
         return match.actions
 
 

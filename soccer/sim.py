@@ -1,10 +1,13 @@
 """The match: state arrays owned by Python, stepped by the compiled kernels (paper section 2).
 
 :class:`Match` preallocates every array of one match (SPEC section 1 geometry and state),
-holds them as the one structure the kernels take (``state``, a
-:data:`soccer._kernels.MatchState`, and ``scratch``, a :data:`soccer._kernels.Scratch`) and
-exposes the compiled step, sensing and whole-game loops of :mod:`soccer._kernels`;
-:meth:`Match.game` describes a learner's game for the learners' compiled loops.
+exposes the compiled step, sensing and whole-game loops of :mod:`soccer._kernels`. The game
+loops (the scripted one here, the learners') take the match as one structure, ``state`` (a
+:data:`soccer._kernels.MatchState`) with its work arrays ``scratch`` (a
+:data:`soccer._kernels.Scratch`), and one :data:`soccer._kernels.Game` per game
+(:meth:`Match.game` builds a learner's); the per-step calls from Python (:meth:`Match.step`,
+:meth:`Match.observe`, ``Scripted.act``) pass the arrays themselves, which numba's dispatcher
+types fastest (a namedtuple argument costs about 1 us more per call).
 """
 
 from __future__ import annotations
@@ -52,7 +55,7 @@ class Match:
     # ---- state ---------------------------------------------------------------------------
     def reset(self) -> None:
         """A new game: kick-off positions, t = 0, score 0-0."""
-        K.reset_game(self.state)
+        K.reset_game(self.pos, self.ori, self.ball, self.ist, self.home)
 
     @property
     def t(self) -> int:
@@ -90,11 +93,12 @@ class Match:
     # ---- stepping ------------------------------------------------------------------------
     def step(self, actions: np.ndarray, u: np.ndarray) -> int:
         """One step with int64 (n,) actions and float64 (n, 4) uniforms; +1/-1/0 goal code."""
-        return K.step_arrays(*self.state, np.asarray(actions, np.int64), u, self._order)
+        return K.step(self.pos, self.ori, self.ball, self.ist, self.home, self.params,
+                      np.asarray(actions, np.int64), u, self._order)
 
     def observe(self) -> np.ndarray:
         """Every player's observation into ``self.obs`` (n, obs_dim); returns it."""
-        K.sense_all_arrays(*self.state, *self.scratch)
+        K.sense_all(self.pos, self.ori, self.ball, self.ist, self.params, self.obs, self._sd, self._si)
         return self.obs
 
     def _game(self, U, kinds, prs, side, sensed, traj) -> K.Game:
@@ -117,7 +121,9 @@ class Match:
         """A whole game of two scripted teams (:mod:`soccer.opponents`) in compiled code.
 
         ``rng``: a ``numpy.random.Generator`` (the game's uniforms are drawn from it) or the
-        uniforms themselves, float64 (t_end, n, 4). ``traj``: a :meth:`trajectory` to record."""
+        uniforms themselves, float64 (t_end, n, 4). With ``sense`` every player senses at the
+        kick-off and after every step, into ``obs`` (benchmarks, tests). ``traj``: a
+        :meth:`trajectory` to record."""
         U = rng if isinstance(rng, np.ndarray) else self.uniforms(rng)
         game = self._game(U, (west.kind, east.kind), (west.pr, east.pr), 0, (0, self.n if sense else 0), traj)
         K.play_scripted_game(self.state, self.scratch, game)
