@@ -26,8 +26,8 @@ the last cell ``C - 1`` being the absorbing terminal cell of goal transitions, V
 * two caches of values computed from the model, which the sweep reads instead of the model
   (see "sweep caches" below): ``lst`` (z, C, A, C, 4) and ``wil`` (z, C, A, 3) float64.
 
-all held in one :data:`Model` (with the parameters ``lp`` and the sweep's scratch ``vbuf``),
-the structure the kernels take.
+All of them, the parameters ``lp`` and the sweep's scratch ``vbuf`` are held in one
+:data:`Model`, the structure the kernels take.
 
 A game (:func:`play_game`): every step is :func:`team_step`, the step of a team acting on
 CMAC filters (shared with CMAC-Q, :mod:`learners._cmac_q`): the learning players'
@@ -258,8 +258,8 @@ def wilson_lower(p, n, z):
 #   inputs: (n, count of the worst transition, bound). The bound is a pure function of the key,
 #   so a hit is exact and the memo never needs invalidating.
 #
-# ``model_add_cached`` keeps ``lst`` in step with the counts; the public kernels that take the
-# model alone (``q_update``, ``prioritized_sweep``) build both caches from it first.
+# ``model_add_cached`` keeps ``lst`` in step with the counts; the reference entry points that
+# read the counts alone (``q_update``, ``prioritized_sweep``) rebuild both caches from them first.
 L_COUNT = 0
 L_REWARD = 1
 L_MEAN_R = 2

@@ -72,9 +72,9 @@ action loops unroll), P = players of the learning team):
 * ``atab`` float64 (M,): alpha_c / n^beta for n < M (``atab[0]`` unused), computed by
   :func:`alpha_table` with the same expression as the kernels' fallback for n >= M, so
   tabulated and computed rates are the same numbers (the table only saves a power per update);
-* ``tstate`` float64 (N_TS,): phi and counters; ``lp`` float64 (N_LP,): parameters;
+* ``tstate`` float64 (N_TS,): phi and counters; ``lp`` float64 (N_LP,): parameters.
 
-all held in one :data:`Tables`, the structure the kernels take.
+All of them are held in one :data:`Tables`, the structure the kernels take.
 
 A game (:func:`play_game`) is the CMAC team's step shared with the CMAC model
 (:func:`learners._cmac.team_step`: Max-random actions from the filters' active cells around

@@ -512,7 +512,7 @@ class PIPE(Learner):
     def evaluator(self, prog: Program) -> PK.Evaluator:
         """The evaluation constants and scratch for ``prog`` (a stack as long as its longest tree)."""
         longest = int(np.diff(prog.starts).max(initial=1))
-        return PK.Evaluator(self.ep, np.zeros(max(longest, 1)), np.zeros(SK.N_ACTIONS))
+        return PK.Evaluator(self.ep, np.zeros(longest), np.zeros(SK.N_ACTIONS))
 
     def train_game(self, match, opponent, U):
         prog = self.population[self._next]
