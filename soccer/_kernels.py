@@ -627,6 +627,14 @@ def good_action(pos, ori, ball, ist, params, i):
 @njit(**NO_NRT)
 def scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
     """Fill ``actions`` of ``team``'s players with a scripted policy (SCRIPT_*)."""
+    _scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions)
+
+
+@njit(**INLINE)
+def _scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
+    """:func:`scripted_actions`, inlined into the game step: as a call (with every array's
+    pointer, shape and strides as arguments, twice a step) it cost a 1v1 scripted game about a
+    fifth of its time."""
     ts = pos.shape[0] // 2
     for i in range(team * ts, (team + 1) * ts):
         if kind == SCRIPT_STILL:
@@ -693,8 +701,8 @@ def game_step(m, s, game, t):
     u = game.U[t]
     for team in range(2):
         if game.kind[team] != SCRIPT_NONE:
-            scripted_actions(m.pos, m.ori, m.ball, m.ist, m.params, team, game.kind[team], game.pr[team], u,
-                             s.actions)
+            _scripted_actions(m.pos, m.ori, m.ball, m.ist, m.params, team, game.kind[team], game.pr[team], u,
+                              s.actions)
     g = step(m.pos, m.ori, m.ball, m.ist, m.home, m.params, s.actions, u, s.order)
     record_frame(m, game.traj, t)
     _sense_game(m, s, game)
