@@ -74,25 +74,34 @@ action loops unroll), P = players of the learning team):
   tabulated and computed rates are the same numbers (the table only saves a power per update);
 * ``tstate`` float64 (N_TS,): phi and counters; ``lp`` float64 (N_LP,): parameters.
 
-Performance notes: the local update and V are closures inside the kernels (numba inlines
-closures, while a call per cell of a function taking arrays costs more than the update
-itself). Action selection sums the filters' Q-values in registers
-(:func:`learners._cmac.q_values`). Tried and dropped, since they measured no
-faster: a local update of the traced action only (replacing traces leave one non-zero trace
-per cell; the 4-wide row update is one vector operation, an index load is not cheaper), and
-summing the next step's Q-values inside the filter loop (a sum kept in an array goes through
-memory at every filter). What the learning step's time is spent on is mostly address
-arithmetic: with 9 array arguments of up to 4 dimensions the compiler keeps shapes and strides
-on the stack and reloads them at every filter. With only 10-11 cells per filter the plain form
-is not much slower than the lazy one
-(``python -m benchmarks --only learner.cmac_q`` reports the ratio); the lazy form is the one
-whose cost does not grow with the live traces, as the paper's appendix and SPEC ask.
+All of them are held in one :data:`Tables`, the structure the kernels take.
+
+A game (:func:`play_game`) is the CMAC team's step shared with the CMAC model
+(:func:`learners._cmac.team_step`: Max-random actions from the filters' active cells around
+the simulator's shared step, :func:`soccer._kernels.game_step`) plus the Q(lambda) update
+of every learning player's transition.
+
+Performance notes: the local update is a closure inside the kernel, V and the rate are
+forced-inline functions (``soccer._kernels.INLINE``): both are inlined, while a real call per
+cell of a function taking arrays would cost more than the update itself. Action selection sums
+the filters' Q-values in registers (:func:`learners._cmac.q_values`). Tried and dropped, since
+they measured no faster: a local update of the traced action only (replacing traces leave one
+non-zero trace per cell; the 4-wide row update is one vector operation, an index load is not
+cheaper), and summing the next step's Q-values inside the filter loop (a sum kept in an array
+goes through memory at every filter). What the learning step's time is spent on is mostly
+address arithmetic: with 9 arrays of up to 4 dimensions (the :data:`Tables`) the compiler keeps
+shapes and strides on the stack and reloads them at every filter. With only 10-11 cells per
+filter the plain form is not much slower than the lazy one (``python -m benchmarks --only
+learner.cmac_q`` reports the ratio); the lazy form is the one whose cost does not grow with the
+live traces, as the paper's appendix and SPEC ask.
 """
+
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
-from learners._cmac import active_cells, max_random, q_values
+from learners._cmac import begin_team_game, team_step
 from soccer import _kernels as SK
 
 # learner parameter vector (float64)
@@ -113,6 +122,12 @@ N_TS = 3
 MODE_FAST = 0
 MODE_PLAIN = 1
 
+#: The learner's arrays (module docstring "Arrays") as the one structure the kernels take.
+Tables = namedtuple("Tables", ("Q", "alpha", "nupd", "E", "dl", "Dl", "atab", "tstate", "lp"))
+#: A recorded game's learning stream: ``cells`` int64 (t_end + 1, P, z), ``actions`` int64
+#: (t_end, P), ``rewards`` float64 (t_end,), ``goals`` bool (t_end,); all of length 0: none.
+Record = namedtuple("Record", ("cells", "actions", "rewards", "goals"))
+
 #: actions per FCAP row (compile-time constant)
 A = SK.N_ACTIONS
 
@@ -129,10 +144,29 @@ def alpha_table(alpha_c, beta, out):
         out[i] = alpha_c / n ** beta
 
 
+@njit(**SK.INLINE)
+def _rate(n, atab, alpha_c, beta):
+    """alpha_c / n^beta, tabulated below atab.shape[0] (see alpha_table)."""
+    i = int(n)
+    if i < atab.shape[0]:
+        return atab[i]
+    return alpha_c / n ** beta
+
+
+@njit(**SK.INLINE)
+def _vmax(Q, k, c):
+    """V_k(c) = max_a Q_k(c, a)."""
+    v = Q[k, c, 0]
+    for a in range(1, A):
+        v = max(v, Q[k, c, a])
+    return v
+
+
 # ---- fast (lazy) form -------------------------------------------------------------------
 @njit(**SK.NO_NRT)
-def flush(Q, alpha, E, dl, Dl):
+def flush(tab):
     """Apply every postponed update of every FCAP (O(table)): a local update of every cell."""
+    Q, alpha, E, dl, Dl = tab.Q, tab.alpha, tab.E, tab.dl, tab.Dl
     P, z, C, _ = E.shape
     for q in range(P):
         for k in range(z):
@@ -146,9 +180,10 @@ def flush(Q, alpha, E, dl, Dl):
 
 
 @njit(**SK.NO_NRT)
-def rescale(Q, alpha, E, dl, Dl, tstate):
+def rescale(tab):
     """Flush, then fold phi into the traces: E *= phi, Dl = dl = 0, phi = 1."""
-    flush(Q, alpha, E, dl, Dl)
+    flush(tab)
+    E, dl, Dl, tstate = tab.E, tab.dl, tab.Dl, tab.tstate
     phi = tstate[TS_PHI]
     P, z, C, _ = E.shape
     for q in range(P):
@@ -164,12 +199,14 @@ def rescale(Q, alpha, E, dl, Dl, tstate):
 
 
 @njit(**SK.NO_NRT)
-def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp):
+def fast_step(cells, actions, r, cells_next, terminal, tab):
     """The lazy form of one step's transitions of all P players (in order within each filter).
 
     Decays phi (rescaling first if it would fall below LP_RESCALE). Afterwards the Q-values
     of every player's new active cells are up to date, so action selection reads them as they
     are. A local update whose ``Dl - dl`` is 0 is skipped (it would add exactly 0)."""
+    Q, alpha, nupd, E, dl, Dl = tab.Q, tab.alpha, tab.nupd, tab.E, tab.dl, tab.Dl
+    atab, tstate, lp = tab.atab, tab.tstate, tab.lp
     P = cells.shape[0]
     z = cells.shape[1]
     gamma = lp[LP_GAMMA]
@@ -177,16 +214,10 @@ def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl
     beta = lp[LP_BETA]
     gl = gamma * lp[LP_LAMBDA]
     if tstate[TS_PHI] * gl < lp[LP_RESCALE]:
-        rescale(Q, alpha, E, dl, Dl, tstate)
+        rescale(tab)
     phi = tstate[TS_PHI] * gl
     tstate[TS_PHI] = phi
     inv_phi = 1.0 / phi
-
-    def rate(n):  # alpha_c / n^beta, tabulated below atab.shape[0] (see alpha_table)
-        i = int(n)
-        if i < atab.shape[0]:
-            return atab[i]
-        return alpha_c / n ** beta
 
     def lu(q, k, c):  # the local update of player q's traces on cell c of filter k
         D = Dl[q, k]
@@ -195,12 +226,6 @@ def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl
             for a in range(A):
                 Q[k, c, a] += alpha[k, c, a] * (d * E[q, k, c, a])
             dl[q, k, c] = D
-
-    def vmax(k, c):
-        v = Q[k, c, 0]
-        for a in range(1, A):
-            v = max(v, Q[k, c, a])
-        return v
 
     # Filters are independent, so the loop runs filter by filter (cache locality), players in
     # order within each filter. Invariant at the start of a step: every player's active cells
@@ -212,7 +237,7 @@ def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl
             c = cells[p, k]
             for q in range(p):
                 lu(q, k, c)
-            v_t = vmax(k, c)
+            v_t = _vmax(Q, k, c)
             v_next = 0.0
             cn = c
             if not terminal:
@@ -222,7 +247,7 @@ def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl
                 else:
                     for q in range(P):
                         lu(q, k, cn)
-                    v_next = vmax(k, cn)
+                    v_next = _vmax(Q, k, cn)
             target = r + gamma * v_next
             e_prime = target - Q[k, c, a_t]
             e = target - v_t
@@ -232,7 +257,7 @@ def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl
                 lu(p, k, cn)
             n = nupd[k, c, a_t] + 1.0
             nupd[k, c, a_t] = n
-            al = rate(n)
+            al = _rate(n, atab, alpha_c, beta)
             alpha[k, c, a_t] = al
             Q[k, c, a_t] += al * e_prime
             for a in range(A):  # replacing (one select per action: a zeroing loop becomes a memset call)
@@ -248,9 +273,10 @@ def fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl
 
 # ---- plain (reference) form -------------------------------------------------------------
 @njit(**SK.NO_NRT)
-def plain_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, atab, lp):
+def plain_step(cells, actions, r, cells_next, terminal, tab):
     """One step's transitions of all P players, updating every trace. Filters are independent;
     within a filter the players are taken in order."""
+    Q, alpha, nupd, E, atab, lp = tab.Q, tab.alpha, tab.nupd, tab.E, tab.atab, tab.lp
     P = cells.shape[0]
     z = cells.shape[1]
     C = Q.shape[1]
@@ -259,26 +285,14 @@ def plain_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, atab,
     alpha_c = lp[LP_ALPHA_C]
     beta = lp[LP_BETA]
 
-    def rate(n):  # alpha_c / n^beta, tabulated below atab.shape[0] (see alpha_table)
-        i = int(n)
-        if i < atab.shape[0]:
-            return atab[i]
-        return alpha_c / n ** beta
-
-    def vmax(k, c):
-        v = Q[k, c, 0]
-        for a in range(1, A):
-            v = max(v, Q[k, c, a])
-        return v
-
     for k in range(z):
         for p in range(P):
             a_t = actions[p]
             c = cells[p, k]
-            v_next = 0.0 if terminal else vmax(k, cells_next[p, k])
+            v_next = 0.0 if terminal else _vmax(Q, k, cells_next[p, k])
             target = r + gamma * v_next
             e_prime = target - Q[k, c, a_t]
-            e = target - vmax(k, c)
+            e = target - _vmax(Q, k, c)
             for cc in range(C):
                 for a in range(A):
                     l = E[p, k, cc, a]
@@ -290,7 +304,7 @@ def plain_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, atab,
                         Q[k, cc, a] += alpha[k, cc, a] * (e * l)
             n = nupd[k, c, a_t] + 1.0
             nupd[k, c, a_t] = n
-            al = rate(n)
+            al = _rate(n, atab, alpha_c, beta)
             alpha[k, c, a_t] = al
             Q[k, c, a_t] += al * e_prime
             for a in range(A):
@@ -300,129 +314,79 @@ def plain_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, atab,
 
 # ---- one step, one episode --------------------------------------------------------------
 @njit(**SK.NO_NRT)
-def end_episode(mode, Q, alpha, E, dl, Dl, tstate):
+def end_episode(mode, tab):
     """A goal or the end of the game: apply what is postponed, clear every player's traces."""
     if mode == MODE_FAST:
-        flush(Q, alpha, E, dl, Dl)
-    E[:] = 0.0
-    dl[:] = 0.0
-    Dl[:] = 0.0
-    tstate[TS_PHI] = 1.0
-    tstate[TS_EPISODES] += 1.0
+        flush(tab)
+    tab.E[:] = 0.0
+    tab.dl[:] = 0.0
+    tab.Dl[:] = 0.0
+    tab.tstate[TS_PHI] = 1.0
+    tab.tstate[TS_EPISODES] += 1.0
 
 
-@njit(**SK.NO_NRT)
-def learn_step(mode, cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp):
+@njit(**SK.INLINE)
+def learn_step(mode, cells, actions, r, cells_next, terminal, tab):
     """The transitions of all P learning players of one time step, in player order.
 
     cells, cells_next int64 (P, z): active cells before/after the step; actions int64 (P,);
     r float: the team's reward; terminal: a goal was scored (then the episode ends)."""
     if mode == MODE_FAST:
-        fast_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp)
+        fast_step(cells, actions, r, cells_next, terminal, tab)
     else:
-        plain_step(cells, actions, r, cells_next, terminal, Q, alpha, nupd, E, atab, lp)
+        plain_step(cells, actions, r, cells_next, terminal, tab)
     if terminal:
-        end_episode(mode, Q, alpha, E, dl, Dl, tstate)
+        end_episode(mode, tab)
 
 
 @njit(**SK.NO_NRT)
-def replay(mode, rec_cells, rec_act, rec_r, rec_goal, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp):
-    """Learn from a recorded game: rec_cells int64 (T + 1, P, z), rec_act int64 (T, P),
-    rec_r float64 (T,), rec_goal bool (T,) (as :func:`play_game` records them)."""
-    for t in range(rec_act.shape[0]):
-        learn_step(mode, rec_cells[t], rec_act[t], rec_r[t], rec_cells[t + 1], rec_goal[t],
-                   Q, alpha, nupd, E, dl, Dl, atab, tstate, lp)
-    end_episode(mode, Q, alpha, E, dl, Dl, tstate)
+def replay(mode, rec, tab):
+    """Learn from a recorded game ``rec`` (a :data:`Record`, as :func:`play_game` records it)."""
+    for t in range(rec.actions.shape[0]):
+        learn_step(mode, rec.cells[t], rec.actions[t], rec.rewards[t], rec.cells[t + 1], rec.goals[t], tab)
+    end_episode(mode, tab)
 
 
 # ---- a whole game -----------------------------------------------------------------------
-@njit(cache=True)
-def play_game(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, learn, mode,
-              comp, kind, n_c, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp,
-              record, rec_cells, rec_act, rec_r, rec_goal, traj):
-    """One game of the CMAC-Q team (side 0 west / 1 east) against a scripted team.
-
-    Each step: the learning players' active cells (up to date: see :func:`fast_step`) give
-    Max-random actions with P_max = lp[LP_PMAX] (uniforms U[t, i, U_COIN / U_PICK]), the
-    scripted team acts, the simulator steps, the learning players sense, and with ``learn``
-    every player's transition is learnt (:func:`learn_step`). U float64 (t_end, n, 4).
-    With ``record`` the stream is written to rec_cells int64 (t_end + 1, P, z), rec_act int64
-    (t_end, P), rec_r float64 (t_end,), rec_goal bool (t_end,). traj float64 (t_end or 0,
-    frame_size): one recorded frame per step (replays). Returns (goals for, against).
-    """
-    n = pos.shape[0]
-    ts = n // 2
-    z = comp.shape[0]
-    obs = np.zeros((n, SK.obs_dim(ts)))
-    actions = np.zeros(n, np.int64)
-    team_act = np.zeros(ts, np.int64)
-    order = np.zeros(n, np.int64)
-    sd = np.zeros(n)
-    si = np.zeros(n, np.int64)
-    cells = np.zeros((ts, z), np.int64)
-    cells_next = np.zeros((ts, z), np.int64)
-    qv = np.zeros(A)
-    return _game_loop(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, learn, mode,
-                      comp, kind, n_c, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp,
-                      record, rec_cells, rec_act, rec_r, rec_goal, traj,
-                      obs, actions, team_act, order, sd, si, cells, cells_next, qv)
-
-
 @njit(**SK.NO_NRT)
-def _game_loop(pos, ori, ball, ist, home, params, side, opp_kind, opp_pr, U, learn, mode,
-               comp, kind, n_c, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp,
-               record, rec_cells, rec_act, rec_r, rec_goal, traj,
-               obs, actions, team_act, order, sd, si, cells, cells_next, qv):
-    """The step loop of ``play_game`` on preallocated scratch arrays (no reference counting:
-    ``soccer._kernels.NO_NRT``)."""
-    n = pos.shape[0]
-    ts = n // 2
-    p_max = lp[LP_PMAX]
-    SK.reset_game(pos, ori, ball, ist, home)
-    for p in range(ts):
-        i = side * ts + p
-        SK.sense(pos, ori, ball, ist, params, i, obs[i], sd, si)
-        active_cells(obs[i], comp, kind, n_c, cells[p])
-    t_end = int(params[SK.P_T_END])
+def play_game(m, s, game, learn, mode, layout, tab, work, rec):
+    """One game of the CMAC-Q team (side ``game.side``) against the scripted team of ``game``
+    (m, s, game: the match's :data:`~soccer._kernels.MatchState`,
+    :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`; layout, work: the
+    filters' :data:`~learners._cmac.Layout` and :data:`~learners._cmac.Work`).
+
+    The CMAC team's step (:func:`learners._cmac.team_step`: Max-random actions with P_max =
+    lp[LP_PMAX] from the active cells, whose Q-values are up to date (see :func:`fast_step`),
+    the shared simulator step, the new active cells) plus, with ``learn``, every player's
+    transition (:func:`learn_step`; a goal ends the episode, and so does the end of the game).
+    With a non-empty ``rec`` (a :data:`Record`) the stream is recorded into it. Returns
+    (goals for, against).
+    """
+    ts = m.pos.shape[0] // 2
+    first = game.side * ts
+    rule = (tab.lp[LP_PMAX], False, False)  # ties at random, Q(x, a) the mean over all filters
+    record = rec.rewards.shape[0] > 0
+    acts = s.actions[first:first + ts]  # the learning players' actions (a view)
+    cells = work.cells
+    cells_next = work.cells_next
+    begin_team_game(m, s, game, layout, cells)
+    t_end = SK.game_length(m)
     for t in range(t_end):
-        u = U[t]
-        for p in range(ts):
-            i = side * ts + p
-            q_values(Q, cells[p], qv)
-            a = max_random(qv, u[i, SK.U_COIN], u[i, SK.U_PICK], p_max)
-            actions[i] = a
-            team_act[p] = a
-        SK.scripted_actions(pos, ori, ball, ist, params, 1 - side, opp_kind, opp_pr, u, actions)
-        g = SK.step(pos, ori, ball, ist, home, params, actions, u, order)
-        SK.record_frame(pos, ori, ball, ist, traj, t)
-        for p in range(ts):
-            i = side * ts + p
-            SK.sense(pos, ori, ball, ist, params, i, obs[i], sd, si)
-            active_cells(obs[i], comp, kind, n_c, cells_next[p])
-        r = float(g) if side == 0 else -float(g)
+        r = team_step(m, s, game, t, layout, tab.Q, tab.Q, rule, cells, cells_next, work.qv)  # (n_ia unread)
         if record:
             for p in range(ts):  # element by element: a slice copy would allocate
-                rec_act[t, p] = team_act[p]
+                rec.actions[t, p] = acts[p]
                 for k in range(cells.shape[1]):
-                    rec_cells[t, p, k] = cells[p, k]
-            rec_r[t] = r
-            rec_goal[t] = g != 0
-        if learn:  # learn_step, one call level less
-            if mode == MODE_FAST:
-                fast_step(cells, team_act, r, cells_next, g != 0, Q, alpha, nupd, E, dl, Dl, atab, tstate, lp)
-            else:
-                plain_step(cells, team_act, r, cells_next, g != 0, Q, alpha, nupd, E, atab, lp)
-            if g != 0:
-                end_episode(mode, Q, alpha, E, dl, Dl, tstate)
+                    rec.cells[t, p, k] = cells[p, k]
+            rec.rewards[t] = r
+            rec.goals[t] = r != 0.0
+        if learn:
+            learn_step(mode, cells, acts, r, cells_next, r != 0.0, tab)
         cells, cells_next = cells_next, cells
     if record:
         for p in range(ts):
             for k in range(cells.shape[1]):
-                rec_cells[t_end, p, k] = cells[p, k]
+                rec.cells[t_end, p, k] = cells[p, k]
     if learn:
-        end_episode(mode, Q, alpha, E, dl, Dl, tstate)
-    west = ist[SK.I_WEST]
-    east = ist[SK.I_EAST]
-    if side == 0:
-        return west, east
-    return east, west
+        end_episode(mode, tab)
+    return SK.side_score(m, game.side)

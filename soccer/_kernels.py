@@ -4,14 +4,15 @@ Everything that runs per step lives here, compiled by numba (``cache=True``); th
 wrappers in :mod:`soccer.sim` own the arrays. The same functions run unchanged under
 ``NUMBA_DISABLE_JIT=1``: that is the readable reference, and a test keeps both paths equal.
 
-State of a match (all preallocated by the wrapper, ``n = 2 * team_size`` players, the west team
-first):
+State of a match: one :data:`MatchState`, built once by :class:`soccer.sim.Match` (all arrays
+preallocated, ``n = 2 * team_size`` players, the west team first):
 
 * ``pos``  float64 (n, 2): player centres.
 * ``ori``  float64 (n,):   player orientations in radians.
 * ``ball`` float64 (4,):   x, y, direction of motion (radians), speed (units per step).
 * ``ist``  int64 (4,):     owner (player index or -1), t, west goals, east goals.
 * ``home`` float64 (n + 1, 3): initial x, y, orientation of every player, then the ball.
+* ``params`` float64 (N_PARAMS,): the rules (below).
 
 Every rule that the paper leaves open is read from the float64 parameter vector ``params``
 (indices ``P_*`` below), so a sweep over ``sim.*`` values never recompiles.
@@ -20,12 +21,47 @@ Randomness is never drawn here: the caller passes ``u``, float64 (n, 4) uniforms
 per step (``U[t]`` of a (t_end, n, 4) block drawn from a ``numpy.random.Generator``):
 column ``U_ORDER`` orders the players' actions, ``U_COIN`` decides random vs. scripted/greedy
 action, ``U_PICK`` picks the random action or breaks ties, ``U_NOISE`` is the shot noise.
+
+Game loops (paper section 2: a game of two teams, one scripted opponent). Every compiled game
+(the scripted one here, each learner's in ``learners/_*.py``) is the same loop around one
+shared, inlined step, :func:`game_step`: the scripted team(s) act, the simulator steps, the
+frame is recorded, the players the loop needs sense, and the reward is returned from the
+learning side's point of view. So a change of the simulator, of sensing or of the opponents
+is made once. A loop takes the match as one :data:`MatchState` ``m``, its work arrays as one
+:data:`Scratch` ``s`` and the game as one :data:`Game`; a learner's loop adds only its own
+action choice before the step and its learning after it::
+
+    begin_game(m, s, game)
+    for t in range(game_length(m)):
+        ...                                  # the learning team's actions into s.actions
+        r = game_step(m, s, game, t)         # scripted team, step, frame, sensing, reward
+        ...                                  # learning from s.obs and r
+    return side_score(m, game.side)
+
+The simulator's primitives (:func:`reset_game`, :func:`step`, :func:`sense_all`,
+:func:`scripted_actions`) take the arrays they read instead: they are also what Python calls
+once per step (``Match.step``, ``Match.observe``, ``Scripted.act``, the environments), and
+numba's dispatcher types loose arrays fastest (a namedtuple argument costs about 1 us more
+per call; inside compiled code either form is free).
 """
 
 import math
+from collections import namedtuple
 
-import numpy as np
 from numba import njit
+
+#: The state arrays of one match (see the module docstring), built once by soccer.sim.Match.
+MatchState = namedtuple("MatchState", ("pos", "ori", "ball", "ist", "home", "params"))
+#: Per-step work arrays of a match: ``actions`` int64 (n,) (every game loop's action vector),
+#: ``order`` int64 (n,), ``sd`` float64 (n,), ``si`` int64 (n,) (sorting scratch) and ``obs``
+#: float64 (n, obs_dim) (player i's observation in row i).
+Scratch = namedtuple("Scratch", ("actions", "order", "sd", "si", "obs"))
+#: One game: ``U`` float64 (t_end, n, 4) its uniforms; ``kind`` (west, east) SCRIPT_* per team,
+#: SCRIPT_NONE for a team whose actions the loop chooses itself, ``pr`` (west, east) float Pr
+#: per team; ``side`` the team rewards are reported for (0 west, 1 east); players
+#: ``sense_from <= i < sense_to`` sense after every step; ``traj`` float64 (t_end or 0,
+#: frame_size) the recorded frames (replays).
+Game = namedtuple("Game", ("U", "kind", "pr", "side", "sense_from", "sense_to", "traj"))
 
 # ---- parameter vector layout ------------------------------------------------------------
 P_LENGTH = 0
@@ -77,6 +113,7 @@ I_EAST = 3
 SCRIPT_OPPONENT = 0  # Opponent(Pr): random with probability Pr, else the good program
 SCRIPT_STILL = 1  # never moves
 SCRIPT_FORWARD = 2  # always go_forward
+SCRIPT_NONE = -1  # not scripted: the game loop chooses this team's actions (a learner)
 
 TWO_PI = 2.0 * math.pi
 
@@ -84,8 +121,8 @@ TWO_PI = 2.0 * math.pi
 # Every kernel that never allocates is compiled without numba's reference counting (NRT),
 # with ``_nrt=False``, the option numba's own non-allocating helpers use: with NRT every array
 # argument, array view and call costs an atomic incref/decref pair, which was about half of a
-# step's time. Only the game loops that allocate their scratch arrays keep NRT, and hand the
-# arrays to a ``NO_NRT`` loop. Small hot helpers are ``INLINE``: also marked for LLVM to inline
+# step's time. The game loops allocate nothing (the Python wrappers own every array, scratch
+# included), so they run without NRT too. Small hot helpers are ``INLINE``: also marked for LLVM to inline
 # (``forceinline``; numba's own ``inline="always"`` does the same at its IR level but retypes
 # the body at every call site, which tripled the compile time of ``step``).
 # Neither option changes a result; NUMBA_DISABLE_JIT=1 ignores both.
@@ -549,24 +586,23 @@ def _ball_goal_polar(ball, params, gx):
     return d, wrap_2pi(math.atan2(dy, dx) - ball[2])
 
 
-@njit(**NO_NRT)
-def sense(pos, ori, ball, ist, params, i, out, scratch_d, scratch_i):
-    """Observation of player i into ``out`` float64 (obs_dim,), SPEC section 5 order.
-
-    scratch_d float64 (n,), scratch_i int64 (n,): preallocated work arrays."""
+@njit(**INLINE)
+def _sense_players(pos, ori, ball, ist, params, obs, scratch_d, scratch_i, first, stop):
+    """Observations of the players first <= i < stop into obs[i] (obs float64 (n, obs_dim)).
+    The goals as seen from the ball are the same for every player and computed once."""
+    if first >= stop:
+        return
     dist_w, ang_w = _ball_goal_polar(ball, params, 0.0)
     dist_e, ang_e = _ball_goal_polar(ball, params, params[P_LENGTH])
-    _sense_into(pos, ori, ball, ist, params, i, out, scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e)
+    for i in range(first, stop):
+        _sense_into(pos, ori, ball, ist, params, i, obs[i], scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e)
 
 
 @njit(**NO_NRT)
 def sense_all(pos, ori, ball, ist, params, obs, scratch_d, scratch_i):
-    """Observations of every player: obs float64 (n, obs_dim). The goals as seen from the
-    ball are the same for every player and computed once."""
-    dist_w, ang_w = _ball_goal_polar(ball, params, 0.0)
-    dist_e, ang_e = _ball_goal_polar(ball, params, params[P_LENGTH])
-    for i in range(pos.shape[0]):
-        _sense_into(pos, ori, ball, ist, params, i, obs[i], scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e)
+    """Observations of every player: obs float64 (n, obs_dim), SPEC section 5 order.
+    scratch_d float64 (n,), scratch_i int64 (n,): preallocated work arrays."""
+    _sense_players(pos, ori, ball, ist, params, obs, scratch_d, scratch_i, 0, pos.shape[0])
 
 
 # ---- scripted policies ------------------------------------------------------------------
@@ -591,6 +627,14 @@ def good_action(pos, ori, ball, ist, params, i):
 @njit(**NO_NRT)
 def scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
     """Fill ``actions`` of ``team``'s players with a scripted policy (SCRIPT_*)."""
+    _scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions)
+
+
+@njit(**INLINE)
+def _scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
+    """:func:`scripted_actions`, inlined into the game step: as a call (with every array's
+    pointer, shape and strides as arguments, twice a step) it cost a 1v1 scripted game about a
+    fifth of its time."""
     ts = pos.shape[0] // 2
     for i in range(team * ts, (team + 1) * ts):
         if kind == SCRIPT_STILL:
@@ -603,41 +647,6 @@ def scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
             actions[i] = good_action(pos, ori, ball, ist, params, i)
 
 
-@njit(cache=True)
-def play_scripted_game(pos, ori, ball, ist, home, params, kinds, prs, U, sense_every, obs, traj):
-    """A whole game of two scripted teams inside compiled code.
-
-    kinds int64 (2,), prs float64 (2,): SCRIPT_* kind and Pr per team (west, east).
-    U float64 (t_end, n, 4): the game's uniforms. With ``sense_every`` true every player's
-    observation is computed each step into obs float64 (n, obs_dim) (benchmarks, tests).
-    traj float64 (t_end or 0, frame_size): one recorded frame per step (replays).
-    Returns nothing; the score is in ``ist``.
-    """
-    n = pos.shape[0]
-    actions = np.zeros(n, np.int64)
-    order = np.zeros(n, np.int64)
-    scratch_d = np.zeros(n, np.float64)
-    scratch_i = np.zeros(n, np.int64)
-    _scripted_game_loop(pos, ori, ball, ist, home, params, kinds, prs, U, sense_every, obs, traj,
-                        actions, order, scratch_d, scratch_i)
-
-
-@njit(**NO_NRT)
-def _scripted_game_loop(pos, ori, ball, ist, home, params, kinds, prs, U, sense_every, obs, traj,
-                        actions, order, scratch_d, scratch_i):
-    """The step loop of ``play_scripted_game`` on preallocated scratch arrays."""
-    reset_game(pos, ori, ball, ist, home)
-    t_end = int(params[P_T_END])
-    for t in range(t_end):
-        if sense_every:
-            sense_all(pos, ori, ball, ist, params, obs, scratch_d, scratch_i)
-        u = U[t]
-        for team in range(2):
-            scripted_actions(pos, ori, ball, ist, params, team, kinds[team], prs[team], u, actions)
-        step(pos, ori, ball, ist, home, params, actions, u, order)
-        record_frame(pos, ori, ball, ist, traj, t)
-
-
 # ---- trajectories (replays) -------------------------------------------------------------
 @njit(cache=True)
 def frame_size(n):
@@ -647,11 +656,12 @@ def frame_size(n):
 
 
 @njit(**INLINE)
-def record_frame(pos, ori, ball, ist, traj, t):
-    """traj[t] := the state after step t (a no-op when traj has no row t: unrecorded games
-    pass an empty (0, frame) array and pay one comparison per step)."""
+def record_frame(m, traj, t):
+    """traj[t] := the state of the match ``m`` after step t (a no-op when traj has no row t:
+    unrecorded games pass an empty (0, frame) array and pay one comparison per step)."""
     if t >= traj.shape[0]:
         return
+    pos, ori, ball, ist = m.pos, m.ori, m.ball, m.ist
     n = pos.shape[0]
     row = traj[t]
     for i in range(n):
@@ -663,3 +673,63 @@ def record_frame(pos, ori, ball, ist, traj, t):
     row[3 * n + 2] = ist[I_OWNER]
     row[3 * n + 3] = ist[I_WEST]
     row[3 * n + 4] = ist[I_EAST]
+
+
+# ---- the game step every game loop shares -----------------------------------------------
+@njit(**INLINE)
+def _sense_game(m, s, game):
+    """The observations of the players ``game`` senses, into s.obs."""
+    _sense_players(m.pos, m.ori, m.ball, m.ist, m.params, s.obs, s.sd, s.si, game.sense_from, game.sense_to)
+
+
+@njit(**INLINE)
+def begin_game(m, s, game):
+    """Kick-off of a new game and the first observations of the players ``game`` senses."""
+    reset_game(m.pos, m.ori, m.ball, m.ist, m.home)
+    _sense_game(m, s, game)
+
+
+@njit(**INLINE)
+def game_step(m, s, game, t):
+    """Step t of a game, after the caller has put its own team's actions into s.actions.
+
+    The scripted teams (``game.kind[team] != SCRIPT_NONE``) choose their actions, the
+    simulator steps (:func:`step`, uniforms ``game.U[t]``), the frame is recorded into
+    ``game.traj`` and the players ``game.sense_from <= i < game.sense_to`` sense the new
+    state into s.obs. Returns the step's reward of the team ``game.side``: +1.0 if it scored,
+    -1.0 if it conceded, else 0.0 (so ``r != 0`` is a goal)."""
+    u = game.U[t]
+    for team in range(2):
+        if game.kind[team] != SCRIPT_NONE:
+            _scripted_actions(m.pos, m.ori, m.ball, m.ist, m.params, team, game.kind[team], game.pr[team], u,
+                              s.actions)
+    g = step(m.pos, m.ori, m.ball, m.ist, m.home, m.params, s.actions, u, s.order)
+    record_frame(m, game.traj, t)
+    _sense_game(m, s, game)
+    return float(g) if game.side == 0 else -float(g)
+
+
+@njit(**INLINE)
+def game_length(m):
+    """Steps of a game (``sim.t_end``)."""
+    return int(m.params[P_T_END])
+
+
+@njit(**INLINE)
+def side_score(m, side):
+    """(goals for, goals against) of the team ``side`` (0 west, 1 east)."""
+    west = m.ist[I_WEST]
+    east = m.ist[I_EAST]
+    if side == 0:
+        return west, east
+    return east, west
+
+
+@njit(**NO_NRT)
+def play_scripted_game(m, s, game):
+    """A whole game of two scripted teams (``game.kind``, ``game.pr``: SCRIPT_* kind and Pr
+    per team, west first) inside compiled code; ``game`` senses every player each step for
+    benchmarks and tests, or none. The score is in ``m.ist``."""
+    begin_game(m, s, game)
+    for t in range(game_length(m)):
+        game_step(m, s, game, t)
