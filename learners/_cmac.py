@@ -1,17 +1,10 @@
 """Compiled kernels of CMAC filters and the CMAC model (paper section 3 and its appendices
 "Prioritized Sweeping" and "Non-Pessimistic Value Functions"; SPEC section 2).
 
-Filters (paper Fig. 2): filter k reads input component ``comp[k]`` and maps it to one cell:
-
-* ``FK_BOOL``     the Boolean value itself (cells 0/1);
-* ``FK_DIST``     a distance/speed in [0, 1] into n_c equal cells;
-* ``FK_DIST_OFF`` the same into n_c + 1 cells offset by half a cell;
-* ``FK_ANGLE``    an angle in [0, 2pi) into n_c circular cells with a boundary at 0;
-* ``FK_ANGLE_ROT`` the same rotated by half a cell, so 359.9 deg and 0 deg share a cell;
-* ``FK_POLAR``    a (distance, angle) pair, components ``comp[k]`` and ``comp[k] + 1``, on the
-  grid of ``FK_DIST`` x ``FK_ANGLE`` cells (n_c * n_c): the paper's "filters combining
-  distance and angle input components" (section 4, Discussion), a reading of issue 9;
-* ``FK_POLAR_OFF`` the same pair on the ``FK_DIST_OFF`` x ``FK_ANGLE_ROT`` grid ((n_c + 1) * n_c).
+Filters (paper section 3, Fig. 2) are data (:mod:`learners.filters`): filter k is a conjunction of
+factors, each quantizing one input component (Booleans, equal distance cells with an offset, equal
+circular angle cells with a rotation, cut points); :func:`active_cells` computes every filter's
+cell as the mixed-radix number of its factors' cells. The paper's design is one factor per filter.
 
 World model per filter k (all dense arrays allocated once by the wrapper; ``C`` = max cells + 1,
 the last cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0):
@@ -48,26 +41,23 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from learners import filters as FILTERS
 from soccer import _kernels as SK
 
-#: The kernels' view of a filter layout (:class:`learners.cmac.Filters`): ``comp`` int64 (z,),
-#: ``kind`` int64 (z,), ``n_c`` int.
-Layout = namedtuple("Layout", ("comp", "kind", "n_c"))
+#: The kernels' view of a filter layout (:class:`learners.filters.Filters`): per filter k its
+#: factors ``fstart[k] .. fstart[k + 1] - 1``; per factor its component, FAC_* kind, cells, width,
+#: offset and cut points ``cuts[fcut[f]:fcut[f + 1]]``.
+Layout = namedtuple("Layout", ("fstart", "fcomp", "fkind", "fn", "fw", "fo", "fcut", "cuts"))
 #: The learning team's cells in a game loop: ``cells``, ``cells_next`` int64 (P, z) (before /
 #: after the step; the loop swaps them) and ``qv`` float64 (A,) scratch of the action choice.
 Work = namedtuple("Work", ("cells", "cells_next", "qv"))
 #: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), and
 #: ``vbuf`` float64 (C,), the sweep's scratch.
-Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "n_iaj", "r_iaj", "succ", "succ_n", "pred", "pred_n",
-                             "heap", "hpos", "hpri", "hsize", "lp", "lst", "wil", "vbuf"))
+Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "phead", "ptail",
+                             "pnext", "pval", "fill", "heap", "hpos", "hpri", "hsize", "lp", "vbuf"))
 
-FK_BOOL = 0
-FK_DIST = 1
-FK_DIST_OFF = 2
-FK_ANGLE = 3
-FK_ANGLE_ROT = 4
-FK_POLAR = 5
-FK_POLAR_OFF = 6
+# factor kinds (learners.filters: the one place that defines them)
+FAC_BOOL, FAC_EQ, FAC_CIRC, FAC_CUTS, FAC_SCUTS = FILTERS.FAC_BOOL, FILTERS.FAC_EQ, FILTERS.FAC_CIRC, FILTERS.FAC_CUTS, FILTERS.FAC_SCUTS
 
 TWO_PI = 2.0 * math.pi
 
@@ -87,36 +77,36 @@ LP_LAST = 10  # the game's last transition: 0 stored like any other; 1 terminal;
 N_LP = 11
 
 
-@njit(**SK.NO_NRT)
-def filter_cell(x, kind, n_c):
-    """The active cell of one filter for input value x (float64); returns int."""
-    if kind == FK_BOOL:
+@njit(**SK.INLINE)
+def factor_cell(x, kind, n, w, o, cuts, c0, c1):
+    """The cell of one factor (:mod:`learners.filters`, FAC_*) for input value x (float64)."""
+    if kind == FAC_BOOL:
         return 1 if x >= 0.5 else 0
-    if kind == FK_DIST:
-        c = int(x * n_c)
-        return min(max(c, 0), n_c - 1)
-    if kind == FK_DIST_OFF:
-        c = int(x * n_c + 0.5)
-        return min(max(c, 0), n_c)
-    f = x / TWO_PI * n_c
-    if kind == FK_ANGLE_ROT:
-        f += 0.5
-    c = int(math.floor(f)) % n_c
+    if kind == FAC_EQ:
+        c = int(x * w + o)
+        return min(max(c, 0), n - 1)
+    if kind == FAC_CIRC:
+        return int(math.floor(x / TWO_PI * w + o)) % n
+    if kind == FAC_SCUTS and x >= math.pi:
+        x -= TWO_PI  # the signed angle in [-pi, pi)
+    c = 0
+    for m in range(c0, c1):
+        if cuts[m] <= x:
+            c += 1
     return c
 
 
 @njit(**SK.NO_NRT)
-def active_cells(x, comp, kind, n_c, cells):
-    """cells int64 (z,) := the active cell of every filter for input x float64 (d,)."""
-    for k in range(comp.shape[0]):
-        fk = kind[k]
-        c = comp[k]
-        if fk == FK_POLAR:
-            cells[k] = filter_cell(x[c], FK_DIST, n_c) * n_c + filter_cell(x[c + 1], FK_ANGLE, n_c)
-        elif fk == FK_POLAR_OFF:
-            cells[k] = filter_cell(x[c], FK_DIST_OFF, n_c) * n_c + filter_cell(x[c + 1], FK_ANGLE_ROT, n_c)
-        else:
-            cells[k] = filter_cell(x[c], fk, n_c)
+def active_cells(x, layout, cells):
+    """cells int64 (z,) := the active cell of every filter for input x float64 (d,): the
+    mixed-radix number of its factors' cells (:class:`learners.filters.Filters`)."""
+    fstart, fcomp, fkind, fn, fw, fo, fcut, cuts = layout
+    for k in range(cells.shape[0]):
+        cell = 0
+        for f in range(fstart[k], fstart[k + 1]):
+            n = fn[f]
+            cell = cell * n + factor_cell(x[fcomp[f]], fkind[f], n, fw[f], fo[f], cuts, fcut[f], fcut[f + 1])
+        cells[k] = cell
 
 
 assert SK.N_ACTIONS == 4  # q_values spells out one accumulator per action
@@ -194,49 +184,138 @@ def max_random_rule(qv, u_coin, u_pick, p_max, ties_first):
 
 
 # ---- world model ------------------------------------------------------------------------
-def new_model(z, C, lp):
-    """A zero world model of z filters with C cells each (the last one terminal) and the
-    parameters ``lp`` float64 (N_LP,): a :data:`Model` with Q = V = 0, no counts, an empty
-    queue (``hpos`` = -1) and empty sweep caches. (Python: the wrapper allocates, once.)"""
+# Sparse in the number of cells (issue 14): a (filter, cell, action) row lists its successors in
+# the order they were first seen, at most S of them (``succ`` (z, C, A, S)), and a cell's
+# predecessors are a linked list in one pool (``phead``/``ptail`` (z, C), ``pnext``/``pval``
+# (P,)), so memory grows with what was seen, not with cells x cells. Lists and their order are
+# those of a dense model, so every sum runs in the same order: results are bit for bit the
+# dense model's (tests/learners/test_cmac_sparse.py). The game loop stops before a step that
+# might not fit (a row at S - team size, or fewer than team size x z free pool entries) and the
+# wrapper grows the arrays (:func:`grown`), then resumes at the same step.
+F_PRED = 0  # fill[F_PRED]: pool entries used
+F_ROW = 1  # fill[F_ROW]: the longest successor row
+N_FILL = 2
+
+
+def new_model(z, C, lp, S=8, P=None):
+    """A zero world model of z filters with C cells each (the last one terminal), successor
+    rows of S entries, a predecessor pool of P entries (default 4 z C) and the parameters
+    ``lp`` float64 (N_LP,): a :data:`Model` with Q = V = 0, no counts, an empty queue (``hpos``
+    = -1). (Python: the wrapper allocates it, then grows it with :func:`grown`.)"""
     A = SK.N_ACTIONS
-    n_ia = np.zeros((z, C, A))
-    lst, wil = new_caches(n_ia)
-    return Model(Q=np.zeros((z, C, A)), V=np.zeros((z, C)), Delta=np.zeros((z, C)), n_ia=n_ia,
-                 n_iaj=np.zeros((z, C, A, C)), r_iaj=np.zeros((z, C, A, C)),
-                 succ=np.zeros((z, C, A, C), np.int64), succ_n=np.zeros((z, C, A), np.int64),
-                 pred=np.zeros((z, C, C), np.int64), pred_n=np.zeros((z, C), np.int64),
+    P = 4 * z * C if P is None else P
+    return Model(Q=np.zeros((z, C, A)), V=np.zeros((z, C)), Delta=np.zeros((z, C)), n_ia=np.zeros((z, C, A)),
+                 succ=np.zeros((z, C, A, S), np.int64), succ_n=np.zeros((z, C, A), np.int64),
+                 lst=np.zeros((z, C, A, S, N_L)), wil=np.zeros((z, C, A, N_W)),
+                 phead=np.full((z, C), -1, np.int64), ptail=np.full((z, C), -1, np.int64),
+                 pnext=np.full(P, -1, np.int64), pval=np.zeros(P, np.int64), fill=np.zeros(N_FILL, np.int64),
                  heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
-                 hsize=np.zeros(1, np.int64), lp=lp, lst=lst, wil=wil, vbuf=np.zeros(C))
+                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros(S))
+
+
+@njit(**SK.INLINE)
+def fits(model, players):
+    """Whether one more step of ``players`` learning players' transitions fits the model's rows
+    and pool: every row gains at most ``players`` successors, the pool ``players`` x z entries."""
+    return (model.fill[F_ROW] + players <= model.succ.shape[3]
+            and model.fill[F_PRED] + players * model.Q.shape[0] <= model.pval.shape[0])
+
+
+def grown(model, players):
+    """``model`` with rows and pool doubled until one more step of ``players`` fits (Python;
+    the copies keep every list and its order)."""
+    S, P = model.succ.shape[3], model.pval.shape[0]
+    z = model.Q.shape[0]
+    while model.fill[F_ROW] + players > S:
+        S *= 2
+    while model.fill[F_PRED] + players * z > P:
+        P *= 2
+    parts = model._asdict()
+    if S != model.succ.shape[3]:
+        old = model.succ.shape[3]
+        parts["succ"] = np.zeros(model.succ.shape[:3] + (S,), np.int64)
+        parts["succ"][..., :old] = model.succ
+        parts["lst"] = np.zeros(model.lst.shape[:3] + (S, N_L))
+        parts["lst"][..., :old, :] = model.lst
+        parts["vbuf"] = np.zeros(S)
+    if P != model.pval.shape[0]:
+        old = model.pval.shape[0]
+        parts["pnext"] = np.full(P, -1, np.int64)
+        parts["pnext"][:old] = model.pnext
+        parts["pval"] = np.zeros(P, np.int64)
+        parts["pval"][:old] = model.pval
+    return Model(**parts)
+
+
+def clear_model(model):
+    """Forget every count, value change and queued cell (a restart); Q and V are the caller's."""
+    for arr in (model.Delta, model.n_ia, model.succ_n, model.lst, model.wil, model.fill, model.hsize):
+        arr.fill(0)
+    for arr in (model.phead, model.ptail, model.pnext, model.hpos):
+        arr.fill(-1)
+
+
+def successors(model, k, i, a):
+    """(cells int64, counts float64, reward sums float64) of the successors of (k, i, a), in
+    list order (Python; for tests and analysis)."""
+    m = int(model.succ_n[k, i, a])
+    return (model.succ[k, i, a, :m].copy(), model.lst[k, i, a, :m, L_COUNT].copy(),
+            model.lst[k, i, a, :m, L_REWARD].copy())
+
+
+def predecessors(model, k, j):
+    """The predecessor cells of (k, j), in the order they became predecessors (Python)."""
+    out, e = [], int(model.phead[k, j])
+    while e >= 0:
+        out.append(int(model.pval[e]))
+        e = int(model.pnext[e])
+    return out
+
+
+@njit(**SK.INLINE)
+def _add_pred(model, k, i, j):
+    """i becomes a predecessor of j in filter k unless it is one already (pool, tail append)."""
+    e = model.phead[k, j]
+    while e >= 0:
+        if model.pval[e] == i:
+            return
+        e = model.pnext[e]
+    e = model.fill[F_PRED]
+    model.fill[F_PRED] = e + 1
+    model.pval[e] = i
+    model.pnext[e] = -1
+    if model.ptail[k, j] < 0:
+        model.phead[k, j] = e
+    else:
+        model.pnext[model.ptail[k, j]] = e
+    model.ptail[k, j] = e
 
 
 @njit(**SK.INLINE)
 def model_add(model, k, i, a, j, r):
-    """Count one transition i --a--> j of filter k with reward r in ``model`` (a
-    :data:`Model`; its sweep caches are not touched). Returns the position of j in the
-    successor list of (k, i, a)."""
-    n_ia, n_iaj, r_iaj = model.n_ia, model.n_iaj, model.r_iaj
-    succ, succ_n, pred, pred_n = model.succ, model.succ_n, model.pred, model.pred_n
+    """Count one transition i --a--> j of filter k with reward r in ``model`` (a :data:`Model`)
+    and bring its sweep cache row up to date. Returns the position of j in the successor list
+    of (k, i, a). The row must have room (:func:`fits`)."""
+    succ, succ_n, lst = model.succ, model.succ_n, model.lst
     m_n = succ_n[k, i, a]
-    if n_iaj[k, i, a, j] == 0.0:
+    pos = -1
+    for m in range(m_n):
+        if succ[k, i, a, m] == j:
+            pos = m
+            break
+    if pos < 0:
         pos = m_n
-        succ[k, i, a, m_n] = j
+        succ[k, i, a, pos] = j
         succ_n[k, i, a] = m_n + 1
-        # i becomes a predecessor of j unless some other action already made it one
-        known = False
-        for m in range(pred_n[k, j]):
-            if pred[k, j, m] == i:
-                known = True
-                break
-        if not known:
-            pred[k, j, pred_n[k, j]] = i
-            pred_n[k, j] += 1
-    else:
-        pos = 0
-        while succ[k, i, a, pos] != j:
-            pos += 1
-    n_iaj[k, i, a, j] += 1.0
-    n_ia[k, i, a] += 1.0
-    r_iaj[k, i, a, j] += r
+        if m_n + 1 > model.fill[F_ROW]:
+            model.fill[F_ROW] = m_n + 1
+        lst[k, i, a, pos, L_COUNT] = 0.0
+        lst[k, i, a, pos, L_REWARD] = 0.0
+        _add_pred(model, k, i, j)
+    lst[k, i, a, pos, L_COUNT] += 1.0
+    lst[k, i, a, pos, L_REWARD] += r
+    model.n_ia[k, i, a] += 1.0
+    _cache_row(model, k, i, a, pos)
     return pos
 
 
@@ -247,19 +326,13 @@ def wilson_lower(p, n, z):
     return (p + z2 / (2.0 * n) - z * math.sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n))) / (1.0 + z2 / n)
 
 
-# ---- sweep caches -------------------------------------------------------------------------
-# The sweep reads the model through two caches the learner keeps beside it; they only hold
-# values computed from the model, so they change no result, they save work and memory traffic:
-#
-# * ``lst`` float64 (z, C, A, C, 4): for the m-th successor j = succ[k, i, a, m], in list order
-#   (contiguous, unlike the j-indexed n_iaj / r_iaj rows): C_ij(a), R_ij(a), R_ij(a) / C_ij(a),
-#   C_ij(a) / C_i(a), exactly as the Q-update would compute them;
-# * ``wil`` float64 (z, C, A, 3): the last Wilson bound computed for (k, i, a), keyed on its
-#   inputs: (n, count of the worst transition, bound). The bound is a pure function of the key,
-#   so a hit is exact and the memo never needs invalidating.
-#
-# ``model_add_cached`` keeps ``lst`` in step with the counts; the reference entry points that
-# read the counts alone (``q_update``, ``prioritized_sweep``) rebuild both caches from them first.
+# ---- the successor rows and the Wilson memo ------------------------------------------------
+# ``lst`` float64 (z, C, A, S, 4) holds, for the m-th successor j = succ[k, i, a, m] in list
+# order (contiguous): C_ij(a), R_ij(a) (the model's counts and reward sums), and two values the
+# sweep reads instead of recomputing them: R_ij(a) / C_ij(a) and C_ij(a) / C_i(a), exactly as the
+# Q-update would compute them. ``wil`` float64 (z, C, A, 3): the last Wilson bound computed for
+# (k, i, a), keyed on its inputs: (n, count of the worst transition, bound). The bound is a pure
+# function of the key, so a hit is exact and the memo never needs invalidating.
 L_COUNT = 0
 L_REWARD = 1
 L_MEAN_R = 2
@@ -273,29 +346,18 @@ N_W = 3
 
 @njit(**SK.INLINE)
 def _cache_row(model, k, i, a, pos):
-    """lst[k, i, a] after the counts of (k, i, a) changed at list position ``pos``."""
-    n_ia, n_iaj, r_iaj, succ, succ_n, lst = model.n_ia, model.n_iaj, model.r_iaj, model.succ, model.succ_n, model.lst
-    j = succ[k, i, a, pos]
-    c = n_iaj[k, i, a, j]
-    lst[k, i, a, pos, L_COUNT] = c
-    lst[k, i, a, pos, L_REWARD] = r_iaj[k, i, a, j]
-    lst[k, i, a, pos, L_MEAN_R] = r_iaj[k, i, a, j] / c
-    n = n_ia[k, i, a]
-    for m in range(succ_n[k, i, a]):
+    """The derived values of row (k, i, a) after the counts changed at list position ``pos``."""
+    lst = model.lst
+    lst[k, i, a, pos, L_MEAN_R] = lst[k, i, a, pos, L_REWARD] / lst[k, i, a, pos, L_COUNT]
+    n = model.n_ia[k, i, a]
+    for m in range(model.succ_n[k, i, a]):
         lst[k, i, a, m, L_PROB] = lst[k, i, a, m, L_COUNT] / n
-
-
-@njit(**SK.INLINE)
-def model_add_cached(model, k, i, a, j, r):
-    """``model_add``, keeping the sweep cache ``lst`` in step."""
-    pos = model_add(model, k, i, a, j, r)
-    _cache_row(model, k, i, a, pos)
 
 
 @njit(**SK.NO_NRT)
 def build_caches(model):
-    """Both sweep caches (``model.lst``, ``model.wil``) rebuilt from the counts alone (what
-    ``model_add_cached`` maintains)."""
+    """The derived values of every row rebuilt from the counts, the Wilson memo emptied (what
+    ``model_add`` maintains; the reference entry points start from it)."""
     n_ia, succ_n, wil = model.n_ia, model.succ_n, model.wil
     for k in range(n_ia.shape[0]):
         for i in range(n_ia.shape[1]):
@@ -303,13 +365,6 @@ def build_caches(model):
                 wil[k, i, a, W_N] = 0.0  # no memo (n = 0 never reaches the bound)
                 for m in range(succ_n[k, i, a]):
                     _cache_row(model, k, i, a, m)
-
-
-@njit(cache=True)
-def new_caches(n_ia):
-    """Empty sweep caches (``lst``, ``wil``) for a model with counts ``n_ia`` (z, C, A)."""
-    z, C, A = n_ia.shape
-    return np.zeros((z, C, A, C, N_L)), np.zeros((z, C, A, N_W))
 
 
 @njit(**SK.INLINE)
@@ -468,7 +523,8 @@ def sweep(cells, model):
     the sweep caches ``model.lst``, ``model.wil``.
 
     Returns the number of predecessor updates made (at most U_max)."""
-    Q, V, Delta, n_ia, pred, pred_n, lp = model.Q, model.V, model.Delta, model.n_ia, model.pred, model.pred_n, model.lp
+    Q, V, Delta, n_ia, lp = model.Q, model.V, model.Delta, model.n_ia, model.lp
+    phead, pnext, pval = model.phead, model.pnext, model.pval
     heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
     z = cells.shape[0]
     C = Q.shape[1]
@@ -492,8 +548,10 @@ def sweep(cells, model):
         k = item // C
         c = item - k * C
         Delta[k, c] = 0.0
-        for m in range(pred_n[k, c]):
-            i = pred[k, c, m]
+        e = phead[k, c]
+        while e >= 0:  # the predecessors of (k, c), in the order they became ones
+            i = pval[e]
+            e = pnext[e]
             v_old = V[k, i]
             for a in range(A):
                 _q_update(model, k, i, a, gamma, nonpess, z_alpha)
@@ -529,7 +587,7 @@ def learn_transition(cells_t, a, r, cells_next, terminal, model):
     term = model.Q.shape[1] - 1
     for k in range(z):
         j = term if terminal else cells_next[k]
-        model_add_cached(model, k, cells_t[k], a, j, r)
+        model_add(model, k, cells_t[k], a, j, r)
     return sweep(cells_t, model)
 
 
@@ -540,7 +598,7 @@ def _team_cells(s, game, layout, cells):
     ``game.side``), from their rows of s.obs."""
     first = game.side * cells.shape[0]
     for p in range(cells.shape[0]):
-        active_cells(s.obs[first + p], layout.comp, layout.kind, layout.n_c, cells[p])
+        active_cells(s.obs[first + p], layout, cells[p])
 
 
 @njit(**SK.INLINE)
@@ -578,7 +636,7 @@ def team_step(m, s, game, t, layout, Q, n_ia, rule, cells, cells_next, qv):
 
 
 @njit(**SK.NO_NRT)
-def play_game(m, s, game, learn, layout, model, work):
+def play_game(m, s, game, learn, layout, model, work, t0):
     """One game of the CMAC-model team (side ``game.side``) against the scripted team of
     ``game`` (m, s, game: the match's :data:`~soccer._kernels.MatchState`,
     :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`).
@@ -586,20 +644,29 @@ def play_game(m, s, game, learn, layout, model, work):
     The CMAC team's step (:func:`team_step`: Max-random actions from the active cells, the
     shared simulator step, the new active cells) plus, with ``learn``, every learning player's
     transition updating the filter models and running a prioritized sweep (goal transitions
-    are terminal; the game's last one by ``lp[LP_LAST]``). Returns (goals for, goals against,
-    predecessor updates made)."""
+    are terminal; the game's last one by ``lp[LP_LAST]``).
+
+    Starts at step ``t0`` (0: the kick-off) and, when learning, stops before a step whose
+    transitions might not fit the model (:func:`fits`): the caller grows it (:func:`grown`) and
+    resumes at the returned step, the game's state (arrays, the cells in ``work``) unchanged.
+    Returns (goals for, goals against, predecessor updates made, the step it stopped before:
+    the game's length when it is over)."""
     ts = m.pos.shape[0] // 2
     first = game.side * ts
     lp = model.lp
     rule = (lp[LP_PMAX], lp[LP_TIES] != 0.0, lp[LP_COMBINE] != 0.0)
     bootstrap_goals = lp[LP_GOAL] != 0.0
     last_rule = int(lp[LP_LAST])
-    cells = work.cells
-    cells_next = work.cells_next
+    # step t reads its cells from work.cells when t is even (the loop swaps the two each step)
+    cells = work.cells if t0 % 2 == 0 else work.cells_next
+    cells_next = work.cells_next if t0 % 2 == 0 else work.cells
     updates = 0
-    begin_team_game(m, s, game, layout, cells)
+    if t0 == 0:
+        begin_team_game(m, s, game, layout, cells)
     t_end = SK.game_length(m)
-    for t in range(t_end):
+    for t in range(t0, t_end):
+        if learn and not fits(model, ts):
+            return 0, 0, updates, t
         r = team_step(m, s, game, t, layout, model.Q, model.n_ia, rule, cells, cells_next, work.qv)
         last = t == t_end - 1
         if learn and not (last and last_rule == 2):
@@ -608,4 +675,4 @@ def play_game(m, s, game, learn, layout, model, work):
                 updates += learn_transition(cells[p], s.actions[first + p], r, cells_next[p], terminal, model)
         cells, cells_next = cells_next, cells
     gf, ga = SK.side_score(m, game.side)
-    return gf, ga, updates
+    return gf, ga, updates, t_end

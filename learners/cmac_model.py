@@ -19,7 +19,7 @@ import numpy as np
 from learners import _cmac as CK
 from learners.base import (Learner, LearnerConf, Rule, by_team_size, choice, flag, integer, number,
                            per_team, setting)
-from learners.cmac import DESIGNS, make_filters
+from learners.filters import DESIGNS, make_filters
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
 from soccer.sim import Match
@@ -66,10 +66,10 @@ class CMACModelConf(LearnerConf):
     goal: str = choice(*READINGS["goal"])
     last_step: str = choice(*READINGS["last_step"])
     q_init: float = number()
-    filters: Any = setting(Rule(" | ".join(DESIGNS)))  # checked by make_filters (validate)
+    filters: Any = setting(Rule(" | ".join(DESIGNS) + " | a list of filter specifications"))  # checked by make_filters
 
     def validate(self) -> None:
-        make_filters(1, self.n_c, self.filters)  # its one-line error for learner.filters
+        make_filters(3, self.n_c, self.filters)  # its one-line errors (3 players: every component name)
 
 
 class CMACModel(Learner):
@@ -80,7 +80,7 @@ class CMACModel(Learner):
         super().__init__(cfg, match, side, rng, train_games)
         cfg = self.cfg
         ts = match.team_size
-        self.filters = make_filters(ts, cfg.n_c, cfg.filters)
+        self.filters = make_filters(ts, cfg.n_c, cfg.filters, float(match.params[SK.P_DIST_SCALE]))
         self.q_init = float(cfg.q_init)
         z = self.filters.z
         C = self.filters.max_cells + 1  # + the terminal cell of goal transitions
@@ -96,11 +96,11 @@ class CMACModel(Learner):
         for key, index in (("ties", CK.LP_TIES), ("combine", CK.LP_COMBINE), ("v_untried", CK.LP_V_UNTRIED),
                            ("goal", CK.LP_GOAL), ("last_step", CK.LP_LAST)):
             self.lp[index] = READINGS[key].index(getattr(cfg, key))
-        # every array of the model (Q, V, counts, queue, sweep caches), held as the one
-        # structure the kernels take; only ever changed in place
+        # every array of the model (Q, V, counts, queue, successor rows), held as the one
+        # structure the kernels take; changed in place, but for growing (_play)
         self.model = CK.new_model(z, C, self.lp)
         self._init_values()
-        self.layout = CK.Layout(self.filters.comp, self.filters.kind, self.filters.n_c)
+        self.layout = self.filters.layout()
         self.work = CK.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
         self.updates = 0
         self.history: list[tuple[int, int]] = []  # (goals for, against) of each training game
@@ -124,13 +124,16 @@ class CMACModel(Learner):
         self.Q[:, -1, :] = 0.0
         self.V[:, -1] = 0.0
 
-
     def _play(self, match: Match, opponent: Scripted, U: np.ndarray, learn: bool,
               traj: np.ndarray | None = None) -> tuple[int, int]:
-        gf, ga, n = CK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), learn,
-                                 self.layout, self.model, self.work)
-        self.updates += n
-        return int(gf), int(ga)
+        game = match.game(self.side, opponent, U, traj)
+        t = 0
+        while True:
+            gf, ga, n, t = CK.play_game(match.state, match.scratch, game, learn, self.layout, self.model, self.work, t)
+            self.updates += n
+            if t >= match.t_end:
+                return int(gf), int(ga)
+            self.model = CK.grown(self.model, self.team_size)  # the model outgrew its rows: resume at t
 
     def train_game(self, match, opponent, U):
         score = self._play(match, opponent, U, True)
@@ -154,11 +157,8 @@ class CMACModel(Learner):
         return self._play(match, opponent, U, False, traj)
 
     def reset(self) -> None:
-        for a in (self.Delta, self.n_ia, self.n_iaj, self.r_iaj, self.succ_n, self.pred_n, self.lst, self.wil):
-            a.fill(0)
+        CK.clear_model(self.model)
         self._init_values()
-        self.hpos.fill(-1)
-        self.hsize.fill(0)
 
     def policy_state(self):
         """Greedy test play needs only the Q-functions (the world model is for learning)."""

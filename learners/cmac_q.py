@@ -2,7 +2,7 @@
 set-up"; appendix "Q(lambda)-learning"; SPEC section 2, ``learner=cmac_q``).
 
 Online Peng-Williams Q(lambda) with replacing traces over the filter/cell/action pairs of the
-CMAC filters (:func:`learners.cmac.make_filters`, n_c = 10 / 11 cells), a per-FCAP learning
+CMAC filters (:func:`learners.filters.make_filters`, n_c = 10 / 11 cells), a per-FCAP learning
 rate alpha_c / n^beta, lambda chosen by team size (0.8 for 1 player, 0.5 for 3), gamma = 0.98,
 Q = 0 initially, and Max-random exploration whose P_max rises linearly over the training
 games. Training game g (0-based) of N uses
@@ -27,8 +27,8 @@ import numpy as np
 
 from learners import _cmac as CK
 from learners import _cmac_q as QK
-from learners.base import Learner, LearnerConf, by_team_size, choice, integer, number, per_team
-from learners.cmac import make_filters
+from learners.base import Learner, LearnerConf, Rule, by_team_size, choice, integer, number, per_team, setting
+from learners.filters import DESIGNS, make_filters
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
 from soccer.sim import Match
@@ -60,6 +60,10 @@ class CMACQConf(LearnerConf):
     traces: str = choice(*TRACE_MODES)
     rescale_below: float = number(0, 1, lo_open=True, hi_open=True)
     alpha_table: int = integer(1)
+    filters: Any = setting(Rule(" | ".join(DESIGNS) + " | a list of filter specifications"))  # checked by make_filters
+
+    def validate(self) -> None:
+        make_filters(3, self.n_c, self.filters)  # its one-line errors (3 players: every component name)
 
 
 class CMACQ(Learner):
@@ -75,7 +79,7 @@ class CMACQ(Learner):
         super().__init__(cfg, match, side, rng, train_games)
         cfg = self.cfg
         ts = match.team_size
-        self.filters = make_filters(ts, cfg.n_c)
+        self.filters = make_filters(ts, cfg.n_c, cfg.filters, float(match.params[SK.P_DIST_SCALE]))
         z = self.filters.z
         C = self.filters.max_cells
         A = SK.N_ACTIONS
@@ -101,7 +105,7 @@ class CMACQ(Learner):
                                 tstate=np.zeros(QK.N_TS), lp=self.lp)
         QK.alpha_table(float(cfg.alpha_c), float(cfg.beta), self.atab)
         self.tstate[QK.TS_PHI] = 1.0
-        self.layout = CK.Layout(self.filters.comp, self.filters.kind, self.filters.n_c)
+        self.layout = self.filters.layout()
         self.work = CK.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
         self.loaded_p_max: float | None = None  # set by load_policy_state (replays)
         self._no_rec = self._record(0)

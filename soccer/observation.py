@@ -3,7 +3,7 @@
 One table of the input components (index, name, kind, range, meaning) for every team size.
 Everything that depends on the layout derives from it: the ``Box`` bounds of the envs
 (:mod:`soccer.env`, :mod:`soccer.task`), the filter kinds of the CMAC learners
-(:func:`learners.cmac.component_kinds`), the index lists of the tests, and the observation
+(:func:`learners.filters.component_kinds`), the index lists of the tests, and the observation
 tables in the envs' docstrings (:func:`table`). The compiled sensing that fills the vector is
 :func:`soccer._kernels.sense_all`; a test checks that the two agree.
 """

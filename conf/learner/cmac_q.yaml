@@ -11,6 +11,7 @@ lambda:                # paper: lambda by team size
 p_max_start: 0.7       # paper: Max-random P_max in the first training game ...
 p_max_end: 1.0         # paper: ... rising linearly to 1.0 in the last one (tests use the current value)
 q_init: 0.0            # paper: all Q-values are initially zero
+filters: single        # paper: two filters per input component (learners/filters.py; readings such as joint depart)
 traces: fast           # ours: fast (lazy fast online Q(lambda), Wiering & Schmidhuber 1998) | plain (reference, O(table) per step)
 rescale_below: 1.0e-6  # ours: fast form: fold (gamma lambda)^t into the traces before it falls below this (rounding ~ 1e-16 / this)
 alpha_table: 1048576   # ours: alpha_c / n^beta is tabulated for n below this (a speed cache; same numbers as computed)

@@ -44,12 +44,13 @@ def chain():
 
 def test_model_counts_and_lists():
     m = chain()
-    assert m["n_ia"][0, 0, 0] == 2 and m["n_iaj"][0, 0, 0, 1] == 1
-    assert list(m["succ"][0, 0, 0, : m["succ_n"][0, 0, 0]]) == [0, 1]
-    assert list(m["pred"][0, 0, : m["pred_n"][0, 0]]) == [0]
-    assert list(m["pred"][0, 3, : m["pred_n"][0, 3]]) == [2]
+    model = CK.Model(**m)
+    cells, counts, rewards = CK.successors(model, 0, 0, 0)
+    assert m["n_ia"][0, 0, 0] == 2 and list(cells) == [0, 1] and list(counts) == [1.0, 1.0]
+    assert CK.predecessors(model, 0, 0) == [0]
+    assert CK.predecessors(model, 0, 3) == [2]
     add(m, 0, 1, 1, 0.0)  # another action from 0 to 1: 0 is listed once as 1's predecessor
-    assert list(m["pred"][0, 1, : m["pred_n"][0, 1]]) == [0]
+    assert CK.predecessors(model, 0, 1) == [0]
 
 
 def test_sweep_reaches_dynamic_programming_fixed_point():
@@ -236,7 +237,8 @@ def test_goal_and_last_step_readings(goal, last_step):
     lrn, m = learner(1, goal=goal, last_step=last_step)
     score = lrn.train_game(m, Opponent(0.0), m.uniforms(np.random.default_rng(2)))
     z, term = lrn.filters.z, lrn.Q.shape[1] - 1
-    to_terminal = lrn.n_iaj[:, :, :, term].sum() / z
+    used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[..., None]
+    to_terminal = lrn.lst[..., CK.L_COUNT][used & (lrn.succ == term)].sum() / z
     goals = sum(score)
     assert goals > 0
     stored = 300 - (1 if last_step == "drop" else 0)

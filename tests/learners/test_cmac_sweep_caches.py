@@ -1,7 +1,7 @@
-"""The CMAC model's sweep caches (learners._cmac: ``lst``, ``wil``) hold only values computed
-from the world model: after real training games the incrementally kept caches equal the ones
-rebuilt from the counts, and one more transition learned on them gives bit for bit what the
-reference kernels on the model alone (model_add + prioritized_sweep) give."""
+"""The CMAC model's derived values (learners._cmac: the mean rewards and probabilities in ``lst``,
+the Wilson memo ``wil``) hold only values computed from the counts: after real training games the
+incrementally kept ones equal the ones rebuilt from the counts, and one more transition learned on
+them gives bit for bit what the reference kernels (which rebuild them first) give."""
 
 import numpy as np
 import pytest
@@ -11,7 +11,7 @@ from learners.cmac_model import CMACModel
 from orchestration.config import compose
 from soccer import Match, Opponent
 
-MODEL = ("Q", "V", "Delta", "n_ia", "n_iaj", "r_iaj", "succ", "succ_n", "pred", "pred_n")
+MODEL = ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "phead", "ptail", "pnext", "pval", "fill")
 
 
 def trained(team_size, games=2):
@@ -27,7 +27,7 @@ def trained(team_size, games=2):
 @pytest.mark.parametrize("team_size", [1, 3])
 def test_kept_caches_equal_rebuilt_ones(team_size):
     lrn = trained(team_size)
-    lst, wil = CK.new_caches(lrn.n_ia)
+    lst, wil = lrn.lst.copy(), lrn.wil.copy()
     CK.build_caches(lrn.model._replace(lst=lst, wil=wil))
     used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[..., None]  # list slots in use
     assert used.sum() > 1000
@@ -45,11 +45,12 @@ def test_learning_on_caches_equals_reference_kernels(team_size):
     lrn = trained(team_size)
     ref = {k: getattr(lrn, k).copy() for k in MODEL}
     z, C = lrn.V.shape
-    # the reference: a copy of the counts and values, with its own queue and (rebuilt) caches
-    ref_model = CK.new_model(z, C, lrn.lp)._replace(**ref)
+    # the reference: a copy of the counts and values, with its own queue (derived values rebuilt)
+    ref_model = CK.new_model(z, C, lrn.lp, S=lrn.succ.shape[-1], P=lrn.pval.shape[0])._replace(**ref)
     rng = np.random.default_rng(11)
     total = 0
     for _ in range(20):  # transitions between cells the model knows, some terminal
+        assert CK.fits(lrn.model, 1)
         cells = lrn.succ[:, :, 0, 0][np.arange(z), rng.integers(0, 3, z)]
         cells_next = rng.integers(0, C - 1, z)
         a, r, terminal = int(rng.integers(0, 4)), float(rng.choice([0.0, 1.0, -1.0])), bool(rng.random() < 0.2)
@@ -60,5 +61,5 @@ def test_learning_on_caches_equals_reference_kernels(team_size):
         assert n_fast == n_ref
         total += n_fast
         for k in MODEL:
-            np.testing.assert_array_equal(getattr(lrn, k), ref[k], err_msg=k)
+            np.testing.assert_array_equal(getattr(lrn, k), getattr(ref_model, k), err_msg=k)
     assert total > 100  # the sweeps did work

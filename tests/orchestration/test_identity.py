@@ -18,7 +18,7 @@ LIGHT = ("orchestration.identity", "orchestration.tracking", "orchestration.stat
          "orchestration.tables", "orchestration.figures", "orchestration.report", "orchestration.fidelity",
          "orchestration.farm", "orchestration.inbox")
 # the learners package itself is the registry (light); its learner modules are not
-HEAVY = ("numba", "soccer", "learners.base", "learners.cmac", "learners.cmac_model", "learners.cmac_q", "learners.pipe",
+HEAVY = ("numba", "soccer", "learners.base", "learners.filters", "learners.cmac_model", "learners.cmac_q", "learners.pipe",
          "learners.scripted", "orchestration.trial", "orchestration.replay")
 
 

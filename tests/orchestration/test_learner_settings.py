@@ -36,7 +36,7 @@ BAD = {
         "goal": (["own"], "goal", "terminal | bootstrap"),
         "last_step": (["skip"], "last_step", "transition | terminal | drop"),
         "q_init": (["high", "nan", "inf"], "q_init", NUMBER),
-        "filters": (["hex"], "filters", "single | polar"),
+        "filters": (["hex", "[]"], "filters", ""),
     },
     "cmac_q": {
         "gamma": (["abc", "1.01"], "gamma", UNIT),
@@ -51,6 +51,7 @@ BAD = {
         "traces": (["slow"], "traces", "fast | plain"),
         "rescale_below": (["abc", "0", "1"], "rescale_below", "a number in (0, 1)"),
         "alpha_table": (["abc", "0"], "alpha_table", "an integer >= 1"),
+        "filters": (["hex", "7"], "filters", ""),
     },
     "pipe": {
         "population": (["abc", "0"], "population", "an integer >= 1"),
@@ -139,7 +140,7 @@ def test_the_paper_values_pass_and_are_typed():
 
 @pytest.mark.parametrize("learner,override", [
     ("cmac_model", "learner.traces=fast"),      # a CMAC-Q key
-    ("cmac_q", "+learner.filters=polar"),       # a CMAC-model key, added explicitly
+    ("cmac_q", "+learner.u_max=10"),            # a CMAC-model key, added explicitly
     ("pipe", "learner.n_c=10"),
     ("random", "+learner.gamma=0.9"),           # scripted teams have no settings of their own
     ("cmac_model", "learner.restart.often=1"),
@@ -156,7 +157,7 @@ def test_a_reading_setting_a_key_the_learner_lacks():
     assert reading_learner_keys("paper_fit") == ("n_c",)
     assert set(reading_learner_keys("combo_tried_exclude_nonpess")) == \
         {"combine", "v_untried", "non_pessimistic", "non_pessimistic.team1"}
-    for learner, reading in (("pipe", "paper_fit"), ("cmac_q", "polar"), ("pipe", "no_restart")):
+    for learner, reading in (("pipe", "paper_fit"), ("cmac_q", "nonpess"), ("pipe", "no_restart")):
         with pytest.raises(ValueError) as err:
             validate(compose([f"learner={learner}", f"reading={reading}"]))
         msg = str(err.value)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import soccer
-from learners.cmac import component_kinds
+from learners.filters import component_kinds
 from soccer import _kernels as K
 from soccer import observation as O
 
