@@ -50,6 +50,7 @@ LEARNERS: dict[str, Entry] = {
     "random": Entry("learners.scripted:RandomTeam", "baseline"),          # the CMAC model's schedule
     "still": Entry("learners.scripted:StillTeam", "facts", "facts"),
     "forward": Entry("learners.scripted:ForwardTeam", "facts", "facts"),
+    "handset": Entry("learners.scripted:HandSetTeam", "facts", "facts"),  # the paper's form, set by hand (issue 14)
 }
 
 

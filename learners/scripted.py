@@ -52,3 +52,61 @@ class StillTeam(ScriptedTeam):
 class ForwardTeam(ScriptedTeam):
     name = "forward"
     team = staticmethod(forward)
+
+
+class HandSetTeam(ScriptedTeam):
+    """A hand-set Q-table in the paper's own form (issue 14): the mean over the 32 / 48
+    single-component filters with n_c = 20 (:func:`learners.filters.make_filters`, the default
+    design), greedy, ties at random, non-zero only in three filters' entries:
+
+    * both own-ball filters (``has_ball``): without the ball, turn_to_goal and shoot get -10;
+      with it, go_forward and turn_to_ball get -10;
+    * the rotated ball-angle filter (cell 0 is [-9, 9) deg): go_forward +1 there, turn_to_ball
+      +1 in every other cell;
+    * the rotated opponent-goal-angle filter: shoot +1 in cell 0, turn_to_goal +1 elsewhere.
+
+    That is the good program with a 9-degree facing tolerance, written as CMAC Q-values: it shows
+    that the paper's representation can express a winning policy, so a CMAC model that does not
+    find one fails in learning, not in representing. Played by the CMAC model's compiled game
+    loop (:func:`learners._cmac.play_game`, no learning)."""
+
+    name = "handset"
+    PENALTY = 10.0
+
+    def __init__(self, cfg, match, side, rng, train_games):
+        super().__init__(cfg, match, side, rng, train_games)
+        import numpy as np
+
+        from learners import _cmac as CK
+        from learners.filters import make_filters
+        from soccer import _kernels as SK
+        from soccer.observation import components
+
+        self._CK = CK
+        self.filters = make_filters(match.team_size, 20, "single")
+        index = {c.name: c.index for c in components(match.team_size)}
+        z, C = self.filters.z, self.filters.max_cells + 1
+        lp = np.zeros(CK.N_LP)
+        lp[CK.LP_PMAX] = 1.0
+        self.model = CK.new_model(z, C, lp, S=1, P=1)
+        Q = self.model.Q
+        fwd, ttb, ttg, shoot = SK.GO_FORWARD, SK.TURN_TO_BALL, SK.TURN_TO_GOAL, SK.SHOOT
+        for k in (2 * index["has_ball"], 2 * index["has_ball"] + 1):
+            Q[k, 0, [ttg, shoot]] = -self.PENALTY
+            Q[k, 1, [fwd, ttb]] = -self.PENALTY
+        ball, goal = 2 * index["ball_angle"] + 1, 2 * index["opp_goal_angle"] + 1  # the rotated filters
+        Q[ball, 0, fwd] = 1.0
+        Q[ball, 1:20, ttb] = 1.0
+        Q[goal, 0, shoot] = 1.0
+        Q[goal, 1:20, ttg] = 1.0
+        self.layout = self.filters.layout()
+        self.work = CK.Work(np.zeros((match.team_size, z), np.int64), np.zeros((match.team_size, z), np.int64),
+                            np.zeros(SK.N_ACTIONS))
+
+    def _play(self, match, opponent, U, traj=None):
+        gf, ga, _, _ = self._CK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), False,
+                                          self.layout, self.model, self.work, 0)
+        return int(gf), int(ga)
+
+    def policy_state(self):
+        return {"Q": self.model.Q.copy()}

@@ -176,8 +176,8 @@ def test_scripted_teams_take_a_readings_sim_keys_and_ignore_its_learner_keys(tea
 
 def test_registry_derives_order_roles_and_schedules():
     assert learners.order() == ("cmac_model", "cmac_q", "pipe", "random")
-    assert learners.scripted_teams() == ("random", "still", "forward")
-    assert learners.fact_teams() == ("still", "forward") and learners.baselines() == ("random",)
+    assert learners.scripted_teams() == ("random", "still", "forward", "handset")
+    assert learners.fact_teams() == ("still", "forward", "handset") and learners.baselines() == ("random",)
     assert set(learners.names()) == set(learners.LEARNERS)
     # the paper's schedules (section 4) and every protocol's values as they were per learner
     want = {
