@@ -67,9 +67,10 @@ def parts(lrn: CMACModel, k: int, c: int, a: int) -> np.ndarray:
 
 
 def decompose(lrn: CMACModel, cells_seq: np.ndarray):
-    """Summed margin parts (4,), the summed margin, and the part of it from entries tried < 10 times."""
+    """Summed margin parts (4,), the same summed in absolute value per filter (4,), the summed
+    margin, and the part of it from entries tried < 10 times."""
     z = lrn.filters.z
-    total_parts, total, rare = np.zeros(4), 0.0, 0.0
+    total_parts, abs_parts, total, rare = np.zeros(4), np.zeros(4), 0.0, 0.0
     qv = np.zeros(4)
     for cells in cells_seq:
         CK.q_values(lrn.Q, cells, qv)
@@ -82,9 +83,10 @@ def decompose(lrn: CMACModel, cells_seq: np.ndarray):
         for k in range(z):
             d = (parts(lrn, k, cells[k], best) - parts(lrn, k, cells[k], second)) / z
             total_parts += d
+            abs_parts += np.abs(d)
             if min(lrn.n_ia[k, cells[k], best], lrn.n_ia[k, cells[k], second]) < 10:
                 rare += d.sum()
-    return total_parts, total, rare
+    return total_parts, abs_parts, total, rare
 
 
 def goal_actions(lrn: CMACModel, before: np.ndarray) -> np.ndarray:
@@ -117,8 +119,8 @@ def main(seeds: int = 8, games: int = 60) -> None:
             _, acts = greedy_probe(lrn, 500)
             trace.append((g, gf, ga, at_goal, np.bincount(acts, minlength=4) / len(acts), lrn.restarts))
         cells_seq, _ = greedy_probe(lrn)
-        p, total, rare = decompose(lrn, cells_seq)
-        shares.append((p / total if total else p * np.nan, rare / total if total else np.nan, total))
+        p, pa, total, rare = decompose(lrn, cells_seq)
+        shares.append((p / total if total else p * np.nan, rare / total if total else np.nan, pa / pa.sum()))
         if seed == 0:
             print("goal-event trace of seed 0 (training game: score; goal transitions by the action taken"
                   " [forward ball goal shoot]; greedy shares in a 500-step probe game; restarts)")
@@ -128,11 +130,15 @@ def main(seeds: int = 8, games: int = 60) -> None:
                       + f"  restarts {rs}")
     arr = np.array([s[0] for s in shares])
     rare = np.array([s[1] for s in shares])
-    print(f"\ngreedy-margin decomposition over {seeds} seeds x {games} training games "
-          f"(share of the summed margin in a {PROBE_STEPS}-step greedy probe game; mean [min, max] over seeds):")
-    for name, col in zip(("immediate reward", "self-loop", "continuation", "residual (stale)"), arr.T):
-        print(f"  {name:18s} {np.nanmean(col):+.3f} [{np.nanmin(col):+.3f}, {np.nanmax(col):+.3f}]")
-    print(f"  from entries tried < 10 times: {np.nanmean(rare):+.3f} [{np.nanmin(rare):+.3f}, {np.nanmax(rare):+.3f}]")
+    absolute = np.array([s[2] for s in shares])
+    print(f"\ngreedy-margin decomposition over {seeds} seeds x {games} training games, in a {PROBE_STEPS}-step"
+          " greedy probe game per seed; median [min, max] over seeds of: the part's share of the summed"
+          " margin (signed: self-loop and continuation can cancel), and its share of the parts' summed sizes"
+          " (|part| per filter and state)")
+    for name, col, acol in zip(("immediate reward", "self-loop", "continuation", "residual (stale)"), arr.T, absolute.T):
+        print(f"  {name:18s} signed {np.nanmedian(col):+.3f} [{np.nanmin(col):+.3f}, {np.nanmax(col):+.3f}]"
+              f"   size {np.nanmedian(acol):.3f} [{np.nanmin(acol):.3f}, {np.nanmax(acol):.3f}]")
+    print(f"  from entries tried < 10 times: signed {np.nanmedian(rare):+.3f} [{np.nanmin(rare):+.3f}, {np.nanmax(rare):+.3f}]")
 
 
 if __name__ == "__main__":

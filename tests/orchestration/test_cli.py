@@ -111,7 +111,7 @@ def test_precheck_in_process_expands_sweeps_like_hydra():
     got = [override_values(ov) for ov in parse_overrides(
         ["learner=glob(r*)", "learner=glob(*,exclude=[cmac_*,pipe])", "opponent.pr=range(0,1.01,0.25)",
          "opponent.pr=choice(0,1)", "team=1,3", "seeds=3"])]
-    assert got == [["random"], ["forward", "random", "still"], ["0.0", "0.25", "0.5", "0.75", "1.0"],
+    assert got == [["random"], ["forward", "handset", "random", "still"], ["0.0", "0.25", "0.5", "0.75", "1.0"],
                    ["0", "1"], ["1", "3"], ["3"]]
     precheck(["-m", "learner=choice(random,still)", "learner=glob(c*)", "opponent.pr=range(0,1.01,0.5)"])
     precheck(["learner=cmac_q", "learner.traces=plain", "--cfg", "job"])
