@@ -53,8 +53,8 @@ Layout = namedtuple("Layout", ("fstart", "fcomp", "fkind", "fn", "fw", "fo", "fc
 Work = namedtuple("Work", ("cells", "cells_next", "qv"))
 #: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), and
 #: ``vbuf`` float64 (C,), the sweep's scratch.
-Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "phead", "ptail",
-                             "pnext", "pval", "fill", "heap", "hpos", "hpri", "hsize", "lp", "vbuf"))
+Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "pred", "pred_n", "fill",
+                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf"))
 
 # factor kinds (learners.filters: the one place that defines them)
 FAC_BOOL, FAC_EQ, FAC_CIRC, FAC_CUTS, FAC_SCUTS = FILTERS.FAC_BOOL, FILTERS.FAC_EQ, FILTERS.FAC_CIRC, FILTERS.FAC_CUTS, FILTERS.FAC_SCUTS
@@ -78,34 +78,40 @@ N_LP = 11
 
 
 @njit(**SK.INLINE)
-def factor_cell(x, kind, n, w, o, cuts, c0, c1):
-    """The cell of one factor (:mod:`learners.filters`, FAC_*) for input value x (float64)."""
+def factor_cell(x, layout, f):
+    """The cell of factor f of ``layout`` (:mod:`learners.filters`, FAC_*) for its input x
+    (float64). Reads only what the factor's kind needs."""
+    kind = layout.fkind[f]
+    if kind == FAC_CIRC:
+        return int(math.floor(x / TWO_PI * layout.fw[f] + layout.fo[f])) % layout.fn[f]
+    if kind == FAC_EQ:
+        c = int(x * layout.fw[f] + layout.fo[f])
+        return min(max(c, 0), layout.fn[f] - 1)
     if kind == FAC_BOOL:
         return 1 if x >= 0.5 else 0
-    if kind == FAC_EQ:
-        c = int(x * w + o)
-        return min(max(c, 0), n - 1)
-    if kind == FAC_CIRC:
-        return int(math.floor(x / TWO_PI * w + o)) % n
     if kind == FAC_SCUTS and x >= math.pi:
         x -= TWO_PI  # the signed angle in [-pi, pi)
     c = 0
-    for m in range(c0, c1):
-        if cuts[m] <= x:
+    for m in range(layout.fcut[f], layout.fcut[f + 1]):
+        if layout.cuts[m] <= x:
             c += 1
     return c
 
 
-@njit(**SK.NO_NRT)
+@njit(**SK.INLINE)  # inlined into the game loops: a call would copy the layout's 8 arrays
 def active_cells(x, layout, cells):
     """cells int64 (z,) := the active cell of every filter for input x float64 (d,): the
     mixed-radix number of its factors' cells (:class:`learners.filters.Filters`)."""
-    fstart, fcomp, fkind, fn, fw, fo, fcut, cuts = layout
+    fstart, fcomp, fn = layout.fstart, layout.fcomp, layout.fn
+    if fcomp.shape[0] == cells.shape[0]:  # one factor per filter (the paper's design): factor k
+        for k in range(cells.shape[0]):
+            cells[k] = factor_cell(x[fcomp[k]], layout, k)
+        return
     for k in range(cells.shape[0]):
-        cell = 0
-        for f in range(fstart[k], fstart[k + 1]):
-            n = fn[f]
-            cell = cell * n + factor_cell(x[fcomp[f]], fkind[f], n, fw[f], fo[f], cuts, fcut[f], fcut[f + 1])
+        f = fstart[k]  # the first factor alone (the paper's filters have no other)
+        cell = factor_cell(x[fcomp[f]], layout, f)
+        for f in range(f + 1, fstart[k + 1]):
+            cell = cell * fn[f] + factor_cell(x[fcomp[f]], layout, f)
         cells[k] = cell
 
 
@@ -185,51 +191,52 @@ def max_random_rule(qv, u_coin, u_pick, p_max, ties_first):
 
 # ---- world model ------------------------------------------------------------------------
 # Sparse in the number of cells (issue 14): a (filter, cell, action) row lists its successors in
-# the order they were first seen, at most S of them (``succ`` (z, C, A, S)), and a cell's
-# predecessors are a linked list in one pool (``phead``/``ptail`` (z, C), ``pnext``/``pval``
-# (P,)), so memory grows with what was seen, not with cells x cells. Lists and their order are
+# the order they were first seen, at most S of them (``succ`` (z, C, A, S)), and a cell lists
+# its predecessors likewise, at most P of them (``pred`` (z, C, P)), so memory grows with what
+# was seen, not with cells x cells. Lists and their order are
 # those of a dense model, so every sum runs in the same order: results are bit for bit the
 # dense model's (tests/learners/test_cmac_sparse.py). The game loop stops before a step that
-# might not fit (a row at S - team size, or fewer than team size x z free pool entries) and the
+# might not fit (a successor row longer than S - team size, or a predecessor list longer than
+# P - team size: a step adds at most one entry per learning player to any of them) and the
 # wrapper grows the arrays (:func:`grown`), then resumes at the same step.
-F_PRED = 0  # fill[F_PRED]: pool entries used
+F_PRED = 0  # fill[F_PRED]: the longest predecessor list
 F_ROW = 1  # fill[F_ROW]: the longest successor row
 N_FILL = 2
 
 
-def new_model(z, C, lp, S=8, P=None):
+def new_model(z, C, lp, S=8, P=8):
     """A zero world model of z filters with C cells each (the last one terminal), successor
-    rows of S entries, a predecessor pool of P entries (default 4 z C) and the parameters
+    rows of S entries, predecessor lists of P entries and the parameters
     ``lp`` float64 (N_LP,): a :data:`Model` with Q = V = 0, no counts, an empty queue (``hpos``
     = -1). (Python: the wrapper allocates it, then grows it with :func:`grown`.)"""
     A = SK.N_ACTIONS
-    P = 4 * z * C if P is None else P
     return Model(Q=np.zeros((z, C, A)), V=np.zeros((z, C)), Delta=np.zeros((z, C)), n_ia=np.zeros((z, C, A)),
                  succ=np.zeros((z, C, A, S), np.int64), succ_n=np.zeros((z, C, A), np.int64),
                  lst=np.zeros((z, C, A, S, N_L)), wil=np.zeros((z, C, A, N_W)),
-                 phead=np.full((z, C), -1, np.int64), ptail=np.full((z, C), -1, np.int64),
-                 pnext=np.full(P, -1, np.int64), pval=np.zeros(P, np.int64), fill=np.zeros(N_FILL, np.int64),
+                 pred=np.zeros((z, C, P), np.int64), pred_n=np.zeros((z, C), np.int64),
+                 fill=np.zeros(N_FILL, np.int64),
                  heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
                  hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros(S))
 
 
 @njit(**SK.INLINE)
 def fits(model, players):
-    """Whether one more step of ``players`` learning players' transitions fits the model's rows
-    and pool: every row gains at most ``players`` successors, the pool ``players`` x z entries."""
-    return (model.fill[F_ROW] + players <= model.succ.shape[3]
-            and model.fill[F_PRED] + players * model.Q.shape[0] <= model.pval.shape[0])
+    """Whether one more step of ``players`` learning players' transitions fits the model's rows:
+    every successor row and predecessor list gains at most ``players`` entries, and none holds
+    more than the C cells (rows of C entries are the dense model's and always fit)."""
+    S, P, C = model.succ.shape[3], model.pred.shape[2], model.Q.shape[1]
+    return (min(model.fill[F_ROW] + players, C) <= S) and (min(model.fill[F_PRED] + players, C) <= P)
 
 
 def grown(model, players):
-    """``model`` with rows and pool doubled until one more step of ``players`` fits (Python;
-    the copies keep every list and its order)."""
-    S, P = model.succ.shape[3], model.pval.shape[0]
-    z = model.Q.shape[0]
-    while model.fill[F_ROW] + players > S:
-        S *= 2
-    while model.fill[F_PRED] + players * z > P:
-        P *= 2
+    """``model`` with its rows doubled until one more step of ``players`` fits (Python; the
+    copies keep every list and its order)."""
+    S, P = model.succ.shape[3], model.pred.shape[2]
+    C = model.Q.shape[1]  # no list is longer than the cells: C entries always fit (a dense row)
+    while model.fill[F_ROW] + players > S and S < C:
+        S = min(2 * S, C)
+    while model.fill[F_PRED] + players > P and P < C:
+        P = min(2 * P, C)
     parts = model._asdict()
     if S != model.succ.shape[3]:
         old = model.succ.shape[3]
@@ -238,21 +245,17 @@ def grown(model, players):
         parts["lst"] = np.zeros(model.lst.shape[:3] + (S, N_L))
         parts["lst"][..., :old, :] = model.lst
         parts["vbuf"] = np.zeros(S)
-    if P != model.pval.shape[0]:
-        old = model.pval.shape[0]
-        parts["pnext"] = np.full(P, -1, np.int64)
-        parts["pnext"][:old] = model.pnext
-        parts["pval"] = np.zeros(P, np.int64)
-        parts["pval"][:old] = model.pval
+    if P != model.pred.shape[2]:
+        parts["pred"] = np.zeros(model.pred.shape[:2] + (P,), np.int64)
+        parts["pred"][..., :model.pred.shape[2]] = model.pred
     return Model(**parts)
 
 
 def clear_model(model):
     """Forget every count, value change and queued cell (a restart); Q and V are the caller's."""
-    for arr in (model.Delta, model.n_ia, model.succ_n, model.lst, model.wil, model.fill, model.hsize):
+    for arr in (model.Delta, model.n_ia, model.succ_n, model.lst, model.wil, model.pred_n, model.fill, model.hsize):
         arr.fill(0)
-    for arr in (model.phead, model.ptail, model.pnext, model.hpos):
-        arr.fill(-1)
+    model.hpos.fill(-1)
 
 
 def successors(model, k, i, a):
@@ -265,30 +268,22 @@ def successors(model, k, i, a):
 
 def predecessors(model, k, j):
     """The predecessor cells of (k, j), in the order they became predecessors (Python)."""
-    out, e = [], int(model.phead[k, j])
-    while e >= 0:
-        out.append(int(model.pval[e]))
-        e = int(model.pnext[e])
-    return out
+    return [int(i) for i in model.pred[k, j, :model.pred_n[k, j]]]
 
 
 @njit(**SK.INLINE)
 def _add_pred(model, k, i, j):
-    """i becomes a predecessor of j in filter k unless it is one already (pool, tail append)."""
-    e = model.phead[k, j]
-    while e >= 0:
-        if model.pval[e] == i:
+    """i becomes a predecessor of j in filter k unless it is one already (appended: the list
+    keeps the order in which cells became predecessors)."""
+    pred, pred_n = model.pred, model.pred_n
+    m_n = pred_n[k, j]
+    for m in range(m_n):
+        if pred[k, j, m] == i:
             return
-        e = model.pnext[e]
-    e = model.fill[F_PRED]
-    model.fill[F_PRED] = e + 1
-    model.pval[e] = i
-    model.pnext[e] = -1
-    if model.ptail[k, j] < 0:
-        model.phead[k, j] = e
-    else:
-        model.pnext[model.ptail[k, j]] = e
-    model.ptail[k, j] = e
+    pred[k, j, m_n] = i
+    pred_n[k, j] = m_n + 1
+    if m_n + 1 > model.fill[F_PRED]:
+        model.fill[F_PRED] = m_n + 1
 
 
 @njit(**SK.INLINE)
@@ -524,7 +519,7 @@ def sweep(cells, model):
 
     Returns the number of predecessor updates made (at most U_max)."""
     Q, V, Delta, n_ia, lp = model.Q, model.V, model.Delta, model.n_ia, model.lp
-    phead, pnext, pval = model.phead, model.pnext, model.pval
+    pred, pred_n = model.pred, model.pred_n
     heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
     z = cells.shape[0]
     C = Q.shape[1]
@@ -548,10 +543,8 @@ def sweep(cells, model):
         k = item // C
         c = item - k * C
         Delta[k, c] = 0.0
-        e = phead[k, c]
-        while e >= 0:  # the predecessors of (k, c), in the order they became ones
-            i = pval[e]
-            e = pnext[e]
+        for m in range(pred_n[k, c]):  # the predecessors of (k, c), in the order they became ones
+            i = pred[k, c, m]
             v_old = V[k, i]
             for a in range(A):
                 _q_update(model, k, i, a, gamma, nonpess, z_alpha)

@@ -5,7 +5,7 @@ The reference below is the paper's appendix written plainly over dense arrays (c
 C_ij^k(a) and reward sums indexed by the successor cell, predecessor lists, "Our Prioritized
 Sweeping" with the non-pessimistic Q-update), sharing only the priority queue's functions with the
 kernels (ties in the queue must break alike for the sweeps to match). The sparse model starts
-with rows of 2 successors and a small pool, so the stream makes it grow many times."""
+with lists of 2 entries, so the stream makes it grow many times."""
 
 import math
 
@@ -124,7 +124,7 @@ def test_sparse_model_equals_the_dense_one_on_a_recorded_stream(reading, nonpess
     z, C = filters.z, filters.max_cells + 1
     lp = np.zeros(CK.N_LP)
     lp[CK.LP_GAMMA], lp[CK.LP_EPS], lp[CK.LP_UMAX], lp[CK.LP_NONPESS], lp[CK.LP_Z] = 0.98, 0.01, 300, nonpess, 1.96
-    sparse = CK.new_model(z, C, lp, S=2, P=z + 1)
+    sparse = CK.new_model(z, C, lp, S=2, P=2)
     dense = Dense(z, C, lp)
     stream = recorded_stream(filters, 1500, seed=5)
     assert sum(g for *_, g in stream) >= 2  # goals: terminal transitions are in the stream
@@ -158,7 +158,7 @@ def test_a_game_that_outgrows_the_model_resumes_where_it_stopped():
     for S in (1, 64):
         m = Match(3, {"t_end": 600})
         lrn = CMACModel(cfg.learner, m, 0, np.random.default_rng(0), 10)
-        lrn.model = CK.new_model(lrn.filters.z, lrn.filters.max_cells + 1, lrn.lp, S=S, P=4 * lrn.filters.z)
+        lrn.model = CK.new_model(lrn.filters.z, lrn.filters.max_cells + 1, lrn.lp, S=S, P=S)
         rng = np.random.default_rng(1)
         scores = [lrn.train_game(m, Opponent(0.5), m.uniforms(rng)) for _ in range(2)]
         results.append((scores, lrn.Q.copy(), lrn.updates, lrn.succ.shape[-1]))

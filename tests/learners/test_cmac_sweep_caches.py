@@ -11,7 +11,7 @@ from learners.cmac_model import CMACModel
 from orchestration.config import compose
 from soccer import Match, Opponent
 
-MODEL = ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "phead", "ptail", "pnext", "pval", "fill")
+MODEL = ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "pred", "pred_n", "fill")
 
 
 def trained(team_size, games=2):
@@ -46,7 +46,7 @@ def test_learning_on_caches_equals_reference_kernels(team_size):
     ref = {k: getattr(lrn, k).copy() for k in MODEL}
     z, C = lrn.V.shape
     # the reference: a copy of the counts and values, with its own queue (derived values rebuilt)
-    ref_model = CK.new_model(z, C, lrn.lp, S=lrn.succ.shape[-1], P=lrn.pval.shape[0])._replace(**ref)
+    ref_model = CK.new_model(z, C, lrn.lp, S=lrn.succ.shape[-1], P=lrn.pred.shape[-1])._replace(**ref)
     rng = np.random.default_rng(11)
     total = 0
     for _ in range(20):  # transitions between cells the model knows, some terminal
