@@ -6,18 +6,19 @@ factors, each quantizing one input component (Booleans, equal distance cells wit
 circular angle cells with a rotation, cut points); :func:`active_cells` computes every filter's
 cell as the mixed-radix number of its factors' cells. The paper's design is one factor per filter.
 
-World model per filter k (all dense arrays allocated once by the wrapper; ``C`` = max cells + 1,
-the last cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0):
+World model per filter k (arrays allocated by the wrapper, the lists grown on demand: see
+"world model" below; ``C`` = max cells + 1, the last cell ``C - 1`` being the absorbing terminal
+cell of goal transitions, V = 0):
 
-* ``Q`` (z, C, A), ``V`` (z, C), ``Delta`` (z, C) float64;
-* ``n_ia`` (z, C, A) = C_i^k(a); ``n_iaj`` (z, C, A, C) = C_ij^k(a); ``r_iaj`` (z, C, A, C)
-  reward sums, all float64;
-* sparse successor lists ``succ`` (z, C, A, C) / ``succ_n`` (z, C, A) and predecessor lists
-  ``pred`` (z, C, C) / ``pred_n`` (z, C), int64, so a Q-update costs O(successors);
+* ``Q`` (z, C, A), ``V`` (z, C), ``Delta`` (z, C) float64; ``n_ia`` (z, C, A) = C_i^k(a);
+* successor rows ``succ`` (z, C, A, S) / ``succ_n`` (z, C, A) int64, in first-seen order, and
+  beside them ``lst`` (z, C, A, S, 4) float64: each successor's count C_ij^k(a), reward sum, mean
+  reward and probability (S <= C grows with the longest row: sparse in the number of cells);
+* predecessor rows ``pred`` (z, C, P) / ``pred_n`` (z, C) int64 (P <= C, grown likewise);
+  ``fill`` int64 (2,): the longest predecessor and successor rows so far;
+* the Wilson memo ``wil`` (z, C, A, 3) float64 of the non-pessimistic update;
 * the priority queue: an indexed binary max-heap over (k, c) pairs, ``heap``/``hpos`` int64
-  (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,);
-* two caches of values computed from the model, which the sweep reads instead of the model
-  (see "sweep caches" below): ``lst`` (z, C, A, C, 4) and ``wil`` (z, C, A, 3) float64.
+  (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,).
 
 All of them, the parameters ``lp`` and the sweep's scratch ``vbuf`` are held in one
 :data:`Model`, the structure the kernels take.
