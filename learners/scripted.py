@@ -9,7 +9,13 @@ loop.
 
 from __future__ import annotations
 
+import numpy as np
+
+from learners import _cmac as CK
 from learners.base import Learner, LearnerConf
+from learners.filters import make_filters
+from soccer import _kernels as SK
+from soccer.observation import components
 from soccer.opponents import Opponent, Scripted, forward, still
 
 
@@ -72,18 +78,11 @@ class HandSetTeam(ScriptedTeam):
 
     name = "handset"
     PENALTY = 10.0
+    N_C = 20  # the CMAC model's paper value
 
     def __init__(self, cfg, match, side, rng, train_games):
         super().__init__(cfg, match, side, rng, train_games)
-        import numpy as np
-
-        from learners import _cmac as CK
-        from learners.filters import make_filters
-        from soccer import _kernels as SK
-        from soccer.observation import components
-
-        self._CK = CK
-        self.filters = make_filters(match.team_size, 20, "single")
+        self.filters = make_filters(match.team_size, self.N_C, "single")
         index = {c.name: c.index for c in components(match.team_size)}
         z, C = self.filters.z, self.filters.max_cells + 1
         lp = np.zeros(CK.N_LP)
@@ -96,16 +95,16 @@ class HandSetTeam(ScriptedTeam):
             Q[k, 1, [fwd, ttb]] = -self.PENALTY
         ball, goal = 2 * index["ball_angle"] + 1, 2 * index["opp_goal_angle"] + 1  # the rotated filters
         Q[ball, 0, fwd] = 1.0
-        Q[ball, 1:20, ttb] = 1.0
+        Q[ball, 1:self.N_C, ttb] = 1.0
         Q[goal, 0, shoot] = 1.0
-        Q[goal, 1:20, ttg] = 1.0
+        Q[goal, 1:self.N_C, ttg] = 1.0
         self.layout = self.filters.layout()
         self.work = CK.Work(np.zeros((match.team_size, z), np.int64), np.zeros((match.team_size, z), np.int64),
                             np.zeros(SK.N_ACTIONS))
 
     def _play(self, match, opponent, U, traj=None):
-        gf, ga, _, _ = self._CK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), False,
-                                          self.layout, self.model, self.work, 0)
+        gf, ga, _, _ = CK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), False,
+                                    self.layout, self.model, self.work, 0)
         return int(gf), int(ga)
 
     def policy_state(self):
