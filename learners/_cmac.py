@@ -30,10 +30,12 @@ Max-random actions from their active cells, the simulator's shared step
 reused for the next step's actions; the CMAC model adds the model update and a prioritized
 sweep per learning player's transition.
 
-Speed (all of it without changing a result bit): the kernels run without numba's reference
+Speed (all but the Q floor without changing a result bit): the kernels run without numba's reference
 counting (``soccer._kernels.NO_NRT``), the sweep reads each successor's count, reward sum,
 mean reward and probability contiguously in list order, and the Wilson bound of the
-non-pessimistic update is memoised per (filter, cell, action).
+non-pessimistic update is memoised per (filter, cell, action). Q-values below
+:data:`Q_FLOOR` are stored as 0, which keeps the sweep's arithmetic out of the (slow)
+subnormal floats.
 """
 
 import math
@@ -76,6 +78,16 @@ LP_V_UNTRIED = 8  # 0: V_k(c) = max over all actions (untried: Q = 0); 1: over t
 LP_GOAL = 9  # 0: a goal is terminal; 1: bootstrapped from the kick-off state
 LP_LAST = 10  # the game's last transition: 0 stored like any other; 1 terminal; 2 not stored
 N_LP = 11
+
+# A Q-value smaller than this in magnitude is stored as 0 (behaviour version 2). Without it, the
+# value of a cell that only rarely taken transitions connect to a reward decays geometrically
+# with every sweep that recomputes it, down through the subnormal floats (below 2.2e-308), whose
+# arithmetic takes a microcode assist per operation: a 3-player game of 25 training games
+# without restarts ran at 31 ns per Q-update with the floor and 150-210 ns without (a few
+# hundred subnormal Q-values among ~2,500 non-zero ones), the same games and the same number of
+# updates. At 1e-200 no product of a probability (>= 1 / count) and a stored value reaches the
+# subnormal range either; a value that small is noise to every comparison the learner makes.
+Q_FLOOR = 1e-200
 
 
 @njit(**SK.INLINE)
@@ -378,7 +390,7 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha):
         for m in range(m_n):
             j = succ[k, i, a, m]
             q += (lst[k, i, a, m, L_REWARD] + gamma * lst[k, i, a, m, L_COUNT] * V[k, j]) / n
-        Q[k, i, a] = q
+        Q[k, i, a] = q if abs(q) >= Q_FLOOR else 0.0
         return
     # worst existing transition m*: argmin_j R(i, a, j) + gamma V(j) (the first on ties)
     worst = 0
@@ -408,7 +420,7 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha):
                 continue
             p = lst[k, i, a, m, L_PROB] - d_p * lst[k, i, a, m, L_COUNT] / rest
             q += p * vbuf[m]
-    Q[k, i, a] = q
+    Q[k, i, a] = q if abs(q) >= Q_FLOOR else 0.0
 
 
 @njit(**SK.NO_NRT)

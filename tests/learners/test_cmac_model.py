@@ -114,6 +114,58 @@ def test_non_pessimistic_single_transition_not_renormalised():
     assert wilson(1.0, 2) < 1.0  # the "probabilities" do not sum to 1
 
 
+@pytest.mark.parametrize("nonpess", [False, True])
+def test_q_floor_stores_tiny_values_as_zero(nonpess):
+    """A Q-value below Q_FLOOR (1e-200) is stored as 0, one just above it as computed: one
+    transition 0 -> 1 with reward 0, so Q = gamma V(1) (times the Wilson bound when non-pessimistic)."""
+    scale = wilson(1.0, 1) if nonpess else 1.0
+    for v1, expect_zero in ((1e-203, True), (1e-198, False)):
+        m = make_model(3, nonpess=nonpess)
+        m["V"][0, 1] = v1
+        add(m, 0, 0, 1, 0.0)
+        CK.q_update(CK.Model(**m), 0, 0, 0)
+        q = m["Q"][0, 0, 0]
+        assert (q == 0.0) if expect_zero else (q == pytest.approx(scale * GAMMA * v1, rel=1e-12))
+    assert CK.Q_FLOOR == 1e-200
+
+
+def test_a_decaying_value_reaches_zero_without_subnormals():
+    """The mechanism the floor is for (issue 15): a cell whose only transition is a rewardless
+    self-loop, recomputed again and again, decays as gamma^n (hand oracle: the same arithmetic in
+    Python, floored alike) and drops from >= 1e-200 straight to 0, never through the subnormal
+    floats (unfloored, it would reach 5e-324 after ~36,900 updates)."""
+    m = make_model(3)
+    add(m, 0, 0, 0, 0.0)
+    model = CK.Model(**m)
+    m["Q"][0, 0, 0] = m["V"][0, 0] = v = 1.0
+    n = 0
+    while v != 0.0:
+        CK.q_update(model, 0, 0, 0)
+        m["V"][0, 0] = m["Q"][0, 0, 0]
+        v = (0.0 + GAMMA * 1.0 * v) / 1.0
+        v = v if abs(v) >= 1e-200 else 0.0
+        assert m["Q"][0, 0, 0] == v
+        n += 1
+    assert n == math.ceil(200 * math.log(10) / -math.log(GAMMA))  # 0.98^n < 1e-200 first at n = 22,795
+    assert n == 22795
+
+
+def test_training_never_stores_a_value_below_the_floor():
+    """After real training games (with goals) every non-zero Q-value and value is >= Q_FLOOR in
+    magnitude and no queue difference is subnormal."""
+    cfg = compose(["team.size=1"])
+    m = Match(1)
+    lrn = CMACModel(cfg.learner, m, 0, np.random.default_rng(0), 10)
+    rng = np.random.default_rng(4)
+    for _ in range(2):
+        lrn.train_game(m, Opponent(1.0), m.uniforms(rng))
+    for name in ("Q", "V"):
+        a = np.abs(getattr(lrn, name))
+        assert a.any() and not ((a > 0) & (a < CK.Q_FLOOR)).any(), name
+    d = np.abs(lrn.Delta)
+    assert not ((d > 0) & (d < np.finfo(float).tiny)).any()
+
+
 def learner(team_size=1, **over):
     cfg = compose([f"team.size={team_size}"] + [f"learner.{k}={v}" for k, v in over.items()])
     m = Match(team_size, {"t_end": 300})
