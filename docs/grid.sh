@@ -2,19 +2,20 @@
 # The paper's grid at the paper's scale (issues 14 and 15), into one MLflow experiment, then the
 # report with both readings side by side and the results as one CSV (docs/paper/ is replaced
 # as a whole by the report, so this script lives beside it). Resumable: rerun after a
-# stop and the farm skips the finished trials (trial keys). 1 player first (minutes), then
-# 3 players (hours on 2 cores: the 3-player CMAC model is ~3/4 of the grid's CPU).
+# stop and the farm skips the finished trials (trial keys). Each sweep prints its wall time.
 #   bash docs/grid.sh [TRACKING_URI]      # default: sqlite:///$HOME/soccer-runs/paper.db
 set -euo pipefail
 cd "$(dirname "$0")/.."
 uri=${1:-sqlite:///$HOME/soccer-runs/paper.db}
 case "$uri" in sqlite:///*) mkdir -p "$(dirname "${uri#sqlite:///}")" ;; esac
 store="mlflow.tracking_uri=$uri mlflow.experiment=paper"
-for team in 1 3; do
-  # the preferred departure (docs/fidelity.md, round 3: chosen by the rule declared there)
-  python launch.py -m learner=cmac_model,cmac_q reading=joint opponent.pr=0,0.25,0.5,0.75,1 team.size=$team $store
-  # the paper-literal default reading, every learner and the random team
-  python launch.py -m learner=cmac_model,cmac_q,pipe,random opponent.pr=0,0.25,0.5,0.75,1 team.size=$team $store
-done
+# the paper-literal default reading: every learner and the random team, 1 and 3 players (800 trials)
+SECONDS=0
+python launch.py -m learner=cmac_model,cmac_q,pipe,random opponent.pr=0,0.25,0.5,0.75,1 team.size=1,3 $store
+echo "grid.sh: default grid: $SECONDS s of wall" >&2
+# the preferred departure (docs/fidelity.md, round 3: chosen by the rule declared there; 400 trials)
+SECONDS=0
+python launch.py -m learner=cmac_model,cmac_q reading=joint opponent.pr=0,0.25,0.5,0.75,1 team.size=1,3 $store
+echo "grid.sh: joint grid: $SECONDS s of wall" >&2
 python launch.py stage=report $store "report.reading=[default,joint]" report.dir=docs/paper
 python launch.py stage=export $store export.path=docs/paper/results.csv

@@ -164,21 +164,18 @@ def test_the_grid_script_runs_only_valid_configurations():
     job of its ``python launch.py`` lines composes and validates, and the grid is the paper's."""
     text = (REPO / "docs" / "grid.sh").read_text()
     jobs = []
-    for team in ("1", "3"):
-        for line in text.splitlines():
-            line = line.strip()
-            if not line.startswith("python launch.py"):
-                continue
-            line = line.replace("$store", "mlflow.experiment=paper").replace("$team", team)
-            words = shlex.split(line)[2:]
-            if words[0] != "-m":
-                if team == "1":
-                    jobs.append(words)
-                continue
-            choices = [[f"{k}={v}" for v in vals.split(",")] if not vals.startswith("[") else [w]
-                       for w in words[1:] for k, _, vals in [w.partition("=")]]
-            jobs += [list(combo) for combo in itertools.product(*choices)]
+    for line in text.splitlines():
+        line = line.strip()
+        if not line.startswith("python launch.py"):
+            continue
+        words = shlex.split(line.replace("$store", "mlflow.experiment=paper"))[2:]
+        if words[0] != "-m":
+            jobs.append(words)
+            continue
+        choices = [[f"{k}={v}" for v in vals.split(",")] if not vals.startswith("[") else [w]
+                   for w in words[1:] for k, _, vals in [w.partition("=")]]
+        jobs += [list(combo) for combo in itertools.product(*choices)]
     sweeps = [j for j in jobs if not any(w.startswith("stage=") for w in j)]
-    assert len(sweeps) == 2 * (2 * 5 + 4 * 5)  # per team size: 2 learners x 5 Pr (joint), 4 x 5 (default)
+    assert len(sweeps) == 2 * (4 * 5 + 2 * 5)  # 2 team sizes x (4 learners x 5 Pr default, 2 x 5 joint)
     for overrides in jobs:
         validate(compose(overrides))
