@@ -11,6 +11,9 @@
 * ``table1[...].md/.csv`` and ``table2[...]``: per learner x opponent the best (over test
   phases) of the seed-mean score "goals for - goals against", the paper's value, and whether
   the paper's qualitative claim (wins / draws / loses) holds;
+* ``points1[...].md/.csv`` and ``points3[...]``: the grid at a glance, a row per opponent Pr and
+  a column per learner (readings side by side): mean final-phase points [95% bootstrap] (seeds)
+  / best phase, the paper's best scores beside;
 * ``report.html``: all of it on one page with the configuration, code version and seed counts.
 
 All files are also logged as artifacts of an MLflow run named "report" in the same experiment.
@@ -39,8 +42,8 @@ from orchestration.collect import (BASELINES, COLUMNS, FACT_TEAMS, LEARNER_ORDER
                                    cells, collect, load_reference, method, paper_test_phase, phase_shape, side_by_side)
 from orchestration.figures import FIGURE_NUMBER, figure  # noqa: F401
 from orchestration.tables import (TABLE_COLUMNS, TABLE_NUMBER, baseline_for, best_phase, compare_with_paper,  # noqa: F401
-                                  html_table, markdown_table, outcome, table_rows, unlike_paper, versus_baseline,
-                                  write_csv)
+                                  html_table, markdown_table, outcome, points_rows, table_rows, unlike_paper,
+                                  versus_baseline, write_csv)
 
 #: the former name of :func:`orchestration.statistics.interval` (it now takes a seed, not a generator)
 bootstrap_band = stats.interval
@@ -82,6 +85,13 @@ def build(rows: list[dict], out: Path, seed: int, n_boot: int) -> dict:
             (out / f"{tab_name}.md").write_text(
                 f"Table {TABLE_NUMBER.get(ts, ts)} ({ts} player(s), protocol {protocol}): best (over test phases) "
                 f"seed-mean score goals for - goals against; paper: Wiering et al. 1999\n\n" + markdown_table(trows))
+            prows, pcols = points_rows(grid, protocol, ts, reference, seed, n_boot)
+            summary.setdefault("points", {})[f"points{ts}{suffix}"] = {"rows": prows, "columns": pcols}
+            write_csv(prows, out / f"points{ts}{suffix}.csv", pcols)
+            (out / f"points{ts}{suffix}.md").write_text(
+                f"{ts} player(s), protocol {protocol}: mean final-phase points [95% bootstrap] (seeds) / best phase, "
+                f"seed-mean goals for–against; the paper's best scores (Table {TABLE_NUMBER.get(ts, ts)}) last\n\n"
+                + markdown_table(prows, pcols))
     return summary
 
 
@@ -103,6 +113,8 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path) -> N
         rep = summary["replay"]
         parts.append(f"<h2>Replay of the best trial</h2><p>{html.escape(rep['what'])}</p>"
                      f"<img src='{html.escape(rep['file'])}' style='max-width:100%'>")
+    for name, p in summary.get("points", {}).items():
+        parts.append(f"<h2>{name}: final points and best phase per cell</h2>" + html_table(p["rows"], p["columns"]))
     for name, trows in summary["tables"].items():
         parts.append(f"<h2>{name}</h2>" + html_table(trows))
     if summary["missing"]:

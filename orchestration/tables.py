@@ -20,6 +20,12 @@ from orchestration.collect import BASELINES, COLUMNS, LEARNER_ORDER, PAPER_PRS, 
 TABLE_NUMBER = {1: 1, 3: 2}
 
 
+def report_order(learners) -> list[str]:
+    """Learner labels in the report's order: the registry's methods first (a reading's
+    ``"learner [reading]"`` beside its method), then any other, by name."""
+    return sorted(learners, key=lambda x: (LEARNER_ORDER.index(method(x)) if method(x) in LEARNER_ORDER else 99, x))
+
+
 def best_phase(cell: Cell) -> dict:
     """The test phase with the largest seed-mean goal difference (first one on ties)."""
     gf = stats.seed_mean(cell.goals_for)
@@ -95,8 +101,7 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
     paper_phase = paper_test_phase()
     rows = []
     ref = reference.get(team_size, {})
-    learners = sorted({k[2] for k in grid if k[0] == protocol and k[1] == team_size} | set(ref),
-                      key=lambda x: (LEARNER_ORDER.index(method(x)) if method(x) in LEARNER_ORDER else 99, x))
+    learners = report_order({k[2] for k in grid if k[0] == protocol and k[1] == team_size} | set(ref))
     prs = sorted({k[3] for k in grid if k[1] == team_size} | set(PAPER_PRS), reverse=True)
     for ln in learners:
         for pr in prs:
@@ -126,6 +131,37 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
 
 
 TABLE_COLUMNS = ("learner", "opponent_pr", "seeds", "ours", "best_games", "paper", "verdict", "final_points", "vs_random")
+
+
+def points_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference: dict,
+                seed: int = 0, n_boot: int = 1000) -> tuple[list[dict], list[str]]:
+    """The grid at a glance (one team size): a row per opponent Pr (1 first), a column per
+    learner (readings side by side, in the report's order), each cell "mean final points
+    [95% bootstrap] (seeds) / best phase's seed-mean score" and the paper's best scores of
+    Table 1/2 in the last column ("CMAC model / CMAC-Q / PIPE"). Returns (rows, columns).
+
+    Each interval (:func:`orchestration.statistics.interval` of the final phase's points) is
+    seeded by ``seed`` and the cell, ``(seed, "final_points", protocol, team size, learner, Pr)``."""
+    learners = report_order({k[2] for k in grid if k[0] == protocol and k[1] == team_size})
+    ref = reference.get(team_size, {})
+    paper_methods = [m for m in LEARNER_ORDER if m in ref]
+    paper_col = f"paper (Table {TABLE_NUMBER.get(team_size, team_size)}: " + " / ".join(paper_methods) + ")"
+    rows = []
+    for pr in sorted({k[3] for k in grid if k[1] == team_size} | set(PAPER_PRS), reverse=True):
+        row = {"Pr": f"{pr:g}"}
+        for ln in learners:
+            cell = grid.get((protocol, team_size, ln, pr))
+            if cell is None:
+                row[ln] = "—"
+                continue
+            mean, lo, hi = (float(x) for x in stats.interval(cell.points[:, -1], (seed, "final_points", protocol,
+                                                                                   team_size, ln, pr), n_boot))
+            b = best_phase(cell)
+            row[ln] = f"{mean:.2f} [{lo:.2f}, {hi:.2f}] ({cell.n}) / {b['goals_for']:.1f}–{b['goals_against']:.1f}"
+        row[paper_col] = " / ".join(f"{ref[m][pr][0]:g}–{ref[m][pr][1]:g}" if pr in ref[m] else "—"
+                                    for m in paper_methods)
+        rows.append(row)
+    return rows, ["Pr", *learners, paper_col]
 
 
 def markdown_table(rows: list[dict], columns=TABLE_COLUMNS) -> str:

@@ -136,6 +136,19 @@ def test_build_figures_and_tables(mlflow_uri, tmp_path):
     assert table[("cmac_model", 0.0)]["vs_random"] == ""  # no baseline ran there
     assert "random" in fig["lines"][1.0]
     assert (tmp_path / "table1.md").read_text().count("\n") > 10
+    # the grid at a glance: final points [bootstrap] (seeds) / best phase; the paper's Table 1 last
+    pts = summary["points"]["points1"]
+    assert pts["columns"] == ["Pr", "cmac_model", "pipe", "random", "paper (Table 1: cmac_model / cmac_q / pipe)"]
+    by_pr = {r["Pr"]: r for r in pts["rows"]}
+    assert list(by_pr) == ["1", "0.75", "0.5", "0.25", "0"]
+    # cmac_model final points 2, 1: every resample's mean is 1, 1.5 or 2
+    assert by_pr["1"]["cmac_model"] == "1.50 [1.00, 2.00] (2) / 7.0–3.0"
+    # pipe 2, 0, 1: a resample of all 0s (or all 2s) has probability 1/27 > 2.5%; best phase 100
+    assert by_pr["1"]["pipe"] == "1.00 [0.00, 2.00] (3) / 4.0–2.0"
+    assert by_pr["1"]["random"] == "0.00 [0.00, 0.00] (3) / 0.3–1.3"
+    assert by_pr["0"]["cmac_model"] == "0.00 [0.00, 0.00] (1) / 1.0–10.0" and by_pr["0"]["pipe"] == "—"
+    assert by_pr["1"]["paper (Table 1: cmac_model / cmac_q / pipe)"] == "85–2 / 92–6 / 225–18"
+    assert "| 1 | 1.50 [1.00, 2.00] (2) / 7.0–3.0 |" in (tmp_path / "points1.md").read_text()
     assert (tmp_path / "phases.csv").read_text().splitlines()[0].startswith("learner,opponent_pr,team_size")
 
 
