@@ -30,12 +30,12 @@ Max-random actions from their active cells, the simulator's shared step
 reused for the next step's actions; the CMAC model adds the model update and a prioritized
 sweep per learning player's transition.
 
-Speed (all but the Q floor without changing a result bit): the kernels run without numba's reference
+Speed (all of it without changing a result bit, but the opt-in Q floor): the kernels run without numba's reference
 counting (``soccer._kernels.NO_NRT``), the sweep reads each successor's count, reward sum,
 mean reward and probability contiguously in list order, and the Wilson bound of the
-non-pessimistic update is memoised per (filter, cell, action). Q-values below
-:data:`Q_FLOOR` are stored as 0, which keeps the sweep's arithmetic out of the (slow)
-subnormal floats.
+non-pessimistic update is memoised per (filter, cell, action). With ``learner.q_floor``
+(:data:`LP_QFLOOR`, off by default) Q-values below it are stored as 0, which keeps long runs'
+sweeps out of the (slow) subnormal floats.
 """
 
 import math
@@ -77,17 +77,19 @@ LP_COMBINE = 7  # 0: Q(x, a) = mean over all filters; 1: mean over the filters t
 LP_V_UNTRIED = 8  # 0: V_k(c) = max over all actions (untried: Q = 0); 1: over tried actions only
 LP_GOAL = 9  # 0: a goal is terminal; 1: bootstrapped from the kick-off state
 LP_LAST = 10  # the game's last transition: 0 stored like any other; 1 terminal; 2 not stored
-N_LP = 11
+LP_QFLOOR = 11  # a Q-value below this in magnitude is stored as 0 (0: none, the exact arithmetic)
+N_LP = 12
 
-# A Q-value smaller than this in magnitude is stored as 0 (behaviour version 2). Without it, the
-# value of a cell that only rarely taken transitions connect to a reward decays geometrically
-# with every sweep that recomputes it, down through the subnormal floats (below 2.2e-308), whose
-# arithmetic takes a microcode assist per operation: a 3-player game of 25 training games
-# without restarts ran at 31 ns per Q-update with the floor and 150-210 ns without (a few
-# hundred subnormal Q-values among ~2,500 non-zero ones), the same games and the same number of
-# updates. At 1e-200 no product of a probability (>= 1 / count) and a stored value reaches the
-# subnormal range either; a value that small is noise to every comparison the learner makes.
-Q_FLOOR = 1e-200
+# ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
+# arithmetic's). Why a floor helps: the value of a cell that only rarely taken transitions connect
+# to a reward decays geometrically with every sweep that recomputes it, down through the
+# subnormal floats (below 2.2e-308), whose arithmetic takes a microcode assist per operation. In a
+# 3-player run of 24 training games without restarts, games 19-23 took 2.6-5.6 s of CPU with a few
+# hundred subnormal Q-values (150-210 ns per Q-update) and 0.8 s with q_floor=1e-200 (31 ns), the
+# same games and the same number of updates (issue 15). At 1e-200 no product of a probability
+# (>= 1 / count) and a stored value reaches the subnormal range either. A floor changes the
+# configuration, so trials with one have their own trial keys.
+SUGGESTED_Q_FLOOR = 1e-200
 
 
 @njit(**SK.INLINE)
@@ -376,9 +378,10 @@ def build_caches(model):
 
 
 @njit(**SK.INLINE)
-def _q_update(model, k, i, a, gamma, nonpess, z_alpha):
+def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
     """``q_update`` from the sweep caches (the same arithmetic, operation for operation;
-    ``model.vbuf`` is scratch for the successors' values)."""
+    ``model.vbuf`` is scratch for the successors' values; a result below ``q_floor`` in
+    magnitude is stored as 0)."""
     Q, V, n_ia, lst, succ, succ_n, wil, vbuf = (model.Q, model.V, model.n_ia, model.lst, model.succ,
                                                 model.succ_n, model.wil, model.vbuf)
     n = n_ia[k, i, a]
@@ -390,7 +393,7 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha):
         for m in range(m_n):
             j = succ[k, i, a, m]
             q += (lst[k, i, a, m, L_REWARD] + gamma * lst[k, i, a, m, L_COUNT] * V[k, j]) / n
-        Q[k, i, a] = q if abs(q) >= Q_FLOOR else 0.0
+        Q[k, i, a] = q if abs(q) >= q_floor else 0.0
         return
     # worst existing transition m*: argmin_j R(i, a, j) + gamma V(j) (the first on ties)
     worst = 0
@@ -420,7 +423,7 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha):
                 continue
             p = lst[k, i, a, m, L_PROB] - d_p * lst[k, i, a, m, L_COUNT] / rest
             q += p * vbuf[m]
-    Q[k, i, a] = q if abs(q) >= Q_FLOOR else 0.0
+    Q[k, i, a] = q if abs(q) >= q_floor else 0.0
 
 
 @njit(**SK.NO_NRT)
@@ -433,7 +436,7 @@ def q_update(model, k, i, a):
     first); the sweep runs ``_q_update`` on the caches it keeps."""
     build_caches(model)
     lp = model.lp
-    _q_update(model, k, i, a, lp[LP_GAMMA], lp[LP_NONPESS] != 0.0, lp[LP_Z])
+    _q_update(model, k, i, a, lp[LP_GAMMA], lp[LP_NONPESS] != 0.0, lp[LP_Z], lp[LP_QFLOOR])
 
 
 @njit(**SK.INLINE)
@@ -543,10 +546,11 @@ def sweep(cells, model):
     nonpess = lp[LP_NONPESS] != 0.0
     z_alpha = lp[LP_Z]
     tried_only = lp[LP_V_UNTRIED] != 0.0
+    q_floor = lp[LP_QFLOOR]
     for k in range(z):
         c = cells[k]
         for a in range(A):
-            _q_update(model, k, c, a, gamma, nonpess, z_alpha)
+            _q_update(model, k, c, a, gamma, nonpess, z_alpha, q_floor)
         _refresh_v(Q, V, n_ia, k, c, tried_only)
         Delta[k, c] = np.inf
         heap_push(heap, hpos, hpri, hsize, k * C + c, np.inf)
@@ -560,7 +564,7 @@ def sweep(cells, model):
             i = pred[k, c, m]
             v_old = V[k, i]
             for a in range(A):
-                _q_update(model, k, i, a, gamma, nonpess, z_alpha)
+                _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
             _refresh_v(Q, V, n_ia, k, i, tried_only)
             Delta[k, i] += V[k, i] - v_old
             if abs(Delta[k, i]) > eps:

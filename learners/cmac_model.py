@@ -66,6 +66,7 @@ class CMACModelConf(LearnerConf):
     goal: str = choice(*READINGS["goal"])
     last_step: str = choice(*READINGS["last_step"])
     q_init: float = number()
+    q_floor: float = number(0)
     filters: Any = setting(Rule(" | ".join(DESIGNS) + " | a list of filter specifications"))  # checked by make_filters
 
     def validate(self) -> None:
@@ -92,6 +93,7 @@ class CMACModel(Learner):
         self.lp[CK.LP_NONPESS] = float(bool(per_team(cfg.non_pessimistic, ts)))
         self.lp[CK.LP_Z] = cfg.z_alpha
         self.lp[CK.LP_PMAX] = cfg.p_max
+        self.lp[CK.LP_QFLOOR] = cfg.q_floor
         # readings the paper leaves open (issue 9): each value's index in READINGS is its code
         for key, index in (("ties", CK.LP_TIES), ("combine", CK.LP_COMBINE), ("v_untried", CK.LP_V_UNTRIED),
                            ("goal", CK.LP_GOAL), ("last_step", CK.LP_LAST)):

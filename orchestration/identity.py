@@ -19,10 +19,7 @@ import learners  # the registry only (no learner module, no numba)
 # resume then reruns the trials finished under an older version, and the report prefers the
 # newer record of a trial. tests/orchestration/test_behaviour.py fails when the short trials it
 # fingerprints change (a change elsewhere is the author's to notice).
-# 2: the CMAC model stores Q-values below 1e-200 as 0 (learners._cmac.Q_FLOOR; issue 15), which
-# can change a trial that reaches such values (long 3-player trials do; the short fingerprinted
-# ones do not, so their fingerprints are version 1's).
-BEHAVIOUR = 2
+BEHAVIOUR = 1
 
 
 def trial_config(cfg: DictConfig) -> dict:

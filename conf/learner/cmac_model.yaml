@@ -21,4 +21,5 @@ v_untried: include     # V_k(c) = max over all actions, untried Q = 0 | exclude:
 goal: terminal         # a goal transition: terminal | bootstrap (from the kick-off state)
 last_step: transition  # the game's last transition: transition | terminal | drop
 q_init: 0.0            # paper: Q-values are initially zero (untried pairs keep it; > 0 = optimistic)
+q_floor: 0.0           # ours: 0 = exact arithmetic | e.g. 1e-200: |Q| below it stored as 0 (long runs stay out of slow subnormal floats)
 filters: single        # paper: two filters per input component | polar: 2-D (distance, angle) filters

@@ -15,11 +15,12 @@ from soccer import Match, Opponent
 GAMMA = 0.98
 
 
-def make_model(n_cells, gamma=GAMMA, eps=1e-10, u_max=100000, nonpess=False, z=1.96):
+def make_model(n_cells, gamma=GAMMA, eps=1e-10, u_max=100000, nonpess=False, z=1.96, q_floor=0.0):
     """Arrays of a one-filter model with ``n_cells`` cells plus the terminal cell (by name)."""
     C = n_cells + 1
     lp = np.zeros(CK.N_LP)
     lp[CK.LP_GAMMA], lp[CK.LP_EPS], lp[CK.LP_UMAX], lp[CK.LP_NONPESS], lp[CK.LP_Z] = gamma, eps, u_max, nonpess, z
+    lp[CK.LP_QFLOOR] = q_floor
     return CK.new_model(1, C, lp)._asdict()
 
 
@@ -116,52 +117,58 @@ def test_non_pessimistic_single_transition_not_renormalised():
 
 @pytest.mark.parametrize("nonpess", [False, True])
 def test_q_floor_stores_tiny_values_as_zero(nonpess):
-    """A Q-value below Q_FLOOR (1e-200) is stored as 0, one just above it as computed: one
-    transition 0 -> 1 with reward 0, so Q = gamma V(1) (times the Wilson bound when non-pessimistic)."""
+    """``learner.q_floor``: a Q-value below it is stored as 0, one above it as computed; off (0,
+    the default) even a subnormal result is kept. One transition 0 -> 1 with reward 0, so
+    Q = gamma V(1) (times the Wilson bound when non-pessimistic)."""
     scale = wilson(1.0, 1) if nonpess else 1.0
-    for v1, expect_zero in ((1e-203, True), (1e-198, False)):
-        m = make_model(3, nonpess=nonpess)
+    for floor, v1, expect_zero in ((1e-200, 1e-203, True), (1e-200, 1e-198, False), (0.0, 1e-310, False)):
+        m = make_model(3, nonpess=nonpess, q_floor=floor)
         m["V"][0, 1] = v1
         add(m, 0, 0, 1, 0.0)
         CK.q_update(CK.Model(**m), 0, 0, 0)
         q = m["Q"][0, 0, 0]
-        assert (q == 0.0) if expect_zero else (q == pytest.approx(scale * GAMMA * v1, rel=1e-12))
-    assert CK.Q_FLOOR == 1e-200
+        assert (q == 0.0) if expect_zero else (q != 0.0 and q == pytest.approx(scale * GAMMA * v1, rel=1e-3))
 
 
-def test_a_decaying_value_reaches_zero_without_subnormals():
+@pytest.mark.parametrize("floor", [0.0, CK.SUGGESTED_Q_FLOOR])
+def test_a_decaying_value_with_and_without_the_floor(floor):
     """The mechanism the floor is for (issue 15): a cell whose only transition is a rewardless
     self-loop, recomputed again and again, decays as gamma^n (hand oracle: the same arithmetic in
-    Python, floored alike) and drops from >= 1e-200 straight to 0, never through the subnormal
-    floats (unfloored, it would reach 5e-324 after ~36,900 updates)."""
-    m = make_model(3)
+    Python). Without a floor it never reaches 0: it sinks into the subnormal floats (below
+    2.2e-308) and stays at a subnormal fixed point (0.98 x 1.2e-322 rounds back to 1.2e-322), so
+    every later update of the cell is subnormal arithmetic. With 1e-200 it drops from >= 1e-200
+    straight to 0 after 22,795 updates."""
+    m = make_model(3, q_floor=floor)
     add(m, 0, 0, 0, 0.0)
     model = CK.Model(**m)
     m["Q"][0, 0, 0] = m["V"][0, 0] = v = 1.0
-    n = 0
-    while v != 0.0:
+    for n in range(1, 40001):
         CK.q_update(model, 0, 0, 0)
         m["V"][0, 0] = m["Q"][0, 0, 0]
         v = (0.0 + GAMMA * 1.0 * v) / 1.0
-        v = v if abs(v) >= 1e-200 else 0.0
+        v = v if abs(v) >= floor else 0.0
         assert m["Q"][0, 0, 0] == v
-        n += 1
-    assert n == math.ceil(200 * math.log(10) / -math.log(GAMMA))  # 0.98^n < 1e-200 first at n = 22,795
-    assert n == 22795
+        if v == 0.0:
+            break
+    if floor:
+        assert n == math.ceil(200 * math.log(10) / -math.log(GAMMA)) == 22795
+    else:
+        assert 0.0 < v < np.finfo(float).tiny and GAMMA * v == v  # stuck below the normal floats
 
 
-def test_training_never_stores_a_value_below_the_floor():
-    """After real training games (with goals) every non-zero Q-value and value is >= Q_FLOOR in
-    magnitude and no queue difference is subnormal."""
-    cfg = compose(["team.size=1"])
+def test_training_with_the_floor_never_stores_a_value_below_it():
+    """After real training games (with goals) with ``learner.q_floor=1e-200``, every non-zero
+    Q-value and value is at least the floor in magnitude and no queue difference is subnormal."""
+    cfg = compose(["team.size=1", "learner.q_floor=1e-200"])
     m = Match(1)
     lrn = CMACModel(cfg.learner, m, 0, np.random.default_rng(0), 10)
+    assert lrn.lp[CK.LP_QFLOOR] == 1e-200
     rng = np.random.default_rng(4)
     for _ in range(2):
         lrn.train_game(m, Opponent(1.0), m.uniforms(rng))
     for name in ("Q", "V"):
         a = np.abs(getattr(lrn, name))
-        assert a.any() and not ((a > 0) & (a < CK.Q_FLOOR)).any(), name
+        assert a.any() and not ((a > 0) & (a < 1e-200)).any(), name
     d = np.abs(lrn.Delta)
     assert not ((d > 0) & (d < np.finfo(float).tiny)).any()
 

@@ -52,7 +52,7 @@ class Dense:
             q = 0.0
             for j, c, r in zip(js, cnt, rew):
                 q += (r + gamma * c * self.V[k, j]) / n
-            self.Q[k, i, a] = q if abs(q) >= CK.Q_FLOOR else 0.0
+            self.Q[k, i, a] = q if abs(q) >= self.lp[CK.LP_QFLOOR] else 0.0
             return
         vals = [r / c + gamma * self.V[k, j] for j, c, r in zip(js, cnt, rew)]
         worst = min(range(len(js)), key=lambda m: (vals[m], m))  # the first on ties
@@ -64,7 +64,7 @@ class Dense:
         for m in range(len(js)):
             if m != worst:
                 q += (cnt[m] / n - d_p * cnt[m] / rest) * vals[m]
-        self.Q[k, i, a] = q if abs(q) >= CK.Q_FLOOR else 0.0
+        self.Q[k, i, a] = q if abs(q) >= self.lp[CK.LP_QFLOOR] else 0.0
 
     def refresh(self, k, i):
         self.V[k, i] = self.Q[k, i].max()

@@ -31,12 +31,6 @@ FINGERPRINTS = {
                     "cmac_q/1": "4f66d0b33cf419bd", "cmac_q/3": "b0892dee98fbefba",
                     "pipe/1": "5d8a5cafae86c75c", "pipe/3": "41dace4ba1a726e2",
                     "random/1": "7e501b7372a2d4ab", "random/3": "74f390b584ee0ccd"},
-    # version 2 (the CMAC model's Q floor) changes only trials whose values fall below 1e-200,
-    # which these short ones never reach: the same fingerprints, recorded again on purpose
-    (2, "x86_64"): {"cmac_model/1": "0d81a9bd7c47ba2e", "cmac_model/3": "ac2d3f174d5d7ddf",
-                    "cmac_q/1": "4f66d0b33cf419bd", "cmac_q/3": "b0892dee98fbefba",
-                    "pipe/1": "5d8a5cafae86c75c", "pipe/3": "41dace4ba1a726e2",
-                    "random/1": "7e501b7372a2d4ab", "random/3": "74f390b584ee0ccd"},
 }
 
 
