@@ -22,6 +22,13 @@ import learners  # the registry only (no learner module, no numba)
 BEHAVIOUR = 1
 
 
+# Settings added after trials were stored, at the value that computes exactly what the code did
+# before they existed: at that value they are left out of the trial key, so adding such a
+# setting does not orphan every stored trial of its learner (any other value enters the key and
+# names a new trial). tests/orchestration/test_identity.py pins a stored trial's key.
+NEUTRAL = {("learner", "q_floor"): 0.0}
+
+
 def trial_config(cfg: DictConfig) -> dict:
     """The part of the configuration that names a trial's result (no stage/mlflow/ray).
 
@@ -33,7 +40,10 @@ def trial_config(cfg: DictConfig) -> dict:
     protocol = dict(c["protocol"])
     schedules = protocol.pop("schedules", None) or {}
     protocol["schedule"] = schedules.get(learners.entry(c["learner"]["name"]).schedule)
-    out = {k: c[k] for k in ("sim", "learner", "opponent", "team")}
+    out = {k: dict(c[k]) for k in ("sim", "learner", "opponent", "team")}
+    for (section, key), neutral in NEUTRAL.items():
+        if key in out[section] and out[section][key] == neutral:
+            del out[section][key]
     out.update(protocol=protocol, reading=c.get("reading", "default"))
     return out
 

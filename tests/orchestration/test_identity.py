@@ -85,3 +85,19 @@ def test_the_key_holds_the_learners_own_schedule_only():
     assert identity.trial_config(base)["protocol"]["schedule"] == {"train_games": 4, "test_every": 2}
     assert identity.trial_key(compose(["protocol=smoke", "learner=cmac_q", "protocol.schedules.pipe.train_games=30"]), 0) == key
     assert identity.trial_key(compose(["protocol=smoke", "learner=cmac_q", "protocol.schedules.cmac_q.train_games=6"]), 0) != key
+
+
+@pytest.mark.parametrize("overrides, seed, stored", [
+    (["learner=cmac_model", "opponent.pr=0", "team.size=1"], 0, "914f5fdad82e1a3a"),
+    (["learner=cmac_model", "reading=joint", "opponent.pr=1", "team.size=3"], 0, "3ae9ed41fd966fcb"),
+])
+def test_stored_trials_keep_their_keys(overrides, seed, stored):
+    """Keys of trials published in docs/paper/results.csv (paper protocol): a setting added since
+    (``learner.q_floor``) at its neutral value leaves them as they were; any other value names a
+    new trial."""
+    cfg = compose(overrides)
+    assert identity.trial_key(cfg, seed) == stored
+    assert "q_floor" not in identity.trial_config(cfg)["learner"] and cfg.learner.q_floor == 0.0
+    floored = compose(overrides + ["learner.q_floor=1e-200"])
+    assert identity.trial_key(floored, seed) != stored
+    assert identity.trial_config(floored)["learner"]["q_floor"] == 1e-200
