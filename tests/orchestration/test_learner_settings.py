@@ -36,6 +36,7 @@ BAD = {
         "goal": (["own"], "goal", "terminal | bootstrap"),
         "last_step": (["skip"], "last_step", "transition | terminal | drop"),
         "q_init": (["high", "nan", "inf"], "q_init", NUMBER),
+        "q_floor": (["abc", "-1e-200", "nan"], "q_floor", "a number >= 0"),
         "filters": (["hex", "[]"], "filters", ""),
     },
     "cmac_q": {
