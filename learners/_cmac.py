@@ -30,8 +30,8 @@ Max-random actions from their active cells, the simulator's shared step
 reused for the next step's actions; the CMAC model adds the model update and a prioritized
 sweep per learning player's transition.
 
-Speed (all of it without changing a result bit, but the opt-in Q floor): the kernels run without numba's reference
-counting (``soccer._kernels.NO_NRT``), the sweep reads each successor's count, reward sum,
+Speed (none of it changes a result bit, but the opt-in Q floor): the kernels run without numba's
+reference counting (``soccer._kernels.NO_NRT``), the sweep reads each successor's count, reward sum,
 mean reward and probability contiguously in list order, and the Wilson bound of the
 non-pessimistic update is memoised per (filter, cell, action). With ``learner.q_floor``
 (:data:`LP_QFLOOR`, off by default) Q-values below it are stored as 0, which keeps long runs'
@@ -85,7 +85,7 @@ N_LP = 12
 # to a reward decays geometrically with every sweep that recomputes it, down through the
 # subnormal floats (below 2.2e-308), whose arithmetic takes a microcode assist per operation. In a
 # 3-player run of 24 training games without restarts, games 19-23 took 2.6-5.6 s of CPU with a few
-# hundred subnormal Q-values (150-210 ns per Q-update) and 0.8 s with q_floor=1e-200 (31 ns), the
+# hundred subnormal Q-values (108-210 ns per Q-update) and 0.8 s with q_floor=1e-200 (31 ns), the
 # same games and the same number of updates (issue 15). At 1e-200 no product of a probability
 # (>= 1 / count) and a stored value reaches the subnormal range either. A floor changes the
 # configuration, so trials with one have their own trial keys.
