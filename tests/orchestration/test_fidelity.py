@@ -138,14 +138,18 @@ def study_jobs(script: Path) -> list[list[str]]:
             continue
         words = shlex.split(line)
         assert words[:2] == ["python", "launch.py"], line
-        words = words[2:]
-        if words[0] != "-m":
-            jobs.append(words)
-            continue
-        choices = [[f"{k}={v}" for v in vals.split(",")] if not vals.startswith("[") else [w]
-                   for w in words[1:] for k, _, vals in [w.partition("=")]]
-        jobs += [list(combo) for combo in itertools.product(*choices)]
+        jobs += launch_jobs(words[2:])
     return jobs
+
+
+def launch_jobs(words: list[str]) -> list[list[str]]:
+    """The jobs of one ``python launch.py`` line (its words after ``launch.py``): itself, or a
+    ``-m`` sweep's comma lists expanded (a ``[...]`` value is one list, not a sweep)."""
+    if words[0] != "-m":
+        return [words]
+    choices = [[f"{k}={v}" for v in vals.split(",")] if not vals.startswith("[") else [w]
+               for w in words[1:] for k, _, vals in [w.partition("=")]]
+    return [list(combo) for combo in itertools.product(*choices)]
 
 
 def test_the_study_script_runs_only_valid_configurations():
@@ -168,13 +172,7 @@ def test_the_grid_script_runs_only_valid_configurations():
         line = line.strip()
         if not line.startswith("python launch.py"):
             continue
-        words = shlex.split(line.replace("$store", "mlflow.experiment=paper"))[2:]
-        if words[0] != "-m":
-            jobs.append(words)
-            continue
-        choices = [[f"{k}={v}" for v in vals.split(",")] if not vals.startswith("[") else [w]
-                   for w in words[1:] for k, _, vals in [w.partition("=")]]
-        jobs += [list(combo) for combo in itertools.product(*choices)]
+        jobs += launch_jobs(shlex.split(line.replace("$store", "mlflow.experiment=paper"))[2:])
     sweeps = [j for j in jobs if not any(w.startswith("stage=") for w in j)]
     assert len(sweeps) == 2 * (4 * 5 + 2 * 5)  # 2 team sizes x (4 learners x 5 Pr default, 2 x 5 joint)
     for overrides in jobs:
