@@ -317,8 +317,11 @@ def test_bad_input_one_line_nothing_written(tmp_path, args, key):
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_ctrl_c_leaves_nothing_running_and_rerun_completes(tmp_path, sig):
+    SEEDS = 40
     uri = f"sqlite:///{tmp_path}/mlflow.db"
-    args = ["protocol=smoke", "seeds=10", "protocol.t_end=1500", f"mlflow.tracking_uri={uri}",
+    # 40 short trials on one core: on an idle machine 10 of them could all finish between two
+    # polls (CI saw "10 < 10"), and the stop must land while trials remain
+    args = ["protocol=smoke", f"seeds={SEEDS}", "protocol.t_end=1500", f"mlflow.tracking_uri={uri}",
             "mlflow.experiment=t", "ray.num_cpus=1"]
     proc = subprocess.Popen([sys.executable, str(REPO / "launch.py"), *args], cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -335,8 +338,8 @@ def test_ctrl_c_leaves_nothing_running_and_rerun_completes(tmp_path, sig):
     assert proc.returncode != 0
     assert not runs(uri, status="RUNNING")
     done_before = len(runs(uri, "trial", "FINISHED"))
-    assert 1 <= done_before < 10
+    assert 1 <= done_before < SEEDS
     res = launch(args, tmp_path)
     assert res.returncode == 0, res.stderr
     finished = runs(uri, "trial", "FINISHED")
-    assert len(finished) == 10 and len({r.data.tags["trial_key"] for r in finished}) == 10
+    assert len(finished) == SEEDS and len({r.data.tags["trial_key"] for r in finished}) == SEEDS
