@@ -1,4 +1,4 @@
-"""soccer-farm's configuration: the YAML files of Hydra's config groups (SPEC sections 1-5).
+"""soccer-farm's configuration: the YAML files of Hydra's config groups (docs/reading.md).
 
 A package so that the files ship with an install as package data; code finds them with
 ``importlib.resources.files("conf")`` (``soccer.config.CONF_DIR``) and Hydra with

@@ -1,4 +1,4 @@
-# Top-level configuration (SPEC sections 4 and 5). Values here are the embedded defaults.
+# Top-level configuration (docs/reading.md §4, §5). Values here are the embedded defaults.
 defaults:
   - config_schema
   - sim: default

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The paper's grid at the paper's scale (issues 14 and 15), into one MLflow experiment, then the
+# The paper's grid at the paper's scale, into one MLflow experiment, then the
 # report with both readings side by side and the results as one CSV (docs/paper/ is replaced
 # as a whole by the report, so this script lives beside it). Resumable: rerun after a
 # stop and the farm skips the finished trials (trial keys). Each sweep prints its wall time.

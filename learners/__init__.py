@@ -1,4 +1,4 @@
-"""The registry of learners and scripted teams (paper sections 3 and 4; SPEC sections 2 and 5).
+"""The registry of learners and scripted teams (paper sections 3 and 4; docs/reading.md §2, §3).
 
 Adding a learner takes three places: its module (the :class:`~learners.base.Learner` subclass,
 its settings schema ``Conf`` and its compiled kernel), its ``conf/learner/<name>.yaml``, and
@@ -28,7 +28,7 @@ class Entry:
 
     ``path``: ``"module:Class"`` of its Learner subclass. ``kind``: ``learner`` (learns; a method
     of the paper), ``baseline`` (scripted; the line every learner must beat, shown beside them)
-    or ``facts`` (scripted; measures the simulator facts of SPEC 1.1, not shown as a learner).
+    or ``facts`` (scripted; measures the simulator facts of docs/reading.md §1.12, not shown as a learner).
     ``schedule``: the key of ``protocol.schedules`` giving its training games and test interval.
     """
 
@@ -50,7 +50,7 @@ LEARNERS: dict[str, Entry] = {
     "random": Entry("learners.scripted:RandomTeam", "baseline"),          # the CMAC model's schedule
     "still": Entry("learners.scripted:StillTeam", "facts", "facts"),
     "forward": Entry("learners.scripted:ForwardTeam", "facts", "facts"),
-    "handset": Entry("learners.scripted:HandSetTeam", "facts", "facts"),  # the paper's form, set by hand (issue 14)
+    "handset": Entry("learners.scripted:HandSetTeam", "facts", "facts"),  # the paper's form, set by hand
 }
 
 

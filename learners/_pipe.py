@@ -1,7 +1,7 @@
 """Compiled kernels of the PIPE learner: program evaluation and a whole game (paper section 4
 "PIPE" and "PIPE set-up"; Salustowicz & Schmidhuber, "Probabilistic Incremental Program
 Evolution", Evolutionary Computation 5(2), 1997, section 2 "Program representation";
-SPEC section 2, ``learner=pipe``).
+docs/reading.md §2.4, ``learner=pipe``).
 
 A team program is one tree per action (``N_ACTIONS`` = 4 trees), stored as flat prefix arrays:
 
@@ -10,7 +10,7 @@ A team program is one tree per action (``N_ACTIONS`` = 4 trees), stored as flat 
 * ``starts`` int64 (A + 1,): tree ``a`` is ``ops[starts[a]:starts[a + 1]]``.
 
 Opcodes: the functions ``OP_ADD .. OP_IFLTZ`` (arities in ``ARITY``), then the terminals: input
-component ``k`` of the observation is ``FIRST_INPUT + k`` (SPEC section 5 order), and ``R`` is
+component ``k`` of the observation is ``FIRST_INPUT + k`` (docs/reading.md §1.10 order), and ``R`` is
 ``op_r(d) = FIRST_INPUT + d`` for an observation of ``d`` components (16 or 24).
 
 Evaluation scans a tree's prefix array backwards with a value stack (every argument is

@@ -1,5 +1,5 @@
 """The interface every learner implements (paper section 2, "Policy-sharing"), and the typed
-settings every learner is configured by (SPEC section 5, "Command line").
+settings every learner is configured by (docs/reading.md §5.3).
 
 A learner holds one policy shared by all players of its team. It plays whole games inside
 compiled code; the trial (:mod:`orchestration.trial`) only calls these methods per game.

@@ -1,12 +1,12 @@
 """PIPE, Probabilistic Incremental Program Evolution (paper section 3 "PIPE" and section 4
 "PIPE set-up"; Salustowicz & Schmidhuber, Evolutionary Computation 5(2), 1997 — cited below
-as [PIPE97] with its section numbers; SPEC section 2, ``learner=pipe``).
+as [PIPE97] with its section numbers; docs/reading.md §2.4, ``learner=pipe``).
 
 What is implemented, and where a reading of [PIPE97] or a default of ours was needed:
 
 * **Programs** ([PIPE97] 2): instructions S = F u T, F = {+, -, *, % (protected division),
   sin, cos, exp (clipped), rlog (protected log), ifltz(a, b, c)}, T = the 16/24 inputs
-  (SPEC section 5) and the generic random constant R. A *team program* is one tree per action
+  (docs/reading.md §1.10) and the generic random constant R. A *team program* is one tree per action
   (4 trees); all players of the team evaluate the same program (policy sharing, paper
   section 2) and draw their action from the softmax of the 4 outputs (compiled:
   :mod:`learners._pipe`).
@@ -23,7 +23,7 @@ What is implemented, and where a reading of [PIPE97] or a default of ours was ne
   the defaults the guard almost never binds.
 * **Generation-based learning** ([PIPE97] 4.1): a population of ``population`` programs is
   sampled at the start of a generation; each plays one training game; fitness = goals
-  against - goals for (lower is better; SPEC default). PROG_b = the best of the generation
+  against - goals for (lower is better; default). PROG_b = the best of the generation
   (the first on ties), PROG_el = the best so far (replaced when PROG_b is strictly better).
   Learning from PROG_b: P(PROG_b) = product of the probabilities of the instructions it used
   (over all 4 trees), P_TARGET = P(PROG_b) + (1 - P(PROG_b)) lr (eps + FIT(el)) / (eps +

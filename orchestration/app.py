@@ -1,5 +1,5 @@
 """The Hydra application: ``soccer-farm [overrides]`` (the console script) and ``python launch.py
-[overrides]`` (a checkout) are the same (SPEC sections 4 and 5, "Command line").
+[overrides]`` (a checkout) are the same (docs/reading.md §4, §5.3).
 
 ``soccer-farm`` runs one configuration x ``seeds`` trials; ``soccer-farm -m learner=a,b
 opponent.pr=x,y`` the grid (any of Hydra's sweeps: ``a,b``, ``choice``, ``range``, ``glob``);

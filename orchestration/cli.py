@@ -96,7 +96,7 @@ def _label(cfg: DictConfig, key: str) -> str:
 def print_summary(cfgs: list[DictConfig], result) -> None:
     table = Table(title=f"{result.done} trials run, {result.skipped} resumed, {result.failed} failed "
                         f"in {result.wall_s:.0f} s (MLflow experiment {cfgs[0].mlflow.experiment!r})")
-    # a sweep over readings (issue 9) or protocols needs them to tell its rows apart
+    # a sweep over readings or protocols needs them to tell its rows apart
     extra = [key for key in ("reading", "protocol") if len({str(_label(c, key)) for c in cfgs}) > 1
              or (key == "reading" and str(cfgs[0].reading) != "default")]
     for col in (*extra, "learner", "opp. Pr", "team", "seeds", "final points (mean)", "best score (mean)"):

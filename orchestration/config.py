@@ -1,5 +1,5 @@
 """Configuration: dataclass schemas registered in Hydra's ConfigStore, composition, and the
-checks that turn bad input into one clear line (SPEC section 5, "Command line").
+checks that turn bad input into one clear line (docs/reading.md §5.3).
 
 The values live in ``conf/``; the schemas here give them types (``learner.*``: each learner's
 own schema, :mod:`learners.base`). Every bad value, type or key, from the command line or a

@@ -1,5 +1,5 @@
 """The farm: every (configuration, seed) trial of a sweep is one Ray task in one queue
-(SPEC section 4). Test phases stream to the driver through a queue actor and from there to
+(docs/reading.md §4). Test phases stream to the driver through a queue actor and from there to
 MLflow (:mod:`orchestration.tracking`, the one writer) while the trials run.
 
 Resume: trials whose ``trial_key`` already has a FINISHED child run are skipped; runs left

@@ -1,9 +1,9 @@
-"""The fidelity study's table (issue 9): one row per reading of the paper (``conf/reading/``).
+"""The fidelity study's table (docs/fidelity.md): one row per reading of the paper (``conf/reading/``).
 
 ``python launch.py stage=fidelity mlflow.experiment=fidelity report.dir=DIR`` reads the study's
 MLflow runs (tag ``reading``) and writes ``fidelity_table.md/.csv`` and ``fidelity_curves.png``:
 
-* simulator facts under the reading's rules (SPEC 1.1): goals per test game of the good program
+* simulator facts under the reading's rules (docs/reading.md §1.12): goals per test game of the good program
   (``opponent.pr=0``) against a team that never moves (``learner=still``), against random play
   (``learner=random``) and against a team that always goes forward (``learner=forward``); per
   game of each run's own test phase (its recorded ``protocol.test_games``, whatever protocol
@@ -26,7 +26,7 @@ from orchestration.collect import Cell, cells, collect
 from orchestration.figures import fidelity_curves
 from orchestration.tables import best_phase, markdown_table, write_csv
 
-#: the paper's facts a reading is checked against (section 4, Table 1, SPEC 1.1)
+#: the paper's facts a reading is checked against (section 4, Table 1; docs/reading.md §1.12)
 FACTS = {
     "F1": "CMAC model beats the random baseline vs Opponent(1.0) (95%, final points)",
     "F2": "CMAC model (almost) always wins vs Opponent(1.0): mean final points >= 1.5",

@@ -1,4 +1,4 @@
-"""A trial's identity: the behaviour version and the trial key (SPEC section 5, "Resume").
+"""A trial's identity: the behaviour version and the trial key (docs/reading.md §4.2-4.4).
 
 What a (configuration, seed) pair is called, apart from how it is computed: the MLflow writer,
 the farm's driver and the report read these names without importing numba, the simulator or
@@ -49,6 +49,6 @@ def trial_config(cfg: DictConfig) -> dict:
 
 
 def trial_key(cfg: DictConfig, seed: int) -> str:
-    """A hash of the resolved configuration and the seed (SPEC section 5): 16 hex digits."""
+    """A hash of the resolved configuration and the seed (docs/reading.md §4.2): 16 hex digits."""
     blob = json.dumps({"config": trial_config(cfg), "seed": int(seed)}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]

@@ -1,4 +1,4 @@
-"""Watch a match: replay a trial's learned team from its MLflow policy artifact (issue 8).
+"""Watch a match: replay a trial's learned team from its MLflow policy artifact.
 
 ``python launch.py stage=replay replay.run_id=RUN [replay.phase=GAMES] [replay.games=1]``
 loads the trial's resolved configuration (``config.yaml``) and policy (``policy_final.npz``,

@@ -1,4 +1,4 @@
-"""The one MLflow writer of a sweep (SPEC section 5, "MLflow records").
+"""The one MLflow writer of a sweep (docs/reading.md §5.4).
 
 Only the driver process writes. Records: one parent run per configuration (learner,
 opponent.pr, team.size, protocol and every other key of the resolved configuration), one child
@@ -390,8 +390,8 @@ class Tracker:
 
 
 def run_behaviour(run) -> int:
-    """The :data:`orchestration.trial.BEHAVIOUR` a trial run was made with (runs from before
-    the tag existed: 1)."""
+    """The :data:`orchestration.identity.BEHAVIOUR` a trial run was made with (a run without the
+    tag: 1, the first version)."""
     return int(run.data.tags.get("behaviour", "1"))
 
 

@@ -1,4 +1,4 @@
-"""One trial: one seed of one configuration, trained and tested (paper section 4; SPEC 3).
+"""One trial: one seed of one configuration, trained and tested (paper section 4; docs/reading.md §3).
 
 :func:`run_trial` is pure: (resolved config, seed) -> result record, the same bit for bit on
 any worker. It imports neither Ray nor MLflow; it reports each test phase through a callback.
@@ -17,7 +17,7 @@ from omegaconf import DictConfig
 from learners import make_learner
 from learners.base import pack_policy
 from orchestration.config import schedule, sim_for
-from orchestration.identity import BEHAVIOUR, trial_config, trial_key  # noqa: F401  (their home before)
+from orchestration.identity import BEHAVIOUR, trial_key
 from soccer.opponents import Opponent
 from soccer.sim import Match
 

@@ -1,4 +1,4 @@
-"""Compiled kernels of the soccer simulator (paper section 2; SPEC sections 1 and 5).
+"""Compiled kernels of the soccer simulator (paper section 2; docs/reading.md §1).
 
 Everything that runs per step lives here, compiled by numba (``cache=True``); the Python
 wrappers in :mod:`soccer.sim` own the arrays. The same functions run unchanged under
@@ -88,7 +88,7 @@ CATCH_SWEPT = 1
 OWNED_FRONT = 0
 OWNED_CENTRE = 1
 
-# ---- actions (SPEC section 5) -----------------------------------------------------------
+# ---- actions (docs/reading.md §1.3) -------------------------------------------------------
 GO_FORWARD = 0
 TURN_TO_BALL = 1
 TURN_TO_GOAL = 2
@@ -501,7 +501,7 @@ def step(pos, ori, ball, ist, home, params, actions, u, order):
     return g
 
 
-# ---- sensing (SPEC section 5: observation vector) ---------------------------------------
+# ---- sensing (docs/reading.md §1.10: observation vector) -----------------------------------
 @njit(**INLINE)
 def _polar(px, py, ref_angle, tx, ty, scale, out, k):
     dx = tx - px
@@ -600,7 +600,7 @@ def _sense_players(pos, ori, ball, ist, params, obs, scratch_d, scratch_i, first
 
 @njit(**NO_NRT)
 def sense_all(pos, ori, ball, ist, params, obs, scratch_d, scratch_i):
-    """Observations of every player: obs float64 (n, obs_dim), SPEC section 5 order.
+    """Observations of every player: obs float64 (n, obs_dim), in docs/reading.md §1.10 order.
     scratch_d float64 (n,), scratch_i int64 (n,): preallocated work arrays."""
     _sense_players(pos, ori, ball, ist, params, obs, scratch_d, scratch_i, 0, pos.shape[0])
 
@@ -608,7 +608,7 @@ def sense_all(pos, ori, ball, ist, params, obs, scratch_d, scratch_i):
 # ---- scripted policies ------------------------------------------------------------------
 @njit(**INLINE)
 def good_action(pos, ori, ball, ist, params, i):
-    """The paper's good program for player i (SPEC section 1, Opponents)."""
+    """The paper's good program for player i (docs/reading.md §1.11)."""
     ts = pos.shape[0] // 2
     tol = params[P_FACING_TOL]
     if ist[I_OWNER] == i:

@@ -1,6 +1,6 @@
 """Simulator configuration: the ``sim.*`` schema, its validation, and the compiled parameters.
 
-The values live in ``conf/sim/default.yaml`` (SPEC section 1 and 1.2); this module holds the
+The values live in ``conf/sim/default.yaml`` (docs/reading.md §1, its switches §1.13); this module holds the
 schema (types only), the allowed values of every switch, and the translation into the float64
 parameter vector read by :mod:`soccer._kernels`.
 """
@@ -34,7 +34,7 @@ CONF_DIR = _conf_dir()
 
 TEAM_SIZES = (1, 3)
 
-#: allowed values of the string/boolean switches (SPEC 1.2)
+#: allowed values of the string/boolean switches (docs/reading.md §1.13)
 SIM_CHOICES = {
     "catch": ("end_of_step", "swept"),
     "owned_ball": ("front", "centre"),

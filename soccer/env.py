@@ -1,4 +1,4 @@
-"""PettingZoo ParallelEnv over the compiled simulator (paper section 2; SPEC section 5, Python API).
+"""PettingZoo ParallelEnv over the compiled simulator (paper section 2; docs/reading.md §5.2).
 
 A convenience for other RL code: trials run the compiled game loops directly. Each
 ``step`` draws the step's uniforms from the env's own ``numpy.random.Generator``.

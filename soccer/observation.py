@@ -1,4 +1,4 @@
-"""The layout of a player's input vector and actions (paper section 2, SPEC section 5).
+"""The layout of a player's input vector and actions (paper section 2, docs/reading.md §1.10).
 
 One table of the input components (index, name, kind, range, meaning) for every team size.
 Everything that depends on the layout derives from it: the ``Box`` bounds of the envs
@@ -23,7 +23,7 @@ TWO_PI = 2.0 * math.pi
 #: the player's orientation (the ball's direction of motion for the goals seen from the ball)
 KIND_RANGE = {"bool": (0.0, 1.0), "dist": (0.0, 1.0), "angle": (0.0, TWO_PI)}
 
-#: (name, kind, meaning) of the 14 components every player senses, in index order (SPEC 5)
+#: (name, kind, meaning) of the 14 components every player senses, in index order (docs/reading.md §1.10)
 _FIXED = (
     ("has_ball", "bool", "this player owns the ball"),
     ("mate_has_ball", "bool", "a team-mate owns the ball"),
@@ -41,7 +41,7 @@ _FIXED = (
     ("ball_speed", "dist", "ball speed"),
 )
 
-#: the actions of every player (``Discrete(4)``; SPEC section 5): (name, meaning)
+#: the actions of every player (``Discrete(4)``; docs/reading.md §1.3): (name, meaning)
 ACTIONS = (
     ("go_forward", "move sim.move_step along the orientation (with the ball, dribble)"),
     ("turn_to_ball", "face the ball (no-op while owning it)"),

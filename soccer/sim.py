@@ -1,6 +1,6 @@
 """The match: state arrays owned by Python, stepped by the compiled kernels (paper section 2).
 
-:class:`Match` preallocates every array of one match (SPEC section 1 geometry and state),
+:class:`Match` preallocates every array of one match (the geometry and state of docs/reading.md §1),
 exposes the compiled step, sensing and whole-game loops of :mod:`soccer._kernels`. The game
 loops (the scripted one here, the learners') take the match as one structure, ``state`` (a
 :data:`soccer._kernels.MatchState`) with its work arrays ``scratch`` (a
@@ -70,7 +70,7 @@ class Match:
         return int(self.ist[K.I_OWNER])
 
     def snapshot(self) -> dict:
-        """Copy of the state (SPEC section 5 ``env.snapshot()``)."""
+        """Copy of the state (``env.snapshot()``, docs/reading.md §5.2)."""
         return {
             "t": self.t,
             "score": self.score,

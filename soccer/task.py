@@ -1,4 +1,4 @@
-"""The paper's task as a single-agent Gymnasium env (paper section 4 "Task"; SPEC section 5).
+"""The paper's task as a single-agent Gymnasium env (paper section 4 "Task"; docs/reading.md §5.2).
 
 ``gymnasium.make("soccer/Task-v0", team_size=1, opponent_pr=1.0)`` (registered on ``import
 soccer``): the learner's whole team is the agent, one action per player per step, against the

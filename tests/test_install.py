@@ -1,4 +1,4 @@
-"""The installed app (issue 13, packaging): a non-editable install of the package into a fresh
+"""The installed app (packaging): a non-editable install of the package into a fresh
 venv, its sources deleted, runs ``soccer-farm`` from a folder outside the checkout: conf and the
 paper's reference file are package data, the farm's Hydra launcher works installed, the
 compiled kernels are cached in the user's cache folder (site-packages stays untouched)."""

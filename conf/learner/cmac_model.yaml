@@ -1,4 +1,4 @@
-# CMAC model (paper section 3 and section 4 "CMAC model set-up"; SPEC section 2)
+# CMAC model (paper section 3 and section 4 "CMAC model set-up"; docs/reading.md §2.2)
 name: cmac_model
 gamma: 0.98            # paper
 n_c: 20                # paper: 20 cells (21 for the offset distance/speed filters)

@@ -1,5 +1,5 @@
 # CMAC-Q(lambda) (paper section 4 "CMAC Q(lambda) set-up" and appendix "Q(lambda)-learning";
-# SPEC section 2, learner=cmac_q). Schedule (200 training games, tests every 20): conf/protocol.
+# docs/reading.md §2.3). Schedule (200 training games, tests every 20): conf/protocol.
 name: cmac_q
 gamma: 0.98            # paper: discount factor
 n_c: 10                # paper: 10 cells (11 for the offset distance/speed filters)

@@ -1,2 +1,2 @@
-# A scripted team (not in the paper): still. With opponent.pr=0 it measures a simulator fact of SPEC 1.1.
+# A scripted team (not in the paper): still. With opponent.pr=0 it measures a simulator fact (docs/reading.md §1.12).
 name: still

@@ -1,4 +1,4 @@
-# The paper's protocol (section 4; SPEC section 3).
+# The paper's protocol (section 4; docs/reading.md §3.1).
 name: paper
 seeds: 20          # paper: 20 simulations per configuration
 test_games: 20     # paper: 20 test games per test phase

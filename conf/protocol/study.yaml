@@ -1,4 +1,5 @@
-# The fidelity study's reduced protocol (issue 9): fits a session on 2 cores.
+# The fidelity study's reduced protocol (docs/fidelity.md; our default, not the paper's): sized so
+# that a sweep over every reading runs in hours on 2 cores.
 name: study
 seeds: 10
 test_games: 10

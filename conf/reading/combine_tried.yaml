@@ -1,5 +1,5 @@
 # @package _global_
-# Fidelity study reading (issue 9): Q(x, a) averages only the filters that tried (f_k, a).
+# Fidelity study reading (docs/fidelity.md): Q(x, a) averages only the filters that tried (f_k, a).
 reading: combine_tried
 learner:
   combine: tried

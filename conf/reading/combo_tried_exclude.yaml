@@ -1,5 +1,5 @@
 # @package _global_
-# Fidelity study reading (issue 9): combination: combine over tried filters and V over tried actions.
+# Fidelity study reading (docs/fidelity.md): combination: combine over tried filters and V over tried actions.
 reading: combo_tried_exclude
 learner:
   combine: tried

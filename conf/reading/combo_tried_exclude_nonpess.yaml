@@ -1,5 +1,5 @@
 # @package _global_
-# Fidelity study reading (issue 9): combination: tried-filter Q, tried-action V and non-pessimistic values.
+# Fidelity study reading (docs/fidelity.md): combination: tried-filter Q, tried-action V and non-pessimistic values.
 reading: combo_tried_exclude_nonpess
 learner:
   combine: tried

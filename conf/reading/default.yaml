@@ -1,3 +1,3 @@
 # @package _global_
-# The project's default reading of the paper (SPEC): nothing changed.
+# The project's default reading of the paper (docs/reading.md): nothing changed.
 reading: default

@@ -1,5 +1,5 @@
 # @package _global_
-# Fidelity study reading (issue 9): goal transitions bootstrap from the kick-off state (SPEC default: terminal).
+# Fidelity study reading (docs/fidelity.md): goal transitions bootstrap from the kick-off state (default: terminal).
 reading: goal_bootstrap
 learner:
   goal: bootstrap

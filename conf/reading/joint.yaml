@@ -1,5 +1,5 @@
 # @package _global_
-# A DEPARTURE from the paper (issue 14): one filter that combines input components, instead of
+# A DEPARTURE from the paper (docs/fidelity.md round 3): one filter that combines input components, instead of
 # the paper's 32 / 48 single-component filters ("input components are treated in a mutually
 # independent way"). Own ball (2) x the ball's angle (9 sectors) x the opponent goal's angle (9
 # sectors) x the nearest opponent within 0.15 field units (2) = 324 cells. Sector edges at +-2,

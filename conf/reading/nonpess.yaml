@@ -1,5 +1,5 @@
 # @package _global_
-# Fidelity study reading (issue 9): non-pessimistic values (Wilson lower bound, z = 1.96) for 1-player teams too (low counts).
+# Fidelity study reading (docs/fidelity.md): non-pessimistic values (Wilson lower bound, z = 1.96) for 1-player teams too (low counts).
 reading: nonpess
 learner:
   non_pessimistic:

@@ -1,5 +1,5 @@
 # @package _global_
-# Fidelity study reading (issue 9): the combination of `optimistic` and `polar`.
+# Fidelity study reading (docs/fidelity.md): the combination of `optimistic` and `polar`.
 reading: optimistic_polar
 learner:
   q_init: 1.0

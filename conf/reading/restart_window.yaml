@@ -1,5 +1,5 @@
 # @package _global_
-# Fidelity study reading (issue 9): restart if the opponent scored in any of the last 5 games (paper: the most recent).
+# Fidelity study reading (docs/fidelity.md): restart if the opponent scored in any of the last 5 games (paper: the most recent).
 reading: restart_window
 learner:
   restart:

@@ -1,5 +1,5 @@
 # @package _global_
-# Fidelity study reading (issue 9): one simulator switch of SPEC 1.2 changed.
+# Fidelity study reading (docs/fidelity.md): one simulator switch (docs/reading.md §1.13) changed.
 reading: sim_dist_length
 sim:
   dist_scale: length

@@ -1,5 +1,5 @@
 # @package _global_
-# Fidelity study reading (issue 9): argmax ties go to the first action (SPEC default: uniformly random).
+# Fidelity study reading (docs/fidelity.md): argmax ties go to the first action (default: uniformly random).
 reading: ties_first
 learner:
   ties: first

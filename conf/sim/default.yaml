@@ -1,18 +1,18 @@
-# The simulator (SPEC section 1). Paper values are marked "paper"; everything else is our
-# declared default (README: deviations and defaults). Every key is sweepable: -m sim.catch=end_of_step,swept
+# The simulator (docs/reading.md §1). Paper values are marked "paper"; everything else is our
+# declared default (docs/deviations.md). Every key is sweepable: -m sim.catch=end_of_step,swept
 field:
   length: 4.0          # default: x in [0, length]
   width: 2.0           # default: y in [0, width]
 goal_width: 0.5        # default: mouth y in [width/2 - 0.25, width/2 + 0.25]
-player_radius: 0.05    # default, calibrated (SPEC 1.1)
-ball_radius: 0.05      # default, calibrated (SPEC 1.1)
+player_radius: 0.05    # default, calibrated (docs/reading.md §1.12)
+ball_radius: 0.05      # default, calibrated (docs/reading.md §1.12)
 t_end: 5000            # paper: a game is t = 0 .. 5000
 move_step: 0.025       # paper: go_forward moves 0.025
 shot_speed: 0.12       # paper: initial ball speed of a shot
 friction: 0.005        # paper: speed lost per step (a free ball travels at most 1.5)
 shot_noise_deg: 5.0    # paper: shot direction += U[-5, 5] degrees
-facing_tol_deg: 1.0    # SPEC: the good program "faces" a target within 1 degree
-catch: end_of_step     # end_of_step | swept (SPEC 1.2)
+facing_tol_deg: 1.0    # default: the good program "faces" a target within 1 degree
+catch: end_of_step     # end_of_step | swept (docs/reading.md §1.5)
 owned_ball: front      # front | centre
 steal_on_touch: false  # an opponent touching an owned ball takes it
 mates_block: true      # team-mates collide with each other

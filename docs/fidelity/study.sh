@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The fidelity study (issue 9, docs/fidelity.md), every run behind its table, figure and the
+# The fidelity study (docs/fidelity.md), every run behind its table, figure and the
 # paper-protocol side by side: `bash docs/fidelity/study.sh` from the repository root.
 # Resume makes a rerun cheap: trials already FINISHED in the store are skipped.
 # Wall time on the 2-core machine: about an hour in all (docs/fidelity.md gives each part).

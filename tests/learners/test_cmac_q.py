@@ -1,4 +1,4 @@
-"""CMAC-Q(lambda) (paper appendix "Q(lambda)-learning"; SPEC section 2, issue 4): lambda-returns
+"""CMAC-Q(lambda) (paper appendix "Q(lambda)-learning"; docs/reading.md §2.3): lambda-returns
 on a hand-made chain, the learning-rate schedule, the lazy fast form against the plain
 reference on real game streams (rescaling, goals, three players), compiled vs
 NUMBA_DISABLE_JIT, determinism, the P_max schedule, and learning against Opponent(1.0)."""
@@ -303,7 +303,7 @@ def test_compiled_equals_nojit(tmp_path):
 # ---- learning ------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_learns_to_concede_less_against_random_opponent():
-    """Issue 4: against Opponent(1.0), one player, within 100 training games (P_max 0.7 -> 1.0)
+    """The learning criterion: against Opponent(1.0), one player, within 100 training games (P_max 0.7 -> 1.0)
     the final test phase (20 games) concedes at most half of what the untrained team concedes
     in the same test games, for at least 3 of 5 seeds."""
     ok = []

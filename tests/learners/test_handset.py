@@ -1,4 +1,4 @@
-"""The hand-set Q-table in the paper's form (learners.scripted.HandSetTeam, issue 14): the paper's
+"""The hand-set Q-table in the paper's form (learners.scripted.HandSetTeam): the paper's
 single-component filters can express a winning policy."""
 
 import numpy as np

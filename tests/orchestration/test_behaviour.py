@@ -1,4 +1,4 @@
-"""The trials' behaviour version (orchestration.trial.BEHAVIOUR) moves with what they compute.
+"""The trials' behaviour version (orchestration.identity.BEHAVIOUR) moves with what they compute.
 
 Each fingerprint hashes one short trial's whole record (test phases, training goals) and its
 final policy arrays. A code change that alters any of them must bump ``BEHAVIOUR`` (so resume
@@ -7,7 +7,7 @@ record the new fingerprints here under the new version. A change that should not
 results (a speed-up, a refactor) must leave them as they are. The fingerprints see only what
 these trials run (the smoke protocol, the default reading and opponent): a change confined to
 another reading or a later game passes unseen, so the bump stays the author's duty. They hash
-floats bit for bit, as SPEC promises the trials are on any worker."""
+floats bit for bit, as trials are on any worker (docs/reading.md §1.9)."""
 
 import hashlib
 import json
@@ -19,13 +19,14 @@ import pytest
 import learners
 from learners.base import unpack_policy
 from orchestration.config import compose, validate
-from orchestration.trial import BEHAVIOUR, run_trial
+from orchestration.identity import BEHAVIOUR
+from orchestration.trial import run_trial
 
 LEARNERS = learners.order()  # every learner and the baseline (registry; fact teams: scripted)
 
 # (BEHAVIOUR, machine architecture) -> "learner/team size" -> fingerprint of seed 3. Per
 # architecture: another CPU's maths library may round a sin or an exp differently in the last
-# bit, and a game diverges from there (the same architecture gives the same bits: SPEC).
+# bit, and a game diverges from there (the same architecture gives the same bits: docs/reading.md §1.9).
 FINGERPRINTS = {
     (1, "x86_64"): {"cmac_model/1": "0d81a9bd7c47ba2e", "cmac_model/3": "ac2d3f174d5d7ddf",
                     "cmac_q/1": "4f66d0b33cf419bd", "cmac_q/3": "b0892dee98fbefba",
@@ -54,7 +55,7 @@ def test_fingerprints_match_the_behaviour_version():
         pytest.skip(f"no fingerprints recorded for {arch} yet: {got}")
     assert (BEHAVIOUR, arch) in FINGERPRINTS, f"record FINGERPRINTS[({BEHAVIOUR}, {arch!r})] = {got}"
     assert got == FINGERPRINTS[(BEHAVIOUR, arch)], (
-        "trial results changed: if intended, bump orchestration.trial.BEHAVIOUR and record "
+        "trial results changed: if intended, bump orchestration.identity.BEHAVIOUR and record "
         f"FINGERPRINTS[({BEHAVIOUR} + 1, {arch!r})] = {got}; if not, the change broke determinism or a method")
 
 

@@ -38,8 +38,7 @@ def test_a_plain_grid_has_no_reading_column(capsys):
     assert "reading" not in out and "protocol" not in out and "3.0-1.0" in out
 
 
-# ---- the command line through the real entry point (issue 13: typed learner settings; issue 16:
-# Hydra's sweep grammar) -------------------------------------------------------------------------
+# ---- the command line through the real entry point (typed learner settings; Hydra's sweep grammar)
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -49,8 +48,8 @@ def launch(args, cwd, timeout=300):
 
 
 @pytest.mark.parametrize("args,key,allowed", [
-    # issue 13's examples: the first failed every trial on the workers (exit 1, 11 lines, a store
-    # written); the next two ran without complaint
+    # values that only the workers would otherwise reject (exit 1, a store written) or that would run
+    # without complaint
     (["learner=cmac_q", "learner.traces=slow"], "learner.traces", "fast | plain"),
     (["learner.gamma=1.5"], "learner.gamma", "a number in [0, 1]"),
     (["learner.u_max=-5"], "learner.u_max", "an integer >= 1"),

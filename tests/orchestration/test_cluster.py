@@ -1,5 +1,5 @@
 """Fault tolerance on a real 2-node Ray cluster: a node removed while its trials run; the sweep
-still completes with exactly one FINISHED child run per trial (issue 6)."""
+still completes with exactly one FINISHED child run per trial."""
 
 import json
 import subprocess

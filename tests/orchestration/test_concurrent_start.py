@@ -1,4 +1,4 @@
-"""Sweeps started at the same moment on one MLflow store (issue 16): the first open of a new
+"""Sweeps started at the same moment on one MLflow store: the first open of a new
 store and the experiment's get-or-create are serialized (``tracking.store_lock``), and a sweep
 that starts while another one writes leaves that one's RUNNING runs alone
 (``tracking._take_lease``). Real processes on real SQLite stores."""

@@ -1,4 +1,4 @@
-"""The farm (issue 6): one Ray queue, MLflow records of SPEC section 5, streaming, resume,
+"""The farm: one Ray queue, MLflow records (docs/reading.md §5.4), streaming, resume,
 determinism across workers, and bad input that leaves the store untouched."""
 
 import os
@@ -14,9 +14,10 @@ from mlflow.tracking import MlflowClient
 
 from orchestration.config import compose, schedule, validate
 from orchestration.farm import _deferred_stop, _Stop, _SweepRun, run_sweep
+from orchestration.identity import BEHAVIOUR
 from orchestration.report import collect
 from orchestration.tracking import Tracker
-from orchestration.trial import BEHAVIOUR, run_trial
+from orchestration.trial import run_trial
 
 REPO = Path(__file__).resolve().parents[2]
 

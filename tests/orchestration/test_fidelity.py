@@ -1,4 +1,4 @@
-"""The fidelity study's table (issue 9) on synthetic rows with known numbers."""
+"""The fidelity study's table on synthetic rows with known numbers."""
 
 import itertools
 import re
@@ -85,7 +85,7 @@ def track(uri, overrides, finals, first_seed=0):
 
 
 def test_facts_are_per_test_game_of_each_runs_own_protocol(mlflow_uri, tmp_path):
-    """Issue 16: ``stage=fidelity`` without ``protocol=`` (the command line's protocol: paper, 20
+    """``stage=fidelity`` without ``protocol=`` (the command line's protocol: paper, 20
     test games) over runs of the smoke (2 test games) and quick (10) protocols divides each
     run's goals by its own recorded ``protocol.test_games``."""
     smoke = ["protocol=smoke", "opponent.pr=0"]
@@ -164,7 +164,7 @@ def test_the_study_script_runs_only_valid_configurations():
 
 
 def test_the_grid_script_runs_only_valid_configurations():
-    """docs/grid.sh (the paper's grid, both readings, both team sizes; issues 14 and 15): every
+    """docs/grid.sh (the paper's grid, both readings, both team sizes): every
     job of its ``python launch.py`` lines composes and validates, and the grid is the paper's."""
     text = (REPO / "docs" / "grid.sh").read_text()
     jobs = []

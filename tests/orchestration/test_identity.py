@@ -10,7 +10,7 @@ import pytest
 
 from omegaconf import OmegaConf
 
-from orchestration import identity, trial
+from orchestration import identity
 from orchestration.config import compose
 
 REPO = Path(__file__).resolve().parents[2]
@@ -48,11 +48,6 @@ def test_tracking_does_not_import_replay_and_replay_uses_its_names():
 
     assert replay.policy_artifact is tracking.policy_artifact
     assert tracking.policy_artifact(None) == "policy_final.npz" and tracking.policy_artifact(40) == "policy_phase_00040.npz"
-
-
-def test_trial_reexports_the_identity():
-    assert trial.BEHAVIOUR is identity.BEHAVIOUR and trial.trial_key is identity.trial_key
-    assert trial.trial_config is identity.trial_config
 
 
 def test_the_key_is_the_result_determining_config_and_the_seed():

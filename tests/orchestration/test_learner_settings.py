@@ -1,4 +1,4 @@
-"""Typed learner settings (issue 13): every bad ``learner.*`` value of every learner, a wrong type,
+"""Typed learner settings: every bad ``learner.*`` value of every learner, a wrong type,
 a value out of range and an unknown choice, is one line naming the key and the allowed values,
 raised by the same compose + validate the farm runs before any work; the registry's derived
 lists. (Through the real entry point: tests/orchestration/test_cli.py.)"""

@@ -1,4 +1,4 @@
-"""Replays (issue 8): recorded trajectories equal unrecorded games, saved policies act like the
+"""Replays: recorded trajectories equal unrecorded games, saved policies act like the
 originals, the replay stage writes a GIF with the right frame count, bad runs fail clearly."""
 
 import math

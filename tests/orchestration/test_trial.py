@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from orchestration.config import compose, schedule, validate
-from orchestration.trial import points, run_trial, trial_key
+from orchestration.identity import trial_key
+from orchestration.trial import points, run_trial
 
 
 def smoke(*extra):

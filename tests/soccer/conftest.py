@@ -40,7 +40,7 @@ class Rig:
         self.m.ist[K.I_OWNER] = -1
 
     def give(self, i: int, at: str = "front") -> None:
-        """Player i owns the ball, placed by hand where SPEC section 1 puts it."""
+        """Player i owns the ball, placed by hand where docs/reading.md §1.5 puts it."""
         x, y = self.m.pos[i]
         o = self.m.ori[i]
         if at == "front":

@@ -1,4 +1,4 @@
-"""Determinism (SPEC section 1: the same seed gives the same trial, bit for bit) and the
+"""Determinism (docs/reading.md §1.9: the same seed gives the same trial, bit for bit) and the
 equality of the compiled and the ``NUMBA_DISABLE_JIT=1`` paths."""
 
 import os

@@ -1,4 +1,4 @@
-"""The table of input components (soccer.observation, SPEC section 5): it matches SPEC 5 as
+"""The table of input components (soccer.observation, docs/reading.md §1.10): it matches that table as
 written out by hand here, the compiled sensing, the CMAC filter kinds and the envs' docstrings."""
 
 import math
@@ -16,7 +16,7 @@ from soccer import observation as O
 TEAM_SIZES = (1, 3)
 
 
-# ---- the table against SPEC section 5, written out by hand -----------------------------------
+# ---- the table against docs/reading.md §1.10, written out by hand -----------------------------
 @pytest.mark.parametrize("team_size, angles", [
     (1, [4, 6, 8, 10, 12, 15]),
     (3, [4, 6, 8, 10, 12, 15, 17, 19, 21, 23]),

@@ -1,4 +1,4 @@
-"""Scripted teams (SPEC section 1, Opponents) and the calibration regime of SPEC section 1.1."""
+"""Scripted teams (docs/reading.md §1.11) and the calibration regime of docs/reading.md §1.12."""
 
 import math
 
@@ -95,8 +95,8 @@ def test_random_play_scores_rarely(team_size):
     assert rand.sum() * 3 <= good[:, 0].sum()
 
 
-# ---- SPEC 1.1 calibration table -------------------------------------------------------------
-# (west, east, SPEC means west-east for 1 v 1, for 3 v 3)
+# ---- the calibration table (docs/reading.md §1.12) --------------------------------------------
+# (west, east, the table's means west-east for 1 v 1, for 3 v 3)
 CALIBRATION = {
     "Opponent(0) vs Opponent(1)": (lambda: (Opponent(0), Opponent(1)), (17.6, 0.0), (23.0, 0.5)),
     "Opponent(0) vs still": (lambda: (Opponent(0), still()), (36.2, 0.0), (52.0, 0.0)),
@@ -122,4 +122,4 @@ def test_calibration_table_lands_in_the_spec_regime(matchup, team_size):
     spec = spec1 if team_size == 1 else spec3
     means = play_match(west, east, team_size=team_size, seed=2024, games=20).mean(axis=0)
     for ours, s, side in zip(means, spec, ("west", "east")):
-        assert _in_regime(ours, s), f"{matchup} {team_size}v{team_size} {side}: ours {ours:.2f}, SPEC {s}"
+        assert _in_regime(ours, s), f"{matchup} {team_size}v{team_size} {side}: ours {ours:.2f}, calibration {s}"

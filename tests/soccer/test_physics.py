@@ -1,4 +1,4 @@
-"""The physics of SPEC section 1, each rule from a hand-set state with a hand-computed oracle.
+"""The physics of docs/reading.md §1, each rule from a hand-set state with a hand-computed oracle.
 
 Default geometry (conf/sim/default.yaml): field [0, 4] x [0, 2], mouth y in [0.75, 1.25],
 player and ball radius 0.05, go_forward 0.025, shot 0.12, friction 0.005.
@@ -21,7 +21,7 @@ FRICTION = 0.005
 GO, TO_BALL, TO_GOAL, SHOOT = 0, 1, 2, 3
 TWO_PI = 2 * math.pi
 
-HOME = {  # SPEC section 1 kick-off (x, y, orientation), west first
+HOME = {  # docs/reading.md §1.8 kick-off (x, y, orientation), west first
     1: [(0.5, 1.0, 0.0), (3.5, 1.0, math.pi)],
     3: [(0.5, 1.0, 0.0), (1.4, 0.6, 0.0), (1.4, 1.4, 0.0),
         (3.5, 1.0, math.pi), (2.6, 0.6, math.pi), (2.6, 1.4, math.pi)],

@@ -1,4 +1,4 @@
-"""Each rule switch of SPEC section 1.2 changes behaviour as named (hand-set states).
+"""Each rule switch of docs/reading.md §1.13 changes behaviour as named (hand-set states).
 
 Defaults: sim.catch=end_of_step, sim.owned_ball=front, sim.steal_on_touch=false,
 sim.mates_block=true, sim.learner_side=west, sim.dist_scale=diagonal (tested with sensing),

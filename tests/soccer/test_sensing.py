@@ -1,4 +1,4 @@
-"""Sensory input of SPEC section 5, checked component by component from hand-set states.
+"""Sensory input (docs/reading.md §1.10), checked component by component from hand-set states.
 
 Index order: 0-2 owns / team-mate owns / opponent owns; 3,4 own goal; 5,6 opponent goal;
 7,8 ball; 9,10 own goal seen from the ball; 11,12 opponent goal seen from the ball; 13 ball

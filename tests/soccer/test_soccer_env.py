@@ -1,4 +1,4 @@
-"""The PettingZoo wrapper (SPEC section 5, Python API)."""
+"""The PettingZoo wrapper (docs/reading.md §5.2)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The paper's task as a Gymnasium env (soccer/Task-v0, SPEC section 5 Python API): Gymnasium's
+"""The paper's task as a Gymnasium env (soccer/Task-v0, docs/reading.md §5.2): Gymnasium's
 env checker, seeding, games equal to the compiled scripted loop, known outcomes, rendering."""
 
 import copy
@@ -94,7 +94,7 @@ def _play(env, policy):
 def test_a_forward_team_plays_the_compiled_scripted_game(team_size, pr, side):
     """A team that always goes forward, stepped through the env, plays exactly the game of the
     compiled scripted loop (soccer.forward() vs Opponent(pr)) on the uniforms the env draws;
-    against the good program (pr = 0) that game is SPEC 1.1's blocked 0-0."""
+    against the good program (pr = 0) that game is the calibration's blocked 0-0 (docs/reading.md §1.12)."""
     env = make(team_size=team_size, opponent_pr=pr, learner_side=side)
     env.reset(seed=3)
     U = Match(team_size).uniforms(copy.deepcopy(env.unwrapped.np_random))  # the env's next draws
@@ -115,8 +115,8 @@ def test_a_forward_team_plays_the_compiled_scripted_game(team_size, pr, side):
 @pytest.mark.parametrize("side", ["west", "east"])
 def test_the_good_program_beats_a_random_opponent(side):
     """The learner's team plays the good program (Opponent(0), which draws no random numbers)
-    against Opponent(1): the same game as the compiled loop, a clear win (SPEC 1.1: 17.6-0 a
-    game), rewards summing to the goal difference on either side."""
+    against Opponent(1): the same game as the compiled loop, a clear win (docs/reading.md §1.12:
+    17.6-0 a game), rewards summing to the goal difference on either side."""
     env = make(team_size=1, opponent_pr=1.0, learner_side=side)
     env.reset(seed=4)
     U = Match(1).uniforms(copy.deepcopy(env.unwrapped.np_random))
