@@ -1,5 +1,5 @@
 """Speed of CMAC model games (learner in :mod:`learners.cmac_model`, kernels in
-:mod:`learners._cmac`).
+:mod:`learners._cmac_loop` and the modules it imports).
 
 Figures (``L`` is ``1v1`` or ``3v3``; the CMAC-model team plays west against ``Opponent(1.0)``,
 the random opponent, with the paper's settings from ``conf/learner/cmac_model.yaml``: U_max =

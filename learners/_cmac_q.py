@@ -4,7 +4,7 @@ Q(lambda) set-up"; the appendix "Q(lambda)-learning"; SPEC section 2, ``learner=
 Every filter k keeps its own Q-function Q_k(c, a) over its cells (the appendix's
 filter/cell/action pairs, FCAPs) and learns it independently with online Peng-Williams
 Q(lambda) and replacing traces; actions are chosen on the mean over filters
-(:func:`learners._cmac.q_values`) by the Max-random rule (:func:`learners._cmac.max_random`).
+(:func:`learners._cmac_action.q_values`) by the Max-random rule (:func:`learners._cmac_action.max_random`).
 
 One player's transition (c_t, a_t, r_t, c_{t+1}) updates, in every filter k::
 
@@ -77,14 +77,14 @@ action loops unroll), P = players of the learning team):
 All of them are held in one :data:`Tables`, the structure the kernels take.
 
 A game (:func:`play_game`) is the CMAC team's step shared with the CMAC model
-(:func:`learners._cmac.team_step`: Max-random actions from the filters' active cells around
+(:func:`learners._cmac_loop.team_step`: Max-random actions from the filters' active cells around
 the simulator's shared step, :func:`soccer._kernels.game_step`) plus the Q(lambda) update
 of every learning player's transition.
 
 Performance notes: the local update is a closure inside the kernel, V and the rate are
 forced-inline functions (``soccer._kernels.INLINE``): both are inlined, while a real call per
 cell of a function taking arrays would cost more than the update itself. Action selection sums
-the filters' Q-values in registers (:func:`learners._cmac.q_values`). Tried and dropped, since
+the filters' Q-values in registers (:func:`learners._cmac_action.q_values`). Tried and dropped, since
 they measured no faster: a local update of the traced action only (replacing traces leave one
 non-zero trace per cell; the 4-wide row update is one vector operation, an index load is not
 cheaper), and summing the next step's Q-values inside the filter loop (a sum kept in an array
@@ -101,7 +101,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from learners._cmac import begin_team_game, team_step
+from learners._cmac_loop import begin_team_game, team_step
 from soccer import _kernels as SK
 
 # learner parameter vector (float64)
@@ -353,9 +353,9 @@ def play_game(m, s, game, learn, mode, layout, tab, work, rec):
     """One game of the CMAC-Q team (side ``game.side``) against the scripted team of ``game``
     (m, s, game: the match's :data:`~soccer._kernels.MatchState`,
     :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`; layout, work: the
-    filters' :data:`~learners._cmac.Layout` and :data:`~learners._cmac.Work`).
+    filters' :data:`~learners._cmac_cells.Layout` and :data:`~learners._cmac_loop.Work`).
 
-    The CMAC team's step (:func:`learners._cmac.team_step`: Max-random actions with P_max =
+    The CMAC team's step (:func:`learners._cmac_loop.team_step`: Max-random actions with P_max =
     lp[LP_PMAX] from the active cells, whose Q-values are up to date (see :func:`fast_step`),
     the shared simulator step, the new active cells) plus, with ``learn``, every player's
     transition (:func:`learn_step`; a goal ends the episode, and so does the end of the game).

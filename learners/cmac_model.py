@@ -6,7 +6,8 @@ filter's cells), Q-values by "Our Prioritized Sweeping" after every learning pla
 non-pessimistic probabilities for 3-player teams, and multiple restarts: every
 ``restart.every`` training games, if the team has not scored for ``restart.no_goal_games``
 games and the opponent scored in the most recent one, all Q-functions and models are reset.
-The compiled parts are in :mod:`learners._cmac`; this class owns the arrays.
+The compiled parts are in :mod:`learners._cmac_loop` (the game) and the kernel
+modules it imports; this class owns the arrays.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from learners import _cmac as CK
+from learners import _cmac_loop as CL
+from learners import _world_model as WM
 from learners.base import (Learner, LearnerConf, Rule, by_team_size, choice, flag, integer, number,
                            per_team, setting)
 from learners.filters import DESIGNS, make_filters
@@ -86,24 +88,24 @@ class CMACModel(Learner):
         z = self.filters.z
         C = self.filters.max_cells + 1  # + the terminal cell of goal transitions
         A = SK.N_ACTIONS
-        self.lp = np.zeros(CK.N_LP)
-        self.lp[CK.LP_GAMMA] = cfg.gamma
-        self.lp[CK.LP_EPS] = cfg.epsilon
-        self.lp[CK.LP_UMAX] = cfg.u_max
-        self.lp[CK.LP_NONPESS] = float(bool(per_team(cfg.non_pessimistic, ts)))
-        self.lp[CK.LP_Z] = cfg.z_alpha
-        self.lp[CK.LP_PMAX] = cfg.p_max
-        self.lp[CK.LP_QFLOOR] = cfg.q_floor
+        self.lp = np.zeros(WM.N_LP)
+        self.lp[WM.LP_GAMMA] = cfg.gamma
+        self.lp[WM.LP_EPS] = cfg.epsilon
+        self.lp[WM.LP_UMAX] = cfg.u_max
+        self.lp[WM.LP_NONPESS] = float(bool(per_team(cfg.non_pessimistic, ts)))
+        self.lp[WM.LP_Z] = cfg.z_alpha
+        self.lp[WM.LP_PMAX] = cfg.p_max
+        self.lp[WM.LP_QFLOOR] = cfg.q_floor
         # readings the paper leaves open (issue 9): each value's index in READINGS is its code
-        for key, index in (("ties", CK.LP_TIES), ("combine", CK.LP_COMBINE), ("v_untried", CK.LP_V_UNTRIED),
-                           ("goal", CK.LP_GOAL), ("last_step", CK.LP_LAST)):
+        for key, index in (("ties", WM.LP_TIES), ("combine", WM.LP_COMBINE), ("v_untried", WM.LP_V_UNTRIED),
+                           ("goal", WM.LP_GOAL), ("last_step", WM.LP_LAST)):
             self.lp[index] = READINGS[key].index(getattr(cfg, key))
         # every array of the model (Q, V, counts, queue, successor rows), held as the one
         # structure the kernels take; changed in place, but for growing (_play)
-        self.model = CK.new_model(z, C, self.lp)
+        self.model = WM.new_model(z, C, self.lp)
         self._init_values()
         self.layout = self.filters.layout()
-        self.work = CK.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
+        self.work = CL.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
         self.updates = 0
         self.history: list[tuple[int, int]] = []  # (goals for, against) of each training game
         self.restart_every = cfg.restart.every
@@ -114,7 +116,7 @@ class CMACModel(Learner):
     def __getattr__(self, name):
         """The model's arrays by name (``self.Q`` is ``self.model.Q``, ...)."""
         model = self.__dict__.get("model")
-        if model is not None and name in CK.Model._fields:
+        if model is not None and name in WM.Model._fields:
             return getattr(model, name)
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
@@ -131,11 +133,11 @@ class CMACModel(Learner):
         game = match.game(self.side, opponent, U, traj)
         t = 0
         while True:
-            gf, ga, n, t = CK.play_game(match.state, match.scratch, game, learn, self.layout, self.model, self.work, t)
+            gf, ga, n, t = CL.play_game(match.state, match.scratch, game, learn, self.layout, self.model, self.work, t)
             self.updates += n
             if t >= match.t_end:
                 return int(gf), int(ga)
-            self.model = CK.grown(self.model, self.team_size)  # the model outgrew its rows: resume at t
+            self.model = WM.grown(self.model, self.team_size)  # the model outgrew its rows: resume at t
 
     def train_game(self, match, opponent, U):
         score = self._play(match, opponent, U, True)
@@ -159,7 +161,7 @@ class CMACModel(Learner):
         return self._play(match, opponent, U, False, traj)
 
     def reset(self) -> None:
-        CK.clear_model(self.model)
+        WM.clear_model(self.model)
         self._init_values()
 
     def policy_state(self):

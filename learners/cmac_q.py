@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from learners import _cmac as CK
+from learners import _cmac_loop as CL
 from learners import _cmac_q as QK
 from learners.base import Learner, LearnerConf, Rule, by_team_size, choice, integer, number, per_team, setting
 from learners.filters import DESIGNS, make_filters
@@ -106,7 +106,7 @@ class CMACQ(Learner):
         QK.alpha_table(float(cfg.alpha_c), float(cfg.beta), self.atab)
         self.tstate[QK.TS_PHI] = 1.0
         self.layout = self.filters.layout()
-        self.work = CK.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
+        self.work = CL.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
         self.loaded_p_max: float | None = None  # set by load_policy_state (replays)
         self._no_rec = self._record(0)
 

@@ -1,8 +1,8 @@
 """CMAC filters over the soccer input vector (paper section 3, "Filter design" and Fig. 2), as data.
 
 A filter maps a player's input vector to one active cell. Every filter here is a *conjunction of
-factors*: each factor quantizes one input component (SPEC section 5, named as in
-:mod:`soccer.observation`) into a few cells, and the filter's cell is the mixed-radix number of its
+factors*: each factor quantizes one input component (named as in :mod:`soccer.observation`)
+into a few cells, and the filter's cell is the mixed-radix number of its
 factors' cells, in the listed order (``cell = (c_1 * n_2 + c_2) * n_3 + c_3 ...``). The paper's own
 design is the case of one factor per filter:
 
@@ -10,12 +10,12 @@ design is the case of one factor per filter:
   (3 players): a Boolean twice (cells 0/1); a distance or the ball speed into n_c equal cells
   and into n_c + 1 cells offset by half a cell; an angle into n_c circular cells with a
   boundary at 0 and rotated by half a cell (so 359.9 deg and 0 deg share a cell).
-* ``polar`` (a reading of issue 9, after the paper's Discussion: "filters combining distance and
-  angle input components"): each distance with its angle in two 2-D grids (n_c x n_c, and the
+* ``polar`` (a reading, after the paper's Discussion: "filters combining distance and angle
+  input components"): each distance with its angle in two 2-D grids (n_c x n_c, and the
   offset (n_c + 1) x rotated n_c); the Booleans and the ball speed keep their single filters.
 
-``learner.filters`` may also be a list of filter specifications (issue 14, departures from the
-paper's "input components are treated in a mutually independent way"), each one of:
+``learner.filters`` may also be a list of filter specifications (departures from the paper's
+"input components are treated in a mutually independent way"), each one of:
 
 * ``{factors: [FACTOR, ...]}``: one filter, the conjunction of the factors;
 * ``{design: single | polar, n_c: N, with: [FACTOR, ...]}``: every filter of that design
@@ -37,8 +37,9 @@ A FACTOR is ``{component: NAME}`` plus, by the component's kind:
   degrees in (-180, 180): the angle is read as s in [-180, 180) (left positive) and its cell is
   "number of cuts <= s", so 8 cuts make 9 sectors, the back one split at 180 deg.
 
-The compiled cell computation is :func:`learners._cmac.active_cells`; this module builds and
-checks the flat layout arrays it reads (:class:`Filters`). Every error is one line naming the key.
+The compiled cell computation, and the factor kinds ``FAC_*`` it reads, are in
+:mod:`learners._cmac_cells`; this module builds and checks the flat layout arrays it reads
+(:class:`Filters`). Every error is one line naming the key.
 """
 
 from __future__ import annotations
@@ -51,14 +52,8 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from learners._cmac_cells import FAC_BOOL, FAC_CIRC, FAC_CUTS, FAC_EQ, FAC_SCUTS, Layout, active_cells
 from soccer import observation
-
-# factor kinds of the compiled cell computation (learners._cmac.factor_cell)
-FAC_BOOL = 0  # 1 if x >= 0.5 else 0
-FAC_EQ = 1  # min(max(int(x * w + o), 0), n - 1): equal cells of width 1 / w, offset o cells
-FAC_CIRC = 2  # int(floor(x / 2pi * w + o)) % n: equal circular cells, rotated by o cells
-FAC_CUTS = 3  # number of cuts <= x
-FAC_SCUTS = 4  # number of cuts <= s, s = x read in [-pi, pi)
 
 #: the named designs ``learner.filters`` accepts as a string
 DESIGNS = ("single", "polar")
@@ -87,7 +82,7 @@ class Factor:
 
 @dataclass(frozen=True)
 class Filters:
-    """The flat layout of z filters, as :func:`learners._cmac.active_cells` reads it.
+    """The flat layout of z filters, as :func:`learners._cmac_cells.active_cells` reads it.
 
     Filter k has the factors ``fstart[k] .. fstart[k + 1] - 1``. Per factor f (int64 / float64
     (F,)): ``fcomp`` input component, ``fkind`` FAC_* kind, ``fn`` cells, ``fw`` width, ``fo``
@@ -120,17 +115,13 @@ class Filters:
 
     def cells(self, x: np.ndarray) -> np.ndarray:
         """Active cells int64 (z,) for one input vector x float64 (d,)."""
-        from learners import _cmac as CK
-
         out = np.zeros(self.z, np.int64)
-        CK.active_cells(np.asarray(x, np.float64), self.layout(), out)
+        active_cells(np.asarray(x, np.float64), self.layout(), out)
         return out
 
-    def layout(self):
-        """The compiled kernels' ``Layout`` structure of these arrays."""
-        from learners import _cmac as CK
-
-        return CK.Layout(*self.arrays())
+    def layout(self) -> Layout:
+        """The compiled kernels' :data:`~learners._cmac_cells.Layout` of these arrays."""
+        return Layout(*self.arrays())
 
 
 def _filters(groups: list[tuple[str, list[Factor]]]) -> Filters:
@@ -314,7 +305,7 @@ def make_filters(team_size: int, n_c: int, design: Any = "single", dist_scale: f
 
 def reference_cell(filters: Filters, k: int, x: np.ndarray) -> int:
     """Filter k's cell for input x, in plain Python (the readable reference the compiled
-    :func:`learners._cmac.active_cells` is tested against)."""
+    :func:`learners._cmac_cells.active_cells` is tested against)."""
     cell = 0
     for f in range(filters.fstart[k], filters.fstart[k + 1]):
         v = float(x[filters.fcomp[f]])

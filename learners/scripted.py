@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from learners import _cmac as CK
+from learners import _cmac_loop as CL
+from learners import _world_model as WM
 from learners.base import Learner, LearnerConf
 from learners.filters import make_filters
 from soccer import _kernels as SK
@@ -74,7 +75,7 @@ class HandSetTeam(ScriptedTeam):
     That is the good program with a 9-degree facing tolerance, written as CMAC Q-values: it shows
     that the paper's representation can express a winning policy, so a CMAC model that does not
     find one fails in learning, not in representing. Played by the CMAC model's compiled game
-    loop (:func:`learners._cmac.play_game`, no learning)."""
+    loop (:func:`learners._cmac_loop.play_game`, no learning)."""
 
     name = "handset"
     PENALTY = 10.0
@@ -85,9 +86,9 @@ class HandSetTeam(ScriptedTeam):
         self.filters = make_filters(match.team_size, self.N_C, "single")
         index = {c.name: c.index for c in components(match.team_size)}
         z, C = self.filters.z, self.filters.max_cells + 1
-        lp = np.zeros(CK.N_LP)
-        lp[CK.LP_PMAX] = 1.0
-        self.model = CK.new_model(z, C, lp, S=1, P=1)
+        lp = np.zeros(WM.N_LP)
+        lp[WM.LP_PMAX] = 1.0
+        self.model = WM.new_model(z, C, lp, S=1, P=1)
         Q = self.model.Q
         fwd, ttb, ttg, shoot = SK.GO_FORWARD, SK.TURN_TO_BALL, SK.TURN_TO_GOAL, SK.SHOOT
         for k in (2 * index["has_ball"], 2 * index["has_ball"] + 1):
@@ -99,11 +100,11 @@ class HandSetTeam(ScriptedTeam):
         Q[goal, 0, shoot] = 1.0
         Q[goal, 1:self.N_C, ttg] = 1.0
         self.layout = self.filters.layout()
-        self.work = CK.Work(np.zeros((match.team_size, z), np.int64), np.zeros((match.team_size, z), np.int64),
+        self.work = CL.Work(np.zeros((match.team_size, z), np.int64), np.zeros((match.team_size, z), np.int64),
                             np.zeros(SK.N_ACTIONS))
 
     def _play(self, match, opponent, U, traj=None):
-        gf, ga, _, _ = CK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), False,
+        gf, ga, _, _ = CL.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), False,
                                     self.layout, self.model, self.work, 0)
         return int(gf), int(ga)
 

@@ -1,10 +1,16 @@
 """Where numba keeps the project's compiled kernels on disk.
 
 numba invalidates a cached function only when its own source file changes, not when a kernel
-it calls in another module does (the learners' game loops inline the simulator's step). So the
-project's kernels live in a folder named after a hash of every module of ``soccer/`` and
-``learners/`` that uses numba: edit any kernel and everything is recompiled once; otherwise
-every process (and every Ray worker of the same install) reuses the same cache.
+it calls in another module does (the learners' game loops inline the simulator's step), nor when
+a module-level constant it reads from another module does (numba freezes globals into the
+machine code: the factor kinds ``FAC_*`` of the filter cells, the ``LP_*`` indices of the
+learner parameters, the simulator's ``P_*``). So the project's kernels live in a folder named
+after a hash of the files listed in :data:`KERNEL_SOURCES`: every module that compiles a kernel
+and every project module such a kernel takes a constant or a function from. Edit any of them and
+everything is recompiled once; otherwise every process (and every Ray worker of the same
+install) reuses the same cache, whatever else changes (a docstring, a learner's Python wrapper).
+tests/soccer/test_numba_cache.py checks that the list is complete: every module that imports
+numba is in it, and so is every project module any of them imports.
 
 The folder is ``<NUMBA_CACHE_DIR>/<hash>`` if that variable is set, else
 ``<checkout>/.numba_cache/<hash>`` for a source checkout (an editable install included), else
@@ -27,20 +33,33 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("soccer", "learners")
+#: The files whose sources decide the cache folder (paths below :data:`ROOT`): the modules that
+#: compile kernels and every project module they import, in the order they are hashed.
+KERNEL_SOURCES = (
+    "soccer/_kernels.py",  # the simulator's step, sensing and opponents; the kernels' options
+    "learners/_cmac_cells.py",  # filter cells and the factor kinds FAC_*
+    "learners/_cmac_action.py",  # Q(x, a) and the Max-random rule
+    "learners/_world_model.py",  # the CMAC model's world model and its LP_* parameters
+    "learners/_sweep.py",  # the Q-update and the prioritized sweep
+    "learners/_cmac_loop.py",  # the CMAC team's step and the CMAC model's game
+    "learners/_cmac_q.py",  # CMAC-Q(lambda)
+    "learners/_pipe.py",  # PIPE's programs and game
+)
 
 
-def kernel_modules() -> list[Path]:
-    """The project's modules that use numba (their sources decide the cache folder)."""
-    return [p for pkg in PACKAGES for p in sorted((ROOT / pkg).glob("*.py")) if b"numba" in p.read_bytes()]
+def kernel_modules(root: Path = ROOT) -> list[Path]:
+    """The files of :data:`KERNEL_SOURCES` below ``root`` (their sources decide the cache folder)."""
+    return [root / name for name in KERNEL_SOURCES]
 
 
-def kernel_hash() -> str:
-    """12 hex digits of a hash of numba's version and every kernel module's name and source."""
+def kernel_hash(root: Path = ROOT) -> str:
+    """12 hex digits of a hash of numba's version and every :data:`KERNEL_SOURCES` file's name and
+    source (below ``root``; a missing file is an error)."""
     import numba
 
     h = hashlib.sha256(numba.__version__.encode())
-    for path in kernel_modules():
-        h.update(f"{path.parent.name}/{path.name}".encode())
+    for name, path in zip(KERNEL_SOURCES, kernel_modules(root)):
+        h.update(name.encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:12]
 

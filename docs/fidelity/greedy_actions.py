@@ -13,7 +13,7 @@ import sys
 
 import numpy as np
 
-from learners import _cmac as CK
+from learners import _cmac_action as CA
 from learners.cmac_model import CMACModel
 from orchestration.config import compose
 from soccer import Match, Opponent
@@ -40,7 +40,7 @@ def greedy_shares(learner: CMACModel, states: np.ndarray) -> np.ndarray:
     qv = np.zeros(4)
     counts = np.zeros(5)
     for x in states:
-        CK.q_values(learner.Q, learner.filters.cells(x), qv)
+        CA.q_values(learner.Q, learner.filters.cells(x), qv)
         best = qv == qv.max()
         counts[4 if best.sum() > 1 else int(np.argmax(qv))] += 1
     return counts / len(states)

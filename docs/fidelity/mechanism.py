@@ -23,7 +23,8 @@ import sys
 
 import numpy as np
 
-from learners import _cmac as CK
+from learners import _cmac_action as CA
+from learners import _world_model as WM
 from learners.cmac_model import CMACModel
 from orchestration.config import compose
 from soccer import Match, Opponent
@@ -41,8 +42,8 @@ def greedy_probe(lrn: CMACModel, steps: int = PROBE_STEPS, seed: int = 3):
     cells_seq, acts = [], []
     for t in range(steps):
         cells = lrn.filters.cells(m.observe()[0])
-        CK.q_values(lrn.Q, cells, qv)
-        a = CK.max_random(qv, 0.0, U[t, 0, 2], 1.0)
+        CA.q_values(lrn.Q, cells, qv)
+        a = CA.max_random(qv, 0.0, U[t, 0, 2], 1.0)
         opp.act(m, 1, U[t])
         m.actions[0] = a
         m.step(m.actions, U[t])
@@ -53,8 +54,8 @@ def greedy_probe(lrn: CMACModel, steps: int = PROBE_STEPS, seed: int = 3):
 
 def parts(lrn: CMACModel, k: int, c: int, a: int) -> np.ndarray:
     """float64 (4,): immediate, self-loop, continuation and residual of Q_k(c, a)."""
-    gamma = float(lrn.lp[CK.LP_GAMMA])
-    js, counts, rewards = CK.successors(lrn.model, k, c, a)
+    gamma = float(lrn.lp[WM.LP_GAMMA])
+    js, counts, rewards = WM.successors(lrn.model, k, c, a)
     n = counts.sum()
     if n == 0:
         return np.array([0.0, 0.0, 0.0, lrn.Q[k, c, a]])
@@ -73,7 +74,7 @@ def decompose(lrn: CMACModel, cells_seq: np.ndarray):
     total_parts, abs_parts, total, rare = np.zeros(4), np.zeros(4), 0.0, 0.0
     qv = np.zeros(4)
     for cells in cells_seq:
-        CK.q_values(lrn.Q, cells, qv)
+        CA.q_values(lrn.Q, cells, qv)
         order = np.argsort(-qv, kind="stable")
         best, second = int(order[0]), int(order[1])
         margin = qv[best] - qv[second]
@@ -94,7 +95,7 @@ def goal_actions(lrn: CMACModel, before: np.ndarray) -> np.ndarray:
     summed over the model's rows of filter 0, whose cells partition every state)."""
     term = lrn.Q.shape[1] - 1
     used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[0][..., None]
-    into = np.where(used & (lrn.succ[0] == term), lrn.lst[0][..., CK.L_COUNT], 0.0).sum(axis=(0, 2))
+    into = np.where(used & (lrn.succ[0] == term), lrn.lst[0][..., WM.L_COUNT], 0.0).sum(axis=(0, 2))
     return (into - before).round().astype(int), into
 
 

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from learners import _cmac as CK
+from learners import _cmac_action as CA
+from learners import _sweep as SW
+from learners import _world_model as WM
 from learners.cmac_model import CMACModel
 from orchestration.config import compose
 from soccer import Match, Opponent
@@ -18,19 +20,19 @@ GAMMA = 0.98
 def make_model(n_cells, gamma=GAMMA, eps=1e-10, u_max=100000, nonpess=False, z=1.96, q_floor=0.0):
     """Arrays of a one-filter model with ``n_cells`` cells plus the terminal cell (by name)."""
     C = n_cells + 1
-    lp = np.zeros(CK.N_LP)
-    lp[CK.LP_GAMMA], lp[CK.LP_EPS], lp[CK.LP_UMAX], lp[CK.LP_NONPESS], lp[CK.LP_Z] = gamma, eps, u_max, nonpess, z
-    lp[CK.LP_QFLOOR] = q_floor
-    return CK.new_model(1, C, lp)._asdict()
+    lp = np.zeros(WM.N_LP)
+    lp[WM.LP_GAMMA], lp[WM.LP_EPS], lp[WM.LP_UMAX], lp[WM.LP_NONPESS], lp[WM.LP_Z] = gamma, eps, u_max, nonpess, z
+    lp[WM.LP_QFLOOR] = q_floor
+    return WM.new_model(1, C, lp)._asdict()
 
 
 def add(m, i, a, j, r, times=1):
     for _ in range(times):
-        CK.model_add(CK.Model(**m), 0, i, a, j, r)
+        WM.model_add(WM.Model(**m), 0, i, a, j, r)
 
 
 def sweep(m, cell):
-    return CK.prioritized_sweep(np.array([cell], np.int64), CK.Model(**m))
+    return SW.prioritized_sweep(np.array([cell], np.int64), WM.Model(**m))
 
 
 def chain():
@@ -45,13 +47,13 @@ def chain():
 
 def test_model_counts_and_lists():
     m = chain()
-    model = CK.Model(**m)
-    cells, counts, rewards = CK.successors(model, 0, 0, 0)
+    model = WM.Model(**m)
+    cells, counts, rewards = WM.successors(model, 0, 0, 0)
     assert m["n_ia"][0, 0, 0] == 2 and list(cells) == [0, 1] and list(counts) == [1.0, 1.0]
-    assert CK.predecessors(model, 0, 0) == [0]
-    assert CK.predecessors(model, 0, 3) == [2]
+    assert WM.predecessors(model, 0, 0) == [0]
+    assert WM.predecessors(model, 0, 3) == [2]
     add(m, 0, 1, 1, 0.0)  # another action from 0 to 1: 0 is listed once as 1's predecessor
-    assert CK.predecessors(model, 0, 1) == [0]
+    assert WM.predecessors(model, 0, 1) == [0]
 
 
 def test_sweep_reaches_dynamic_programming_fixed_point():
@@ -68,7 +70,7 @@ def test_sweep_reaches_dynamic_programming_fixed_point():
 
 def test_u_max_stops_the_sweep():
     m = chain()
-    m["lp"][CK.LP_UMAX] = 2
+    m["lp"][WM.LP_UMAX] = 2
     assert sweep(m, 2) == 2
     # update 1: cell 1 from V2 = 1; update 2: cell 0 from V1
     assert m["Q"][0, 1, 0] == pytest.approx(GAMMA)
@@ -79,7 +81,7 @@ def test_u_max_stops_the_sweep():
 
 def test_epsilon_stops_tiny_updates():
     m = chain()
-    m["lp"][CK.LP_EPS] = 0.5
+    m["lp"][WM.LP_EPS] = 0.5
     n = sweep(m, 2)
     # cell 1 changes by 0.98 > eps (queued); cell 0 then by 0.4802 <= eps: not queued again
     assert n == 2
@@ -95,7 +97,7 @@ def test_non_pessimistic_by_hand():
     m["V"][0, 1] = 1.0
     add(m, 0, 0, 1, 0.0, times=3)
     add(m, 0, 0, 3, -1.0, times=1)  # the worst transition: a goal against
-    CK.q_update(CK.Model(**m), 0, 0, 0)
+    SW.q_update(WM.Model(**m), 0, 0, 0)
     # by hand: P_hat(worst) = 1/4; Wilson lower bound with n = 4, z = 1.96
     p_low = 0.0455861  # (0.25 + 0.4802 - 1.96 sqrt(0.046875 + 0.060025)) / 1.9604
     assert wilson(0.25, 4) == pytest.approx(p_low, abs=1e-6)
@@ -110,7 +112,7 @@ def test_non_pessimistic_single_transition_not_renormalised():
     m = make_model(3, nonpess=True)
     m["V"][0, 1] = 1.0
     add(m, 0, 0, 1, 0.0, times=2)
-    CK.q_update(CK.Model(**m), 0, 0, 0)
+    SW.q_update(WM.Model(**m), 0, 0, 0)
     assert m["Q"][0, 0, 0] == pytest.approx(wilson(1.0, 2) * GAMMA)
     assert wilson(1.0, 2) < 1.0  # the "probabilities" do not sum to 1
 
@@ -125,12 +127,12 @@ def test_q_floor_stores_tiny_values_as_zero(nonpess):
         m = make_model(3, nonpess=nonpess, q_floor=floor)
         m["V"][0, 1] = v1
         add(m, 0, 0, 1, 0.0)
-        CK.q_update(CK.Model(**m), 0, 0, 0)
+        SW.q_update(WM.Model(**m), 0, 0, 0)
         q = m["Q"][0, 0, 0]
         assert (q == 0.0) if expect_zero else (q != 0.0 and q == pytest.approx(scale * GAMMA * v1, rel=1e-3))
 
 
-@pytest.mark.parametrize("floor", [0.0, CK.SUGGESTED_Q_FLOOR])
+@pytest.mark.parametrize("floor", [0.0, SW.SUGGESTED_Q_FLOOR])
 def test_a_decaying_value_with_and_without_the_floor(floor):
     """The mechanism the floor is for (issue 15): a cell whose only transition is a rewardless
     self-loop, recomputed again and again, decays as gamma^n (hand oracle: the same arithmetic in
@@ -140,10 +142,10 @@ def test_a_decaying_value_with_and_without_the_floor(floor):
     straight to 0 after 22,795 updates."""
     m = make_model(3, q_floor=floor)
     add(m, 0, 0, 0, 0.0)
-    model = CK.Model(**m)
+    model = WM.Model(**m)
     m["Q"][0, 0, 0] = m["V"][0, 0] = v = 1.0
     for n in range(1, 40001):
-        CK.q_update(model, 0, 0, 0)
+        SW.q_update(model, 0, 0, 0)
         m["V"][0, 0] = m["Q"][0, 0, 0]
         v = (0.0 + GAMMA * 1.0 * v) / 1.0
         v = v if abs(v) >= floor else 0.0
@@ -162,7 +164,7 @@ def test_training_with_the_floor_never_stores_a_value_below_it():
     cfg = compose(["team.size=1", "learner.q_floor=1e-200"])
     m = Match(1)
     lrn = CMACModel(cfg.learner, m, 0, np.random.default_rng(0), 10)
-    assert lrn.lp[CK.LP_QFLOOR] == 1e-200
+    assert lrn.lp[WM.LP_QFLOOR] == 1e-200
     rng = np.random.default_rng(4)
     for _ in range(2):
         lrn.train_game(m, Opponent(1.0), m.uniforms(rng))
@@ -180,8 +182,8 @@ def learner(team_size=1, **over):
 
 
 def test_team_size_selects_non_pessimistic():
-    assert learner(1)[0].lp[CK.LP_NONPESS] == 0.0
-    assert learner(3)[0].lp[CK.LP_NONPESS] == 1.0
+    assert learner(1)[0].lp[WM.LP_NONPESS] == 0.0
+    assert learner(3)[0].lp[WM.LP_NONPESS] == 1.0
 
 
 class Scripted(CMACModel):
@@ -258,7 +260,7 @@ def test_learns_to_stop_conceding_against_random_opponent():
 # ---- readings the paper leaves open (issue 9) --------------------------------------------------
 def test_ties_first_reading():
     qv = np.array([1.0, 5.0, 5.0, 0.0])
-    assert {CK.max_random_rule(qv, 0.0, u, 1.0, True) for u in np.linspace(0, 0.99, 20)} == {1}
+    assert {CA.max_random_rule(qv, 0.0, u, 1.0, True) for u in np.linspace(0, 0.99, 20)} == {1}
 
 
 def test_combine_tried_reading():
@@ -268,9 +270,9 @@ def test_combine_tried_reading():
     Q[1, 2, 0], n_ia[1, 2, 0] = -3.0, 1
     Q[1, 2, 1], n_ia[1, 2, 1] = 2.0, 1
     out = np.zeros(4)
-    CK.q_values_tried(Q, n_ia, np.array([1, 2]), out)
+    CA.q_values_tried(Q, n_ia, np.array([1, 2]), out)
     np.testing.assert_allclose(out, [-2.0, 2.0, 0.0, 0.0])
-    CK.q_values(Q, np.array([1, 2]), out)
+    CA.q_values(Q, np.array([1, 2]), out)
     np.testing.assert_allclose(out, [-2.0, 1.0, 0.0, 0.0])  # the paper's mean over all filters
 
 
@@ -279,8 +281,8 @@ def test_v_untried_exclude_reading():
     loss never propagates; counting only tried actions it does."""
     for exclude, q1 in ((0, 0.0), (1, -GAMMA)):
         m = make_model(3)
-        m["lp"] = np.concatenate([m["lp"], np.zeros(CK.N_LP - m["lp"].shape[0])])
-        m["lp"][CK.LP_V_UNTRIED] = exclude
+        m["lp"] = np.concatenate([m["lp"], np.zeros(WM.N_LP - m["lp"].shape[0])])
+        m["lp"][WM.LP_V_UNTRIED] = exclude
         add(m, 0, 0, 1, 0.0)
         add(m, 1, 0, 2, 0.0)
         add(m, 2, 0, 3, -1.0)
@@ -297,7 +299,7 @@ def test_goal_and_last_step_readings(goal, last_step):
     score = lrn.train_game(m, Opponent(0.0), m.uniforms(np.random.default_rng(2)))
     z, term = lrn.filters.z, lrn.Q.shape[1] - 1
     used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[..., None]
-    to_terminal = lrn.lst[..., CK.L_COUNT][used & (lrn.succ == term)].sum() / z
+    to_terminal = lrn.lst[..., WM.L_COUNT][used & (lrn.succ == term)].sum() / z
     goals = sum(score)
     assert goals > 0
     stored = 300 - (1 if last_step == "drop" else 0)

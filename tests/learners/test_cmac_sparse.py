@@ -12,7 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from learners import _cmac as CK
+from learners import _sweep as SW
+from learners import _world_model as WM
 from learners.filters import make_filters
 from orchestration.config import compose
 from soccer import Match, Opponent
@@ -44,15 +45,15 @@ class Dense:
         n = self.n_ia[k, i, a]
         if n == 0.0:
             return
-        gamma, z_alpha = self.lp[CK.LP_GAMMA], self.lp[CK.LP_Z]
+        gamma, z_alpha = self.lp[WM.LP_GAMMA], self.lp[WM.LP_Z]
         js = self.succ[k][i][a]
         cnt = [self.n_iaj[k, i, a, j] for j in js]
         rew = [self.r_iaj[k, i, a, j] for j in js]
-        if self.lp[CK.LP_NONPESS] == 0.0:
+        if self.lp[WM.LP_NONPESS] == 0.0:
             q = 0.0
             for j, c, r in zip(js, cnt, rew):
                 q += (r + gamma * c * self.V[k, j]) / n
-            self.Q[k, i, a] = q if abs(q) >= self.lp[CK.LP_QFLOOR] else 0.0
+            self.Q[k, i, a] = q if abs(q) >= self.lp[WM.LP_QFLOOR] else 0.0
             return
         vals = [r / c + gamma * self.V[k, j] for j, c, r in zip(js, cnt, rew)]
         worst = min(range(len(js)), key=lambda m: (vals[m], m))  # the first on ties
@@ -64,7 +65,7 @@ class Dense:
         for m in range(len(js)):
             if m != worst:
                 q += (cnt[m] / n - d_p * cnt[m] / rest) * vals[m]
-        self.Q[k, i, a] = q if abs(q) >= self.lp[CK.LP_QFLOOR] else 0.0
+        self.Q[k, i, a] = q if abs(q) >= self.lp[WM.LP_QFLOOR] else 0.0
 
     def refresh(self, k, i):
         self.V[k, i] = self.Q[k, i].max()
@@ -78,10 +79,10 @@ class Dense:
                 self.q_update(k, cells[k], b)
             self.refresh(k, cells[k])
             self.Delta[k, cells[k]] = np.inf
-            CK.heap_push(self.heap, self.hpos, self.hpri, self.hsize, k * C + cells[k], np.inf)
-        n, u_max, eps = 0, int(self.lp[CK.LP_UMAX]), self.lp[CK.LP_EPS]
+            SW.heap_push(self.heap, self.hpos, self.hpri, self.hsize, k * C + cells[k], np.inf)
+        n, u_max, eps = 0, int(self.lp[WM.LP_UMAX]), self.lp[WM.LP_EPS]
         while n < u_max and self.hsize[0] > 0:
-            item = CK.heap_pop(self.heap, self.hpos, self.hpri, self.hsize)
+            item = SW.heap_pop(self.heap, self.hpos, self.hpri, self.hsize)
             k, c = divmod(int(item), C)
             self.Delta[k, c] = 0.0
             for i in list(self.pred[k][c]):
@@ -91,11 +92,11 @@ class Dense:
                 self.refresh(k, i)
                 self.Delta[k, i] += self.V[k, i] - v_old
                 if abs(self.Delta[k, i]) > eps:
-                    CK.heap_push(self.heap, self.hpos, self.hpri, self.hsize, k * C + i, abs(self.Delta[k, i]))
+                    SW.heap_push(self.heap, self.hpos, self.hpri, self.hsize, k * C + i, abs(self.Delta[k, i]))
                 n += 1
                 if n >= u_max:
                     break
-        CK.heap_clear(self.heap, self.hpos, self.hsize)
+        SW.heap_clear(self.heap, self.hpos, self.hsize)
         return n
 
 
@@ -122,27 +123,27 @@ def recorded_stream(filters, steps, seed):
 def test_sparse_model_equals_the_dense_one_on_a_recorded_stream(reading, nonpess):
     filters = make_filters(1, 20, compose([f"reading={reading}"]).learner.filters)
     z, C = filters.z, filters.max_cells + 1
-    lp = np.zeros(CK.N_LP)
-    lp[CK.LP_GAMMA], lp[CK.LP_EPS], lp[CK.LP_UMAX], lp[CK.LP_NONPESS], lp[CK.LP_Z] = 0.98, 0.01, 300, nonpess, 1.96
-    sparse = CK.new_model(z, C, lp, S=2, P=2)
+    lp = np.zeros(WM.N_LP)
+    lp[WM.LP_GAMMA], lp[WM.LP_EPS], lp[WM.LP_UMAX], lp[WM.LP_NONPESS], lp[WM.LP_Z] = 0.98, 0.01, 300, nonpess, 1.96
+    sparse = WM.new_model(z, C, lp, S=2, P=2)
     dense = Dense(z, C, lp)
     stream = recorded_stream(filters, 1500, seed=5)
     assert sum(g for *_, g in stream) >= 2  # goals: terminal transitions are in the stream
     grew = 0
     for cells, a, r, nxt, goal in stream:
-        if not CK.fits(sparse, 1):
-            sparse = CK.grown(sparse, 1)
+        if not WM.fits(sparse, 1):
+            sparse = WM.grown(sparse, 1)
             grew += 1
-        assert CK.learn_transition(cells, a, r, nxt, goal, sparse) == dense.learn(cells, a, r, nxt, goal)
+        assert SW.learn_transition(cells, a, r, nxt, goal, sparse) == dense.learn(cells, a, r, nxt, goal)
     assert grew >= 3 and sparse.succ.shape[-1] >= 4
     for name in ("Q", "V", "Delta", "n_ia"):
         np.testing.assert_array_equal(getattr(sparse, name), getattr(dense, name), err_msg=name)
     for k in range(z):
         for j in range(C):
-            assert CK.predecessors(sparse, k, j) == dense.pred[k][j]
+            assert WM.predecessors(sparse, k, j) == dense.pred[k][j]
         for i in range(C):
             for a in range(4):
-                js, counts, rewards = CK.successors(sparse, k, i, a)
+                js, counts, rewards = WM.successors(sparse, k, i, a)
                 assert list(js) == dense.succ[k][i][a]
                 np.testing.assert_array_equal(counts, dense.n_iaj[k, i, a, js])
                 np.testing.assert_array_equal(rewards, dense.r_iaj[k, i, a, js])
@@ -158,7 +159,7 @@ def test_a_game_that_outgrows_the_model_resumes_where_it_stopped():
     for S in (1, 64):
         m = Match(3, {"t_end": 600})
         lrn = CMACModel(cfg.learner, m, 0, np.random.default_rng(0), 10)
-        lrn.model = CK.new_model(lrn.filters.z, lrn.filters.max_cells + 1, lrn.lp, S=S, P=S)
+        lrn.model = WM.new_model(lrn.filters.z, lrn.filters.max_cells + 1, lrn.lp, S=S, P=S)
         rng = np.random.default_rng(1)
         scores = [lrn.train_game(m, Opponent(0.5), m.uniforms(rng)) for _ in range(2)]
         results.append((scores, lrn.Q.copy(), lrn.updates, lrn.succ.shape[-1]))

@@ -1,4 +1,4 @@
-"""The CMAC model's derived values (learners._cmac: the mean rewards and probabilities in ``lst``,
+"""The CMAC model's derived values (learners._world_model: the mean rewards and probabilities in ``lst``,
 the Wilson memo ``wil``) hold only values computed from the counts: after real training games the
 incrementally kept ones equal the ones rebuilt from the counts, and one more transition learned on
 them gives bit for bit what the reference kernels (which rebuild them first) give."""
@@ -6,7 +6,8 @@ them gives bit for bit what the reference kernels (which rebuild them first) giv
 import numpy as np
 import pytest
 
-from learners import _cmac as CK
+from learners import _sweep as SW
+from learners import _world_model as WM
 from learners.cmac_model import CMACModel
 from orchestration.config import compose
 from soccer import Match, Opponent
@@ -28,16 +29,16 @@ def trained(team_size, games=2):
 def test_kept_caches_equal_rebuilt_ones(team_size):
     lrn = trained(team_size)
     lst, wil = lrn.lst.copy(), lrn.wil.copy()
-    CK.build_caches(lrn.model._replace(lst=lst, wil=wil))
+    WM.build_caches(lrn.model._replace(lst=lst, wil=wil))
     used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[..., None]  # list slots in use
     assert used.sum() > 1000
     np.testing.assert_array_equal(lrn.lst[used], lst[used])
     # every memoised Wilson bound is the bound of its key
-    hit = lrn.wil[..., CK.W_N] > 0
+    hit = lrn.wil[..., WM.W_N] > 0
     assert hit.any() == (team_size == 3)  # only the non-pessimistic 3-player model uses it
-    n, c = lrn.wil[hit][:, CK.W_N], lrn.wil[hit][:, CK.W_COUNT]
-    ref = [CK.wilson_lower.py_func(ci / ni, ni, 1.96) for ni, ci in zip(n, c)]
-    np.testing.assert_array_equal(lrn.wil[hit][:, CK.W_BOUND], ref)
+    n, c = lrn.wil[hit][:, WM.W_N], lrn.wil[hit][:, WM.W_COUNT]
+    ref = [SW.wilson_lower.py_func(ci / ni, ni, 1.96) for ni, ci in zip(n, c)]
+    np.testing.assert_array_equal(lrn.wil[hit][:, WM.W_BOUND], ref)
 
 
 @pytest.mark.parametrize("team_size", [1, 3])
@@ -46,18 +47,18 @@ def test_learning_on_caches_equals_reference_kernels(team_size):
     ref = {k: getattr(lrn, k).copy() for k in MODEL}
     z, C = lrn.V.shape
     # the reference: a copy of the counts and values, with its own queue (derived values rebuilt)
-    ref_model = CK.new_model(z, C, lrn.lp, S=lrn.succ.shape[-1], P=lrn.pred.shape[-1])._replace(**ref)
+    ref_model = WM.new_model(z, C, lrn.lp, S=lrn.succ.shape[-1], P=lrn.pred.shape[-1])._replace(**ref)
     rng = np.random.default_rng(11)
     total = 0
     for _ in range(20):  # transitions between cells the model knows, some terminal
-        assert CK.fits(lrn.model, 1)
+        assert WM.fits(lrn.model, 1)
         cells = lrn.succ[:, :, 0, 0][np.arange(z), rng.integers(0, 3, z)]
         cells_next = rng.integers(0, C - 1, z)
         a, r, terminal = int(rng.integers(0, 4)), float(rng.choice([0.0, 1.0, -1.0])), bool(rng.random() < 0.2)
-        n_fast = CK.learn_transition(cells, a, r, cells_next, terminal, lrn.model)
+        n_fast = SW.learn_transition(cells, a, r, cells_next, terminal, lrn.model)
         for k in range(z):
-            CK.model_add(ref_model, k, cells[k], a, C - 1 if terminal else cells_next[k], r)
-        n_ref = CK.prioritized_sweep(cells, ref_model)
+            WM.model_add(ref_model, k, cells[k], a, C - 1 if terminal else cells_next[k], r)
+        n_ref = SW.prioritized_sweep(cells, ref_model)
         assert n_fast == n_ref
         total += n_fast
         for k in MODEL:

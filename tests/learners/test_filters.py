@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from learners import _cmac as CK
+from learners import _cmac_action as CA
 from learners import filters as F
 from learners.filters import component_kinds, make_filters
 from orchestration.config import compose
@@ -160,17 +160,17 @@ def test_q_values_average_over_filters():
     Q[0, 1] = [1.0, 2.0, 3.0, 4.0]
     Q[1, 2] = [3.0, 2.0, 1.0, 0.0]
     out = np.zeros(4)
-    CK.q_values(Q, np.array([1, 2]), out)
+    CA.q_values(Q, np.array([1, 2]), out)
     np.testing.assert_allclose(out, [2.0, 2.0, 2.0, 2.0])
 
 
 def test_max_random_ties_uniform_and_exploration():
     qv = np.array([1.0, 5.0, 5.0, 0.0])
-    picks = [CK.max_random(qv, 0.0, u, 1.0) for u in np.linspace(0, 0.999, 100)]
+    picks = [CA.max_random(qv, 0.0, u, 1.0) for u in np.linspace(0, 0.999, 100)]
     assert set(picks) == {1, 2} and abs(picks.count(1) - 50) <= 1
-    assert CK.max_random(qv, 0.95, 0.0, 0.9) == 0  # coin >= P_max: random action floor(u * 4)
-    assert CK.max_random(qv, 0.95, 0.99, 0.9) == 3
-    assert CK.max_random(np.array([0.0, 0.0, 1.0, 0.0]), 0.3, 0.7, 1.0) == 2
+    assert CA.max_random(qv, 0.95, 0.0, 0.9) == 0  # coin >= P_max: random action floor(u * 4)
+    assert CA.max_random(qv, 0.95, 0.99, 0.9) == 3
+    assert CA.max_random(np.array([0.0, 0.0, 1.0, 0.0]), 0.3, 0.7, 1.0) == 2
 
 
 @pytest.mark.parametrize("team_size,z", [(1, 20), (3, 28)])
@@ -209,7 +209,7 @@ def test_q_values_is_the_filter_mean_bit_for_bit():
     Q = rng.normal(size=(48, 11, 4)) * 10.0 ** rng.integers(-8, 3, (48, 11, 4))
     cells = rng.integers(0, 11, 48)
     got = np.zeros(4)
-    CK.q_values(Q, cells, got)
+    CA.q_values(Q, cells, got)
     want = np.zeros(4)
     for k in range(48):
         want += Q[k, cells[k]]

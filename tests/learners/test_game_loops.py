@@ -14,7 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from learners import _cmac as CK
+from learners import _cmac_action as CA
+from learners import _sweep as SW
+from learners import _world_model as WM
 from learners import _pipe as PK
 from learners import pipe as P
 from learners.cmac_model import CMACModel
@@ -58,8 +60,8 @@ def python_game(m, side, opponent, U, choose):
 def cmac_rule(lrn, p_max, ties_first=False):
     def choose(x, u):
         qv = np.zeros(SK.N_ACTIONS)
-        CK.q_values(lrn.Q, lrn.filters.cells(x), qv)
-        return CK.max_random_rule(qv, u[SK.U_COIN], u[SK.U_PICK], p_max, ties_first)
+        CA.q_values(lrn.Q, lrn.filters.cells(x), qv)
+        return CA.max_random_rule(qv, u[SK.U_COIN], u[SK.U_PICK], p_max, ties_first)
     return choose
 
 
@@ -87,7 +89,7 @@ def test_compiled_test_game_is_the_shared_step_plus_the_action_rule(name, side, 
         # random Q-values (in place): every filter's cell now matters for the greedy action
         lrn.Q[...] = rng.normal(size=lrn.Q.shape)
     if name == "cmac_model":
-        choose = cmac_rule(lrn, float(lrn.lp[CK.LP_PMAX]))
+        choose = cmac_rule(lrn, float(lrn.lp[WM.LP_PMAX]))
     elif name == "cmac_q":
         choose = cmac_rule(lrn, lrn.test_p_max())
     else:
@@ -139,12 +141,12 @@ def test_cmac_model_compiled_equals_nojit(tmp_path):
     jit, nojit = tmp_path / "jit.json", tmp_path / "nojit.json"
     cmac_model_games(str(jit))
     env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONPATH=str(ROOT))
-    code = ("from learners import _cmac as K; assert not hasattr(K.sweep, 'py_func'); "
+    code = ("from learners import _sweep as K; assert not hasattr(K.sweep, 'py_func'); "
             f"from tests.learners.test_game_loops import cmac_model_games; cmac_model_games({str(nojit)!r})")
     proc = subprocess.run([sys.executable, "-c", code], env=env, cwd=ROOT, capture_output=True, text=True,
                           timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert hasattr(CK.sweep, "py_func")  # this process runs the compiled kernels
+    assert hasattr(SW.sweep, "py_func")  # this process runs the compiled kernels
     a, b = json.loads(jit.read_text()), json.loads(nojit.read_text())
     for key in a:
         assert a[key]["scores"] == b[key]["scores"], key

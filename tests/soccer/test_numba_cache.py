@@ -61,7 +61,8 @@ def _imported_files(path: Path, root: Path = NC.ROOT) -> set[str]:
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:  # relative: from the module's own package upwards
-                pkg = path.parent.relative_to(root).parts[:len(path.parent.relative_to(root).parts) - node.level + 1]
+                pkg = path.parent.relative_to(root).parts
+                pkg = pkg[:len(pkg) - node.level + 1]
                 base = ".".join([*pkg, base] if base else pkg)
             subs = [file_of(f"{base}.{a.name}") for a in node.names]
             found = [s for s in subs if s is not None] if all(subs) else [*filter(None, subs), file_of(base)]

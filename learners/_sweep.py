@@ -1,0 +1,276 @@
+"""The CMAC model's Q-update and prioritized sweep (paper appendices "Our Prioritized Sweeping"
+and "Non-Pessimistic Value Functions"; section 3, "Prioritized sweeping (PS)").
+
+Q-update(k, c, a): Q_k(c, a) := sum_j P_k(j | c, a) (R_k(c, a, j) + gamma V_k(j)) on the world
+model of filter k (:mod:`learners._world_model`), or, with non-pessimistic value functions, with
+the worst transition's probability lowered to its Wilson score lower bound (z_alpha) and the
+others renormalized (:func:`q_update`). "Our Prioritized Sweeping" (:func:`sweep`): update every
+action of the active cells, queue them at priority infinity, then pop the cell of largest
+|Delta_k(c)| and update its predecessors, queueing those whose accumulated value change exceeds
+epsilon, until U_max predecessor updates are made or the queue is empty; then empty the queue,
+keeping the Delta values. After each player action every filter's model is updated and a sweep
+runs from that player's cells (:func:`learn_transition`).
+
+Speed (none of it changes a result bit, but the opt-in Q floor): the kernels run without numba's
+reference counting (``soccer._kernels.NO_NRT``), the sweep reads each successor's count, reward
+sum, mean reward and probability contiguously in list order (the world model's ``lst``), and the
+Wilson bound of the non-pessimistic update is memoised per (filter, cell, action) (``wil``).
+With ``learner.q_floor`` (:data:`~learners._world_model.LP_QFLOOR`, off by default) Q-values
+below it are stored as 0, which keeps long runs' sweeps out of the (slow) subnormal floats.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from learners._world_model import (L_COUNT, L_MEAN_R, L_PROB, L_REWARD, LP_EPS, LP_GAMMA, LP_NONPESS, LP_QFLOOR,
+                                   LP_UMAX, LP_V_UNTRIED, LP_Z, W_BOUND, W_COUNT, W_N, build_caches, model_add)
+from soccer import _kernels as SK
+
+# ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
+# arithmetic's). Why a floor helps: the value of a cell that only rarely taken transitions connect
+# to a reward decays geometrically with every sweep that recomputes it, down through the
+# subnormal floats (below 2.2e-308), whose arithmetic takes a microcode assist per operation. In a
+# 3-player run of 24 training games without restarts, games 19-23 took 2.6-5.6 s of CPU with a few
+# hundred subnormal Q-values (108-210 ns per Q-update) and 0.8 s with q_floor=1e-200 (31 ns), the
+# same games and the same number of updates. At 1e-200 no product of a probability
+# (>= 1 / count) and a stored value reaches the subnormal range either. A floor changes the
+# configuration, so trials with one have their own trial keys.
+SUGGESTED_Q_FLOOR = 1e-200
+
+
+@njit(**SK.INLINE)
+def wilson_lower(p, n, z):
+    """Wilson score lower bound (float) of a proportion p observed in n trials, z = z_alpha: the
+    worst transition's probability of the appendix "Non-Pessimistic Value Functions", step 5."""
+    z2 = z * z
+    return (p + z2 / (2.0 * n) - z * math.sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n))) / (1.0 + z2 / n)
+
+
+@njit(**SK.INLINE)
+def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
+    """``q_update`` from the model's derived row values (the same arithmetic, operation for
+    operation; ``model.vbuf`` is scratch for the successors' values; a result below ``q_floor``
+    in magnitude is stored as 0)."""
+    Q, V, n_ia, lst, succ, succ_n, wil, vbuf = (model.Q, model.V, model.n_ia, model.lst, model.succ,
+                                                model.succ_n, model.wil, model.vbuf)
+    n = n_ia[k, i, a]
+    if n == 0.0:
+        return
+    m_n = succ_n[k, i, a]
+    if not nonpess or m_n == 0:
+        q = 0.0
+        for m in range(m_n):
+            j = succ[k, i, a, m]
+            q += (lst[k, i, a, m, L_REWARD] + gamma * lst[k, i, a, m, L_COUNT] * V[k, j]) / n
+        Q[k, i, a] = q if abs(q) >= q_floor else 0.0
+        return
+    # worst existing transition m*: argmin_j R(i, a, j) + gamma V(j) (the first on ties)
+    worst = 0
+    worst_v = lst[k, i, a, 0, L_MEAN_R] + gamma * V[k, succ[k, i, a, 0]]
+    vbuf[0] = worst_v
+    for m in range(1, m_n):
+        v = lst[k, i, a, m, L_MEAN_R] + gamma * V[k, succ[k, i, a, m]]
+        vbuf[m] = v
+        if v < worst_v:
+            worst = m
+            worst_v = v
+    c_w = lst[k, i, a, worst, L_COUNT]
+    p_hat = lst[k, i, a, worst, L_PROB]
+    if wil[k, i, a, W_N] == n and wil[k, i, a, W_COUNT] == c_w:
+        p_low = wil[k, i, a, W_BOUND]
+    else:
+        p_low = wilson_lower(p_hat, n, z_alpha)
+        wil[k, i, a, W_N] = n
+        wil[k, i, a, W_COUNT] = c_w
+        wil[k, i, a, W_BOUND] = p_low
+    q = p_low * worst_v
+    if m_n > 1:
+        d_p = p_low - p_hat
+        rest = n - c_w
+        for m in range(m_n):
+            if m == worst:
+                continue
+            p = lst[k, i, a, m, L_PROB] - d_p * lst[k, i, a, m, L_COUNT] / rest
+            q += p * vbuf[m]
+    Q[k, i, a] = q if abs(q) >= q_floor else 0.0
+
+
+@njit(**SK.NO_NRT)
+def q_update(model, k, i, a):
+    """Q_k(i, a) := sum_j P_k(j | i, a) (R_k(i, a, j) + gamma V_k(j)), with the
+    non-pessimistic probabilities of the appendix when ``lp[LP_NONPESS]``. Unvisited (i, a)
+    keep Q.
+
+    The reference entry point on the model's counts alone (it rebuilds the derived row values
+    first); the sweep runs ``_q_update`` on the values the model keeps."""
+    build_caches(model)
+    lp = model.lp
+    _q_update(model, k, i, a, lp[LP_GAMMA], lp[LP_NONPESS] != 0.0, lp[LP_Z], lp[LP_QFLOOR])
+
+
+# ---- the priority queue: an indexed binary max-heap over items k * C + c --------------------
+@njit(**SK.INLINE)
+def _heap_swap(heap, hpos, a, b):
+    ia = heap[a]
+    ib = heap[b]
+    heap[a] = ib
+    heap[b] = ia
+    hpos[ib] = a
+    hpos[ia] = b
+
+
+@njit(**SK.INLINE)
+def _sift_down(heap, hpos, hpri, n, p):
+    """Move heap position p down until its children (among the first n) are not larger."""
+    while True:
+        l = 2 * p + 1
+        if l >= n:
+            break
+        best = l
+        r = l + 1
+        if r < n and hpri[heap[r]] > hpri[heap[l]]:
+            best = r
+        if hpri[heap[best]] <= hpri[heap[p]]:
+            break
+        _heap_swap(heap, hpos, p, best)
+        p = best
+
+
+@njit(**SK.INLINE)
+def heap_push(heap, hpos, hpri, hsize, item, pri):
+    """Insert ``item`` at priority ``pri``, or move it there if it is queued already (``heap``,
+    ``hpos`` int64 (n,), ``hpri`` float64 (n,), ``hsize`` int64 (1,): the model's queue)."""
+    p = hpos[item]
+    if p < 0:
+        p = hsize[0]
+        heap[p] = item
+        hpos[item] = p
+        hsize[0] += 1
+    hpri[item] = pri
+    # sift up
+    while p > 0:
+        parent = (p - 1) // 2
+        if hpri[heap[parent]] >= hpri[heap[p]]:
+            break
+        _heap_swap(heap, hpos, p, parent)
+        p = parent
+    # sift down (the priority may have fallen)
+    _sift_down(heap, hpos, hpri, hsize[0], p)
+
+
+@njit(**SK.INLINE)
+def heap_pop(heap, hpos, hpri, hsize):
+    """Remove and return the item of highest priority (the heap must not be empty)."""
+    top = heap[0]
+    n = hsize[0] - 1
+    hsize[0] = n
+    hpos[top] = -1
+    if n > 0:
+        last = heap[n]
+        heap[0] = last
+        hpos[last] = 0
+        _sift_down(heap, hpos, hpri, n, 0)
+    return top
+
+
+@njit(**SK.INLINE)
+def heap_clear(heap, hpos, hsize):
+    """Empty the queue (every queued item's ``hpos`` back to -1)."""
+    for m in range(hsize[0]):
+        hpos[heap[m]] = -1
+    hsize[0] = 0
+
+
+# ---- the sweep --------------------------------------------------------------------------
+@njit(**SK.INLINE)
+def _refresh_v(Q, V, n_ia, k, i, tried_only):
+    """V_k(i) := max_a Q_k(i, a); with ``tried_only`` over the tried actions (0 if none)."""
+    if not tried_only:
+        v = Q[k, i, 0]
+        for a in range(1, Q.shape[2]):
+            if Q[k, i, a] > v:
+                v = Q[k, i, a]
+        V[k, i] = v
+        return
+    found = False
+    v = 0.0
+    for a in range(Q.shape[2]):
+        if n_ia[k, i, a] > 0.0 and (not found or Q[k, i, a] > v):
+            v = Q[k, i, a]
+            found = True
+    V[k, i] = v
+
+
+@njit(**SK.NO_NRT)
+def sweep(cells, model):
+    """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` int64 (z,),
+    on the derived row values ``model.lst`` and the Wilson memo ``model.wil`` the model keeps.
+
+    Returns the number of predecessor updates made (at most U_max)."""
+    Q, V, Delta, n_ia, lp = model.Q, model.V, model.Delta, model.n_ia, model.lp
+    pred, pred_n = model.pred, model.pred_n
+    heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
+    z = cells.shape[0]
+    C = Q.shape[1]
+    A = Q.shape[2]
+    gamma = lp[LP_GAMMA]
+    eps = lp[LP_EPS]
+    u_max = int(lp[LP_UMAX])
+    nonpess = lp[LP_NONPESS] != 0.0
+    z_alpha = lp[LP_Z]
+    tried_only = lp[LP_V_UNTRIED] != 0.0
+    q_floor = lp[LP_QFLOOR]
+    for k in range(z):
+        c = cells[k]
+        for a in range(A):
+            _q_update(model, k, c, a, gamma, nonpess, z_alpha, q_floor)
+        _refresh_v(Q, V, n_ia, k, c, tried_only)
+        Delta[k, c] = np.inf
+        heap_push(heap, hpos, hpri, hsize, k * C + c, np.inf)
+    n = 0
+    while n < u_max and hsize[0] > 0:
+        item = heap_pop(heap, hpos, hpri, hsize)
+        k = item // C
+        c = item - k * C
+        Delta[k, c] = 0.0
+        for m in range(pred_n[k, c]):  # the predecessors of (k, c), in the order they became ones
+            i = pred[k, c, m]
+            v_old = V[k, i]
+            for a in range(A):
+                _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
+            _refresh_v(Q, V, n_ia, k, i, tried_only)
+            Delta[k, i] += V[k, i] - v_old
+            if abs(Delta[k, i]) > eps:
+                heap_push(heap, hpos, hpri, hsize, k * C + i, abs(Delta[k, i]))
+            n += 1
+            if n >= u_max:
+                break
+    heap_clear(heap, hpos, hsize)
+    return n
+
+
+@njit(**SK.NO_NRT)
+def prioritized_sweep(cells, model):
+    """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` int64 (z,).
+
+    The reference entry point on the model's counts alone: it rebuilds the derived row values,
+    then runs ``sweep`` (which the game loop calls on the values the model keeps). Returns the
+    number of predecessor updates made (at most U_max)."""
+    build_caches(model)
+    return sweep(cells, model)
+
+
+@njit(**SK.NO_NRT)
+def learn_transition(cells_t, a, r, cells_next, terminal, model):
+    """Update every filter's model with one player's transition (cells int64 (z,) before and
+    after, action a, reward r), then sweep from ``cells_t``. Returns the sweep's updates.
+
+    ``terminal``: a goal ended the transition; every filter moves to its terminal cell."""
+    z = cells_t.shape[0]
+    term = model.Q.shape[1] - 1
+    for k in range(z):
+        j = term if terminal else cells_next[k]
+        model_add(model, k, cells_t[k], a, j, r)
+    return sweep(cells_t, model)

@@ -1,0 +1,212 @@
+"""The CMAC model's sparse world models (paper section 3, "Learning with WMs").
+
+One independent model per filter k: the transitions between its active cells counted per action,
+C_i^k(a) and C_ij^k(a), and their summed rewards, from which the sweep
+(:mod:`learners._sweep`) estimates P_k(c_j | c_i, a) and R_k(c_i, a, c_j). Arrays (allocated by
+:func:`new_model`, the lists grown on demand by :func:`grown`; ``C`` = max cells + 1, the last
+cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0; ``A`` actions):
+
+* ``Q`` (z, C, A), ``V`` (z, C), ``Delta`` (z, C) float64; ``n_ia`` (z, C, A) = C_i^k(a);
+* successor rows ``succ`` (z, C, A, S) / ``succ_n`` (z, C, A) int64, in first-seen order, and
+  beside them ``lst`` (z, C, A, S, N_L) float64: each successor's count C_ij^k(a), reward sum,
+  mean reward and probability (``L_*``; S <= C grows with the longest row: sparse in the number
+  of cells);
+* predecessor rows ``pred`` (z, C, P) / ``pred_n`` (z, C) int64 (P <= C, grown likewise), the
+  appendix's Preds_k(j); ``fill`` int64 (N_FILL,): the longest predecessor and successor rows so
+  far;
+* the Wilson memo ``wil`` (z, C, A, N_W) float64 of the non-pessimistic update (``W_*``);
+* the priority queue of the sweep: an indexed binary max-heap over (k, c) pairs, ``heap`` /
+  ``hpos`` int64 (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,).
+
+All of them, the parameters ``lp`` float64 (N_LP,) (``LP_*``) and the sweep's scratch ``vbuf``
+float64 (S,) are held in one :data:`Model`, the structure the kernels take.
+
+Sparse in the number of cells: a (filter, cell, action) row lists its successors in the order
+they were first seen, at most S of them, and a cell lists its predecessors likewise, at most P
+of them, so memory grows with what was seen, not with cells x cells. Lists and their order are
+those of a dense model, so every sum runs in the same order: results are bit for bit the dense
+model's (tests/learners/test_cmac_sparse.py). The game loop stops before a step that might not
+fit (:func:`fits`: a step adds at most one entry per learning player to any list) and the
+wrapper grows the arrays (:func:`grown`), then resumes at the same step.
+"""
+
+from collections import namedtuple
+
+import numpy as np
+from numba import njit
+
+from soccer import _kernels as SK
+
+#: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), and
+#: ``vbuf`` float64 (S,), the sweep's scratch.
+Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "pred", "pred_n", "fill",
+                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf"))
+
+# the learner parameter vector ``lp`` (float64) of the CMAC model
+LP_GAMMA = 0  # gamma, the discount factor
+LP_EPS = 1  # epsilon, the sweep's cutoff
+LP_UMAX = 2  # U_max, the updates per sweep
+LP_NONPESS = 3  # 1: non-pessimistic value functions
+LP_Z = 4  # z_alpha of the non-pessimistic update
+LP_PMAX = 5  # P_max of the Max-random rule
+# readings the paper leaves open (the defaults, all 0, are the project's reading)
+LP_TIES = 6  # 0: ties broken uniformly at random; 1: the first maximal action
+LP_COMBINE = 7  # 0: Q(x, a) = mean over all filters; 1: mean over the filters that tried (f_k, a)
+LP_V_UNTRIED = 8  # 0: V_k(c) = max over all actions (untried: Q = 0); 1: over tried actions only
+LP_GOAL = 9  # 0: a goal is terminal; 1: bootstrapped from the kick-off state
+LP_LAST = 10  # the game's last transition: 0 stored like any other; 1 terminal; 2 not stored
+LP_QFLOOR = 11  # a Q-value below this in magnitude is stored as 0 (0: none, the exact arithmetic)
+N_LP = 12
+
+F_PRED = 0  # fill[F_PRED]: the longest predecessor list
+F_ROW = 1  # fill[F_ROW]: the longest successor row
+N_FILL = 2
+
+# ``lst`` float64 (z, C, A, S, N_L) holds, for the m-th successor j = succ[k, i, a, m] in list
+# order (contiguous): C_ij(a), R_ij(a) (the model's counts and reward sums), and two values the
+# sweep reads instead of recomputing them: R_ij(a) / C_ij(a) and C_ij(a) / C_i(a), exactly as the
+# Q-update would compute them. ``wil`` float64 (z, C, A, N_W): the last Wilson bound computed for
+# (k, i, a), keyed on its inputs: (n, count of the worst transition, bound). The bound is a pure
+# function of the key, so a hit is exact and the memo never needs invalidating.
+L_COUNT = 0
+L_REWARD = 1
+L_MEAN_R = 2
+L_PROB = 3
+N_L = 4
+W_N = 0
+W_COUNT = 1
+W_BOUND = 2
+N_W = 3
+
+
+def new_model(z, C, lp, S=8, P=8):
+    """A zero world model of z filters with C cells each (the last one terminal), successor
+    rows of S entries, predecessor lists of P entries and the parameters
+    ``lp`` float64 (N_LP,): a :data:`Model` with Q = V = 0, no counts, an empty queue (``hpos``
+    = -1). (Python: the wrapper allocates it, then grows it with :func:`grown`.)"""
+    A = SK.N_ACTIONS
+    return Model(Q=np.zeros((z, C, A)), V=np.zeros((z, C)), Delta=np.zeros((z, C)), n_ia=np.zeros((z, C, A)),
+                 succ=np.zeros((z, C, A, S), np.int64), succ_n=np.zeros((z, C, A), np.int64),
+                 lst=np.zeros((z, C, A, S, N_L)), wil=np.zeros((z, C, A, N_W)),
+                 pred=np.zeros((z, C, P), np.int64), pred_n=np.zeros((z, C), np.int64),
+                 fill=np.zeros(N_FILL, np.int64),
+                 heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
+                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros(S))
+
+
+@njit(**SK.INLINE)
+def fits(model, players):
+    """Whether one more step of ``players`` learning players' transitions fits the model's rows:
+    every successor row and predecessor list gains at most ``players`` entries, and none holds
+    more than the C cells (rows of C entries are the dense model's and always fit)."""
+    S, P, C = model.succ.shape[3], model.pred.shape[2], model.Q.shape[1]
+    return (min(model.fill[F_ROW] + players, C) <= S) and (min(model.fill[F_PRED] + players, C) <= P)
+
+
+def grown(model, players):
+    """``model`` with its rows doubled until one more step of ``players`` fits (Python; the
+    copies keep every list and its order)."""
+    S, P = model.succ.shape[3], model.pred.shape[2]
+    C = model.Q.shape[1]  # no list is longer than the cells: C entries always fit (a dense row)
+    while model.fill[F_ROW] + players > S and S < C:
+        S = min(2 * S, C)
+    while model.fill[F_PRED] + players > P and P < C:
+        P = min(2 * P, C)
+    parts = model._asdict()
+    if S != model.succ.shape[3]:
+        old = model.succ.shape[3]
+        parts["succ"] = np.zeros(model.succ.shape[:3] + (S,), np.int64)
+        parts["succ"][..., :old] = model.succ
+        parts["lst"] = np.zeros(model.lst.shape[:3] + (S, N_L))
+        parts["lst"][..., :old, :] = model.lst
+        parts["vbuf"] = np.zeros(S)
+    if P != model.pred.shape[2]:
+        parts["pred"] = np.zeros(model.pred.shape[:2] + (P,), np.int64)
+        parts["pred"][..., :model.pred.shape[2]] = model.pred
+    return Model(**parts)
+
+
+def clear_model(model):
+    """Forget every count, value change and queued cell (a restart); Q and V are the caller's."""
+    for arr in (model.Delta, model.n_ia, model.succ_n, model.lst, model.wil, model.pred_n, model.fill, model.hsize):
+        arr.fill(0)
+    model.hpos.fill(-1)
+
+
+def successors(model, k, i, a):
+    """(cells int64, counts float64, reward sums float64) of the successors of (k, i, a), in
+    list order (Python; for tests and analysis)."""
+    m = int(model.succ_n[k, i, a])
+    return (model.succ[k, i, a, :m].copy(), model.lst[k, i, a, :m, L_COUNT].copy(),
+            model.lst[k, i, a, :m, L_REWARD].copy())
+
+
+def predecessors(model, k, j):
+    """The predecessor cells of (k, j), in the order they became predecessors (Python)."""
+    return [int(i) for i in model.pred[k, j, :model.pred_n[k, j]]]
+
+
+@njit(**SK.INLINE)
+def _add_pred(model, k, i, j):
+    """i becomes a predecessor of j in filter k unless it is one already (appended: the list
+    keeps the order in which cells became predecessors)."""
+    pred, pred_n = model.pred, model.pred_n
+    m_n = pred_n[k, j]
+    for m in range(m_n):
+        if pred[k, j, m] == i:
+            return
+    pred[k, j, m_n] = i
+    pred_n[k, j] = m_n + 1
+    if m_n + 1 > model.fill[F_PRED]:
+        model.fill[F_PRED] = m_n + 1
+
+
+@njit(**SK.INLINE)
+def model_add(model, k, i, a, j, r):
+    """Count one transition i --a--> j of filter k with reward r in ``model`` (a :data:`Model`)
+    and bring its derived row values up to date. Returns the position of j in the successor list
+    of (k, i, a). The row must have room (:func:`fits`)."""
+    succ, succ_n, lst = model.succ, model.succ_n, model.lst
+    m_n = succ_n[k, i, a]
+    pos = -1
+    for m in range(m_n):
+        if succ[k, i, a, m] == j:
+            pos = m
+            break
+    if pos < 0:
+        pos = m_n
+        succ[k, i, a, pos] = j
+        succ_n[k, i, a] = m_n + 1
+        if m_n + 1 > model.fill[F_ROW]:
+            model.fill[F_ROW] = m_n + 1
+        lst[k, i, a, pos, L_COUNT] = 0.0
+        lst[k, i, a, pos, L_REWARD] = 0.0
+        _add_pred(model, k, i, j)
+    lst[k, i, a, pos, L_COUNT] += 1.0
+    lst[k, i, a, pos, L_REWARD] += r
+    model.n_ia[k, i, a] += 1.0
+    _cache_row(model, k, i, a, pos)
+    return pos
+
+
+@njit(**SK.INLINE)
+def _cache_row(model, k, i, a, pos):
+    """The derived values of row (k, i, a) after the counts changed at list position ``pos``."""
+    lst = model.lst
+    lst[k, i, a, pos, L_MEAN_R] = lst[k, i, a, pos, L_REWARD] / lst[k, i, a, pos, L_COUNT]
+    n = model.n_ia[k, i, a]
+    for m in range(model.succ_n[k, i, a]):
+        lst[k, i, a, m, L_PROB] = lst[k, i, a, m, L_COUNT] / n
+
+
+@njit(**SK.NO_NRT)
+def build_caches(model):
+    """The derived values of every row rebuilt from the counts, the Wilson memo emptied (what
+    ``model_add`` maintains; the sweep's reference entry points start from it)."""
+    n_ia, succ_n, wil = model.n_ia, model.succ_n, model.wil
+    for k in range(n_ia.shape[0]):
+        for i in range(n_ia.shape[1]):
+            for a in range(n_ia.shape[2]):
+                wil[k, i, a, W_N] = 0.0  # no memo (n = 0 never reaches the bound)
+                for m in range(succ_n[k, i, a]):
+                    _cache_row(model, k, i, a, m)
