@@ -1,5 +1,5 @@
 """Compiled kernels of CMAC-Q(lambda) (paper section 4, "Learning with Q(lambda)" and "CMAC
-Q(lambda) set-up"; the appendix "Q(lambda)-learning"; SPEC section 2, ``learner=cmac_q``).
+Q(lambda) set-up"; the appendix "Q(lambda)-learning"; docs/reading.md §2.3, ``learner=cmac_q``).
 
 Every filter k keeps its own Q-function Q_k(c, a) over its cells (the appendix's
 filter/cell/action pairs, FCAPs) and learns it independently with online Peng-Williams
@@ -84,16 +84,9 @@ of every learning player's transition.
 Performance notes: the local update is a closure inside the kernel, V and the rate are
 forced-inline functions (``soccer._kernels.INLINE``): both are inlined, while a real call per
 cell of a function taking arrays would cost more than the update itself. Action selection sums
-the filters' Q-values in registers (:func:`learners._cmac_action.q_values`). Tried and dropped, since
-they measured no faster: a local update of the traced action only (replacing traces leave one
-non-zero trace per cell; the 4-wide row update is one vector operation, an index load is not
-cheaper), and summing the next step's Q-values inside the filter loop (a sum kept in an array
-goes through memory at every filter). What the learning step's time is spent on is mostly
-address arithmetic: with 9 arrays of up to 4 dimensions (the :data:`Tables`) the compiler keeps
-shapes and strides on the stack and reloads them at every filter. With only 10-11 cells per
-filter the plain form is not much slower than the lazy one (``python -m benchmarks --only
-learner.cmac_q`` reports the ratio); the lazy form is the one whose cost does not grow with the
-live traces, as the paper's appendix and SPEC ask.
+the filters' Q-values in registers (:func:`learners._cmac_action.q_values`). Where the learning
+step's time goes, and the variants that measured no faster: docs/speed.md. The lazy form is the
+default because its cost does not grow with the live traces, as the paper's appendix asks.
 """
 
 from collections import namedtuple

@@ -1,5 +1,5 @@
 """The CMAC model learner (paper section 3; appendices "Prioritized Sweeping" and
-"Non-Pessimistic Value Functions"; SPEC section 2, ``learner=cmac_model``).
+"Non-Pessimistic Value Functions"; docs/reading.md §2.2, ``learner=cmac_model``).
 
 An independent world model per filter (transition counts and reward sums between the
 filter's cells), Q-values by "Our Prioritized Sweeping" after every learning player's action,
@@ -27,7 +27,8 @@ from soccer.opponents import Scripted
 from soccer.sim import Match
 
 
-#: the readings of issue 9 (learner.* keys): allowed values, the first is the project's default
+#: the readings the paper leaves open (learner.* keys; docs/reading.md §2.5): allowed values, the
+#: first is the project's default
 READINGS = {
     "ties": ("random", "first"),
     "combine": ("mean", "tried"),
@@ -96,7 +97,7 @@ class CMACModel(Learner):
         self.lp[WM.LP_Z] = cfg.z_alpha
         self.lp[WM.LP_PMAX] = cfg.p_max
         self.lp[WM.LP_QFLOOR] = cfg.q_floor
-        # readings the paper leaves open (issue 9): each value's index in READINGS is its code
+        # readings the paper leaves open: each value's index in READINGS is its code
         for key, index in (("ties", WM.LP_TIES), ("combine", WM.LP_COMBINE), ("v_untried", WM.LP_V_UNTRIED),
                            ("goal", WM.LP_GOAL), ("last_step", WM.LP_LAST)):
             self.lp[index] = READINGS[key].index(getattr(cfg, key))

@@ -1,5 +1,5 @@
 """The CMAC-Q(lambda) learner (paper section 4, "Learning with Q(lambda)" and "CMAC Q(lambda)
-set-up"; appendix "Q(lambda)-learning"; SPEC section 2, ``learner=cmac_q``).
+set-up"; appendix "Q(lambda)-learning"; docs/reading.md §2.3, ``learner=cmac_q``).
 
 Online Peng-Williams Q(lambda) with replacing traces over the filter/cell/action pairs of the
 CMAC filters (:func:`learners.filters.make_filters`, n_c = 10 / 11 cells), a per-FCAP learning

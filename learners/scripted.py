@@ -1,8 +1,8 @@
 """Scripted teams that never learn, run through the same protocol as the learners.
 
 Not methods of the paper: ``random`` (uniformly random actions) is the baseline any learning
-claim must beat (SPEC 1.2: 0.92 points against Opponent(1.0)); ``still`` (never moves) and
-``forward`` (always goes forward) measure the simulator facts of SPEC 1.1 against the good
+claim must beat (docs/reading.md §1.11); ``still`` (never moves) and
+``forward`` (always goes forward) measure the simulator facts of docs/reading.md §1.12 against the good
 program (``opponent.pr=0``) under any rule set. Games run in the simulator's compiled scripted
 loop.
 """
@@ -62,7 +62,7 @@ class ForwardTeam(ScriptedTeam):
 
 
 class HandSetTeam(ScriptedTeam):
-    """A hand-set Q-table in the paper's own form (issue 14): the mean over the 32 / 48
+    """A hand-set Q-table in the paper's own form (docs/reading.md §2.5): the mean over the 32 / 48
     single-component filters with n_c = 20 (:func:`learners.filters.make_filters`, the default
     design), greedy, ties at random, non-zero only in three filters' entries:
 

@@ -1,4 +1,4 @@
-"""Why the paper's single-component CMAC model fails here (docs/fidelity.md, round 3; issue 14).
+"""Why the paper's single-component CMAC model fails here (docs/fidelity.md, round 3).
 
 Trains the default CMAC model (1 player, vs Opponent(1.0), the paper's rules) on ``SEEDS``
 seeds of ``GAMES`` training games each, then, in the states of a greedy probe game, splits every
@@ -15,6 +15,10 @@ of seed 0: per training game its score, which action the player took at each goa
 model's counts into the terminal cell), and the greedy shares of the actions in the probe game.
 
     python docs/fidelity/mechanism.py [SEEDS [GAMES]]      # defaults 8 60; output: mechanism.txt
+
+A seed whose probe game has no greedy margin at all (every state a tie, as after a restart at
+the last training game) has nothing to decompose: it is left out, and the output says which.
+About 2.5 minutes on one core for the defaults.
 
 Seeds are fixed (learner and training streams from the seed, probe game seed 3): reproducible.
 """
@@ -101,7 +105,7 @@ def goal_actions(lrn: CMACModel, before: np.ndarray) -> np.ndarray:
 
 def main(seeds: int = 8, games: int = 60) -> None:
     cfg = compose(["learner=cmac_model", "team.size=1", "opponent.pr=1"])
-    shares = []
+    shares, tied = [], []
     for seed in range(seeds):
         m = Match(1)
         lrn = CMACModel(cfg.learner, m, 0, np.random.default_rng(seed), games)
@@ -121,7 +125,10 @@ def main(seeds: int = 8, games: int = 60) -> None:
             trace.append((g, gf, ga, at_goal, np.bincount(acts, minlength=4) / len(acts), lrn.restarts))
         cells_seq, _ = greedy_probe(lrn)
         p, pa, total, rare = decompose(lrn, cells_seq)
-        shares.append((p / total if total else p * np.nan, rare / total if total else np.nan, pa / pa.sum()))
+        if total > 0:
+            shares.append((p / total, rare / total, pa / pa.sum()))
+        else:  # every probe state a tie (a restart after the last game empties the model): nothing to split
+            tied.append(seed)
         if seed == 0:
             print("goal-event trace of seed 0 (training game: score; goal transitions by the action taken"
                   " [forward ball goal shoot]; greedy shares in a 500-step probe game; restarts)")
@@ -129,17 +136,22 @@ def main(seeds: int = 8, games: int = 60) -> None:
                 print(f"  game {g:3d}: {gf:2d}-{ga:2d}  at goals {'(restart)' if at_goal is None else [int(v) for v in at_goal]}  greedy "
                       + " ".join(f"{a[5:] if a.startswith('turn_') else a[:5]}={s:.2f}" for a, s in zip(ACTIONS, share))
                       + f"  restarts {rs}")
+    if not shares:
+        print(f"\nno seed of {seeds} has a greedy margin in its probe game")
+        return
     arr = np.array([s[0] for s in shares])
     rare = np.array([s[1] for s in shares])
     absolute = np.array([s[2] for s in shares])
-    print(f"\ngreedy-margin decomposition over {seeds} seeds x {games} training games, in a {PROBE_STEPS}-step"
+    left_out = f" (left out: seed {', '.join(map(str, tied))}, every probe state a tie)" if tied else ""
+    print(f"\ngreedy-margin decomposition over {len(shares)} of {seeds} seeds{left_out} x {games} training games,"
+          f" in a {PROBE_STEPS}-step"
           " greedy probe game per seed; median [min, max] over seeds of: the part's share of the summed"
           " margin (signed: self-loop and continuation can cancel), and its share of the parts' summed sizes"
           " (|part| per filter and state)")
     for name, col, acol in zip(("immediate reward", "self-loop", "continuation", "residual (stale)"), arr.T, absolute.T):
-        print(f"  {name:18s} signed {np.nanmedian(col):+.3f} [{np.nanmin(col):+.3f}, {np.nanmax(col):+.3f}]"
-              f"   size {np.nanmedian(acol):.3f} [{np.nanmin(acol):.3f}, {np.nanmax(acol):.3f}]")
-    print(f"  from entries tried < 10 times: signed {np.nanmedian(rare):+.3f} [{np.nanmin(rare):+.3f}, {np.nanmax(rare):+.3f}]")
+        print(f"  {name:18s} signed {np.median(col):+.3f} [{np.min(col):+.3f}, {np.max(col):+.3f}]"
+              f"   size {np.median(acol):.3f} [{np.min(acol):.3f}, {np.max(acol):.3f}]")
+    print(f"  from entries tried < 10 times: signed {np.median(rare):+.3f} [{np.min(rare):+.3f}, {np.max(rare):+.3f}]")
 
 
 if __name__ == "__main__":

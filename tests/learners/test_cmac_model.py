@@ -134,7 +134,7 @@ def test_q_floor_stores_tiny_values_as_zero(nonpess):
 
 @pytest.mark.parametrize("floor", [0.0, SW.SUGGESTED_Q_FLOOR])
 def test_a_decaying_value_with_and_without_the_floor(floor):
-    """The mechanism the floor is for (issue 15): a cell whose only transition is a rewardless
+    """The mechanism the floor is for: a cell whose only transition is a rewardless
     self-loop, recomputed again and again, decays as gamma^n (hand oracle: the same arithmetic in
     Python). Without a floor it never reaches 0: it sinks into the subnormal floats (below
     2.2e-308) and stays at a subnormal fixed point (0.98 x 1.2e-322 rounds back to 1.2e-322), so
@@ -236,11 +236,11 @@ def test_three_players_share_one_model():
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason=(
     "measured 3 of 5 seeds (seed 1 restarts at game 50, just before the test, and plays at random; "
-    "seed 3 keeps conceding): the paper-literal CMAC model does not meet issue 3's criterion; "
-    "SPEC 1.2 and the fidelity study (issue 9) track this"))
+    "seed 3 keeps conceding): the paper-literal CMAC model does not meet this criterion; "
+    "the fidelity study (docs/fidelity.md) tracks this"))
 def test_learns_to_stop_conceding_against_random_opponent():
-    """Issue 3: after 50 training games the final test concedes at most a quarter of what the
-    untrained team concedes in the same test games, for at least 4 of 5 seeds."""
+    """The learning criterion: after 50 training games the final test concedes at most a quarter of
+    what the untrained team concedes in the same test games, for at least 4 of 5 seeds."""
     cfg = compose(["learner=cmac_model", "team.size=1"])
     ok = 0
     for seed in range(5):
@@ -257,7 +257,7 @@ def test_learns_to_stop_conceding_against_random_opponent():
     assert ok >= 4
 
 
-# ---- readings the paper leaves open (issue 9) --------------------------------------------------
+# ---- readings the paper leaves open (docs/reading.md §2.5) -------------------------------------
 def test_ties_first_reading():
     qv = np.array([1.0, 5.0, 5.0, 0.0])
     assert {CA.max_random_rule(qv, 0.0, u, 1.0, True) for u in np.linspace(0, 0.99, 20)} == {1}

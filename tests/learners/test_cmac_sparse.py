@@ -1,4 +1,4 @@
-"""The sparse world model (issue 14: successor rows and a predecessor pool, grown on demand) equals a
+"""The sparse world model (successor rows and a predecessor pool, grown on demand) equals a
 dense one bit for bit on a recorded stream of a real game.
 
 The reference below is the paper's appendix written plainly over dense arrays (counts

@@ -1,4 +1,4 @@
-"""CMAC filters as data (paper section 3, Fig. 2; issue 14): exact cells of the paper's design and of
+"""CMAC filters as data (paper section 3, Fig. 2): exact cells of the paper's design and of
 conjunction filters (sector edges, both sides of each cut, the angle wrap), compiled equals the
 plain-Python reference on every preset, one-line errors; Q averaging and the max-random rule."""
 

@@ -1,5 +1,5 @@
 """Every compiled game loop is the simulator's shared step plus the learner's own action choice
-(and learning): issue 13. Each learner's compiled test game, on either side and for both team
+(and learning). Each learner's compiled test game, on either side and for both team
 sizes, equals the same game stepped from Python through the public per-step API
 (``Scripted.act``, ``Match.step``, ``Match.observe``) with the learner's action rule written out
 here; the reward a learning loop sees is its own side's goal difference of the step; and the
