@@ -1,5 +1,5 @@
-# A first run in about 15 minutes on 2 cores per team size: the paper's rules and 5000-step
-# games, fewer training games and seeds (our default, not the paper's).
+# A first run in minutes on 2 cores (1 player: about 4, docs/speed.md): the paper's rules and
+# 5000-step games, fewer training games and seeds (our default, not the paper's).
 name: quick
 seeds: 5
 test_games: 10
