@@ -108,9 +108,9 @@ CALIBRATION = {
 BAND = 2.2  # "within a factor of about 2"
 
 
-def _in_regime(ours, spec):
-    if spec > 1.0:
-        return spec / BAND <= ours <= spec * BAND
+def _in_regime(ours, expected):
+    if expected > 1.0:
+        return expected / BAND <= ours <= expected * BAND
     return ours < 1.0  # near 0: blocked, cluttered, or a shut-out
 
 
