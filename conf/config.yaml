@@ -24,9 +24,10 @@ mlflow:
 report:                    # stage=report
   dir: report              # output folder (replaced as a whole when the report is rebuilt)
   seed: 0                  # seed of the bootstrap confidence bands
-  bootstrap: 1000          # bootstrap resamples per band
+  bootstrap: 10000         # bootstrap resamples per interval of goals (points use closed-form Wilson intervals)
   replay: true             # replay the best trial into the report (replay.* settings)
   reading: default         # the reading (conf/reading/) whose trials the figures and tables show
+  results: null            # a results CSV (stage=export's, e.g. docs/paper/results.csv): build from it, not MLflow
 replay:                    # stage=replay: watch a trial's learned team
   run_id: null             # the trial's child run id (MLflow UI, or the report's best trial)
   phase: null              # null: the final policy; N: the policy after N training games (needs mlflow.policies=every_phase)

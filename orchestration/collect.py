@@ -10,7 +10,9 @@ its test phase. Labels: a learner of a reading shown beside another is ``"learne
 
 from __future__ import annotations
 
+import csv
 import functools
+import importlib.resources
 import sys
 from collections import defaultdict
 from dataclasses import dataclass
@@ -93,6 +95,60 @@ def _int_or_none(value):
     return None if value is None else int(value)
 
 
+#: the results CSV's columns (``stage=export`` writes them, :func:`read_results` reads them back)
+RESULT_COLUMNS = ("learner", "reading", "opponent_pr", "team_size", "seed", "training_games", "goals_for",
+                  "goals_against", "points", "restarts", "protocol", "behaviour", "trial_key", "run_id",
+                  "test_games", "game_steps")
+
+
+def read_results(path) -> list[dict]:
+    """The rows of a results CSV (``stage=export``'s, e.g. ``docs/paper/results.csv``) in
+    :func:`collect`'s form, so that every report part works from the file as from MLflow.
+
+    ``test_games`` and ``game_steps`` (the shape of a test phase) come from the file where it
+    has them, else from the protocol's configuration (``conf/protocol/<name>.yaml``: its
+    ``test_games`` and ``t_end``, the simulator's ``t_end`` where that is null). Raises
+    ValueError (one line) for a missing file, a missing column or an empty file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"report.results: {str(path)!r} is not a file (allowed: a CSV written by stage=export)")
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        need = [c for c in RESULT_COLUMNS[:14] if c not in (reader.fieldnames or [])]
+        if need:
+            raise ValueError(f"report.results: {str(path)!r} lacks the column(s) {', '.join(need)} "
+                             f"(allowed: a CSV written by stage=export)")
+        rows = []
+        for r in reader:
+            shape = ({"test_games": int(r["test_games"]), "game_steps": int(r["game_steps"])}
+                     if r.get("test_games") and r.get("game_steps") else protocol_shape(r["protocol"]))
+            rows.append({"learner": r["learner"], "opponent_pr": float(r["opponent_pr"]),
+                         "team_size": int(r["team_size"]), "protocol": r["protocol"], "seed": int(r["seed"]),
+                         "games": int(r["training_games"]), "goals_for": int(r["goals_for"]),
+                         "goals_against": int(r["goals_against"]), "points": int(r["points"]),
+                         "reading": r["reading"], "restarts": _int_or_none(r["restarts"] or None),
+                         "trial_key": r["trial_key"], "behaviour": int(r["behaviour"]), **shape,
+                         "train_goals_for_mean": float("nan"), "run_id": r["run_id"]})
+    if not rows:
+        raise ValueError(f"report.results: {str(path)!r} has no rows")
+    rows.sort(key=lambda x: tuple(x[c] for c in COLUMNS))
+    return rows
+
+
+@functools.lru_cache(maxsize=None)
+def protocol_shape(name: str) -> dict:
+    """``test_games`` per phase and ``game_steps`` per game of a protocol of ``conf/protocol/``
+    (None where unknown)."""
+    conf = Path(str(importlib.resources.files("conf")))  # package data, as Hydra finds it
+    try:
+        proto = yaml.safe_load((conf / "protocol" / f"{name}.yaml").read_text())
+        sim = yaml.safe_load((conf / "sim" / "default.yaml").read_text())
+    except OSError:
+        return {"test_games": None, "game_steps": None}
+    steps = proto.get("t_end")
+    return {"test_games": proto.get("test_games"), "game_steps": int(steps if steps is not None else sim["t_end"])}
+
+
 def phase_shape(params: dict) -> dict:
     """``test_games`` per test phase and ``game_steps`` per game of a trial run, from its
     params (None where the run does not have them)."""
@@ -116,6 +172,7 @@ class Cell:
     seeds: list
     shape: Optional[tuple] = None  # (test games per phase, steps per game) if all rows agree
     test_games: Optional[np.ndarray] = None  # float (seeds,): each seed's run's test games per phase, NaN unknown
+    restarts: Optional[np.ndarray] = None  # int (seeds, phases): restarts so far (CMAC model), None if not recorded
 
     @property
     def n(self) -> int:
@@ -138,8 +195,10 @@ def cells(rows: list[dict]) -> dict[tuple, Cell]:
         shapes = {(r.get("test_games"), r.get("game_steps")) for phases in seeds.values() for r in phases.values()}
         shape = shapes.pop() if len(shapes) == 1 else None
         test_games = np.array([_or_nan(next(iter(seeds[s].values())).get("test_games")) for s in order])
+        restarts = [[seeds[s][g].get("restarts") for g in common] for s in order]
         out[key] = Cell(np.array(common), mat["points"], mat["goals_for"], mat["goals_against"], order,
-                        shape if shape is not None and None not in shape else None, test_games)
+                        shape if shape is not None and None not in shape else None, test_games,
+                        None if any(x is None for row in restarts for x in row) else np.array(restarts, np.int64))
     return out
 
 

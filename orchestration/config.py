@@ -78,6 +78,7 @@ class ReportConf:
     bootstrap: int = MISSING
     replay: bool = MISSING
     reading: Any = MISSING  # a reading, or a list of them shown side by side
+    results: Optional[str] = None  # a results CSV (stage=export's) to build from instead of MLflow
 
 
 @dataclass

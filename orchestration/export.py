@@ -1,6 +1,7 @@
-"""The export stage: the grid's results as one CSV, from MLflow records alone (SPEC section 5,
-"Command line" and "MLflow records"; the paper's section 4 protocol: a test phase after every
-10/20/50 training games).
+"""The export stage: the grid's results as one CSV, from MLflow records alone (the paper's
+section 4 protocol: a test phase after every 10/20/50 training games; the records:
+docs/reading.md §5.4). ``stage=report report.results=FILE`` builds the report
+from such a file alone.
 
 ``python launch.py stage=export [mlflow.tracking_uri=...] [mlflow.experiment=...]
 [export.path=...]`` writes one row per (trial, test phase) of every FINISHED trial run of the
@@ -10,7 +11,8 @@ analyse the results without MLflow or a rerun. Columns (:data:`EXPORT_COLUMNS`):
 ``reading``, ``opponent_pr``, ``team_size``, ``seed``, ``training_games`` (games trained before
 the phase), ``goals_for``, ``goals_against`` (summed over the phase's test games), ``points``
 (2 win, 1 tie, 0 loss of the phase), ``restarts`` (the CMAC model's restarts so far), then
-``protocol``, ``behaviour``, ``trial_key`` and ``run_id`` (the MLflow child run). Rows are sorted
+``protocol``, ``behaviour``, ``trial_key``, ``run_id`` (the MLflow child run), ``test_games``
+(per phase) and ``game_steps`` (per game): the shape of a test phase. Rows are sorted
 by learner, reading, opponent Pr, team size, seed, training games (then protocol and run), so
 the same store always gives the same file.
 """
@@ -23,12 +25,11 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from orchestration.collect import collect
+from orchestration.collect import RESULT_COLUMNS, collect
 from orchestration.identity import BEHAVIOUR
 from orchestration.tables import write_csv
 
-EXPORT_COLUMNS = ("learner", "reading", "opponent_pr", "team_size", "seed", "training_games", "goals_for",
-                  "goals_against", "points", "restarts", "protocol", "behaviour", "trial_key", "run_id")
+EXPORT_COLUMNS = RESULT_COLUMNS
 #: a row's place in the file: unique per row (a run has one row per training-games step)
 SORT_KEY = ("learner", "reading", "opponent_pr", "team_size", "seed", "training_games", "protocol", "run_id")
 

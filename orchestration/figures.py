@@ -1,11 +1,11 @@
 """Figures 3-4 of the paper (section 4: points against training games, one panel per opponent
 Pr) and the fidelity study's learning curves, drawn with matplotlib (Agg) into files.
 
-Plotting only: the cells come from :mod:`orchestration.collect`, the bands from
-:mod:`orchestration.statistics` (seeded by ``(seed, "band", protocol, team size, learner,
-opponent Pr)``, so a line's band does not depend on which other lines are drawn).
+Plotting only: the cells come from :mod:`orchestration.collect`, the intervals from
+:mod:`orchestration.statistics` (a band: the Wilson score interval of each phase's mean points,
+a closed form; the aggregate's: stratified bootstraps seeded by what they estimate).
 
-Readable at a glance (issue 15): one legend for the whole figure, outside the panels; bands
+Readable at a glance: one legend for the whole figure, outside the panels; bands
 translucent and below every line; a colour, marker and line style per learner (a second
 reading's learners dash-dotted, the random team a grey dashed reference on top); PIPE's 5x
 longer trials on the CMAC learners' x scale with a top axis of their own ("Note the varying
@@ -62,20 +62,29 @@ def line_styles(learners: list[str]) -> dict[str, dict]:
     return styles
 
 
-def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Path, seed: int, n_boot: int) -> dict:
+def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Path) -> dict:
     """Figure 3/4 (:func:`draw_figure`) into ``out_base.png`` and ``.svg``; returns what was drawn."""
     plt = _pyplot()
-    fig, drawn = draw_figure(grid, protocol, team_size, seed, n_boot)
+    fig, drawn = draw_figure(grid, protocol, team_size)
     fig.savefig(out_base.with_suffix(".png"), dpi=110)
     fig.savefig(out_base.with_suffix(".svg"))
     plt.close(fig)
     return drawn
 
 
-def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int, seed: int, n_boot: int) -> tuple:
+def points_band(points) -> tuple:
+    """Per test phase: the seed-mean points and their 95% Wilson score interval.
+    float (seeds, phases) -> (mean, lo, hi), each float (phases,)."""
+    import numpy as np
+
+    got = np.array([stats.bounded_mean_interval(points[:, k], 0, 2) for k in range(points.shape[1])])
+    return got[:, 0], got[:, 1], got[:, 2]
+
+
+def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int) -> tuple:
     """Figure 3/4 of ``grid``'s cells of ``protocol`` and ``team_size``, as (matplotlib Figure,
     what was drawn): one panel per opponent Pr (1 to 0, in two rows), one line per learner
-    (seed-mean points, 95% bootstrap band of ``n_boot`` resamples), one legend for the figure in
+    (seed-mean points, its 95% Wilson band), one legend for the figure in
     the sixth cell. Bands are translucent and drawn below every
     line. PIPE trains 5x more games: its games are drawn on the CMAC learners' x scale (PIPE's
     last game at the others' last game) and labelled on a top axis of its own, as the paper's
@@ -114,7 +123,7 @@ def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int, seed: in
             if cell is None:
                 drawn["missing"].append((ln, pr))
                 continue
-            mean, lo, hi = stats.interval(cell.points, (seed, "band", protocol, team_size, ln, pr), n_boot)
+            mean, lo, hi = points_band(cell.points)
             x = cell.games * (pipe_scale if method(ln) == "pipe" else 1.0)
             st = styles[ln]
             ax.fill_between(x, lo, hi, color=st["color"], alpha=BAND_ALPHA, linewidth=0, zorder=1)
@@ -140,7 +149,7 @@ def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int, seed: in
         shown = [ln for ln in learners if ln in handles]
         legend_ax.legend([handles[ln] for ln in shown], [f"{ln} ({_seed_count(seeds[ln])})" for ln in shown],
                          loc="center", fontsize=10, frameon=False, title_fontsize=9,
-                         title="learner (seeds); band: 95% bootstrap\nof the seed mean")
+                         title="learner (seeds); band: 95% Wilson\ninterval of the seed mean")
     fig.suptitle(f"Figure {FIGURE_NUMBER.get(team_size, '?')}: {team_size} player{'s' if team_size > 1 else ''} "
                  f"per team, protocol {protocol}: points per test phase against training games", fontsize=12)
     return fig, drawn
@@ -178,3 +187,58 @@ def fidelity_curves(curves: dict, chosen: list[str], baseline: str, path: Path) 
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def aggregate_figure(grid: dict[tuple, Cell], protocol: str, team_sizes, out_base: Path, seed: int,
+                     n_boot: int) -> dict:
+    """Every opponent at once, rliable's interval-estimate plot: per team size (a row of two
+    panels) and learner label, the mean final-phase points over all five opponents and the IQM
+    of the final phase's goal difference, each with its 95% stratified-bootstrap interval
+    (:func:`orchestration.statistics.stratified_interval`, seeds resampled within each
+    opponent, seeded by ``(seed, "aggregate", statistic, protocol, team size, learner)``). Only
+    learners with every paper opponent are drawn. Into ``out_base.png``/``.svg``; returns
+    ``{"drawn": bool, "estimates": {team size: {learner: {statistic: (point, lo, hi)}}}}``."""
+    import numpy as np
+
+    estimates: dict = {}
+    for ts in team_sizes:
+        labels = sorted({k[2] for k in grid if k[0] == protocol and k[1] == ts}, key=_legend_order)
+        for ln in labels:
+            got = [grid.get((protocol, ts, ln, pr)) for pr in PAPER_PRS]
+            if any(c is None for c in got):
+                continue
+            pts = [c.points[:, -1] for c in got]
+            diffs = [c.goals_for[:, -1] - c.goals_against[:, -1] for c in got]
+            estimates.setdefault(ts, {})[ln] = {
+                "mean points": stats.stratified_interval(pts, np.mean, (seed, "aggregate", "points", protocol, ts, ln),
+                                                         n_boot),
+                "IQM goal difference": stats.stratified_interval(diffs, stats.iqm, (seed, "aggregate", "iqm", protocol,
+                                                                                    ts, ln), n_boot)}
+    if not estimates:
+        return {"drawn": False, "estimates": {}}
+    plt = _pyplot()
+    sizes = sorted(estimates)
+    height = max(len(v) for v in estimates.values())
+    fig, axes = plt.subplots(len(sizes), 2, figsize=(11, 0.45 * height * len(sizes) + 1.6), squeeze=False,
+                             layout="constrained")
+    for row, ts in zip(axes, sizes):
+        labels = list(estimates[ts])
+        styles = line_styles(labels)
+        for ax, stat in zip(row, ("mean points", "IQM goal difference")):
+            for y, ln in enumerate(labels[::-1]):
+                point, lo, hi = estimates[ts][ln][stat]
+                ax.plot([lo, hi], [y, y], color=styles[ln]["color"], lw=6, alpha=0.45, solid_capstyle="butt")
+                ax.plot([point], [y], marker="|", color=styles[ln]["color"], ms=14, mew=2)
+            ax.set_yticks(range(len(labels)), labels[::-1])
+            ax.grid(alpha=0.3, axis="x")
+            ax.set_title(f"{ts} player{'s' if ts > 1 else ''}: {stat}, final phase", fontsize=10)
+            if stat == "mean points":
+                ax.set_xlim(-0.05, 2.05)
+                ax.axvline(1, color="0.6", lw=1, ls=":")
+            else:
+                ax.axvline(0, color="0.6", lw=1, ls=":")
+    fig.suptitle(f"Every opponent at once (protocol {protocol}): 95% stratified-bootstrap intervals", fontsize=11)
+    fig.savefig(out_base.with_suffix(".png"), dpi=110)
+    fig.savefig(out_base.with_suffix(".svg"))
+    plt.close(fig)
+    return {"drawn": True, "estimates": estimates}

@@ -1,9 +1,12 @@
-"""Tables 1-2 of the paper (section 4) rebuilt from our cells: per learner x opponent Pr the
-best test phase's seed-mean score, the paper's value and a verdict, as rows and as markdown,
-HTML and CSV (SPEC section 5, "Report").
+"""Tables 1-2 of the paper (section 4, "Score differences") rebuilt from our cells: per learner
+x opponent Pr the final phase's score, the best test phase's seed-mean score (the paper's
+statistic) with intervals that include the choice of phase, the selection-aware held-out best
+phase, the paper's value and a verdict; and the grid at a glance (``points`` tables). As rows,
+markdown, HTML and CSV. The rules are declared in ``docs/statistics.md``.
 
 Intervals come from :mod:`orchestration.statistics`; each estimate is seeded by what it is
-(``(seed, "verdict" | "vs_random", protocol, team size, learner, opponent Pr)``).
+(``(seed, "best" | "held_out", protocol, team size, learner, opponent Pr)``), so a cell's
+numbers do not change when other cells are added.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from orchestration import statistics as stats
 from orchestration.collect import BASELINES, COLUMNS, LEARNER_ORDER, PAPER_PRS, Cell, method, paper_test_phase
 
 TABLE_NUMBER = {1: 1, 3: 2}
+#: a paper value v is matched by an interval inside [min(v / 2, v - 2), max(2 v, v + 2)] goals
+MATCH_FACTOR, MATCH_FLOOR = 2.0, 2.0
 
 
 def report_order(learners) -> list[str]:
@@ -27,7 +32,8 @@ def report_order(learners) -> list[str]:
 
 
 def best_phase(cell: Cell) -> dict:
-    """The test phase with the largest seed-mean goal difference (first one on ties)."""
+    """The paper's statistic: the test phase with the largest seed-mean goal difference (first
+    one on ties), its seed means and the final phase's mean points."""
     gf = stats.seed_mean(cell.goals_for)
     ga = stats.seed_mean(cell.goals_against)
     k = int(np.argmax(gf - ga))
@@ -40,45 +46,67 @@ def outcome(gf: float, ga: float) -> str:
     return "wins" if gf > ga else ("draws" if gf == ga else "loses")
 
 
-def versus_baseline(cell: Cell, base: Cell, seed: stats.Seed, n_boot: int, level: float = 0.95) -> str:
-    """Does ``cell`` beat ``base`` on final-phase points with ``level`` confidence?
-
-    :func:`orchestration.statistics.difference_interval` of the seed means, seeded by ``seed``."""
-    _, lo, hi = stats.difference_interval(cell.points[:, -1], base.points[:, -1], seed, n_boot, level)
-    return {1: "beats random", -1: "worse than random", 0: "not distinguishable"}[stats.direction(lo, hi)]
+def points_interval(cell: Cell) -> tuple[float, float, float]:
+    """Mean final-phase points and their 95% Wilson score interval (a bounded mean in [0, 2])."""
+    return stats.bounded_mean_interval(cell.points[:, -1], 0, 2)
 
 
-def compare_with_paper(paper: tuple[float, float], diffs: np.ndarray, seed: stats.Seed, n_boot: int,
-                       level: float = 0.95, unlike: str = "") -> str:
-    """The verdict of one table cell: does our best phase agree with the paper's best score?
+def points_text(cell: Cell) -> str:
+    mean, lo, hi = points_interval(cell)
+    return f"{mean:.2f} [{lo:.2f}, {hi:.2f}]"
 
-    ``paper``: the paper's (goals for, goals against); ``diffs``: float (seeds,), each seed's
-    goal difference at our best phase; [lo, hi] the ``level`` percentile-bootstrap interval of
-    their mean (:func:`orchestration.statistics.interval`, seeded by ``seed``). "consistent": the paper's goal difference lies in [lo, hi] (weak evidence with
-    few seeds: the interval is wide); "direction agrees, size differs": it does not, but
-    [lo, hi] lies wholly on the paper's side of 0 (+83 against our +2.6 [+2.0, +3.0] is not a
-    reproduction); "no clear direction, size differs": [lo, hi] holds 0 but not the paper's
-    difference; "differs": [lo, hi] lies wholly on the other side. ``unlike``: why our test
-    phases are not shaped like the paper's; then only the direction is compared ("direction
-    agrees", "no clear direction", "direction differs")."""
+
+def versus_baseline(cell: Cell, base: Cell, level: float = 0.95) -> str:
+    """Does ``cell`` beat ``base`` on final-phase points? Newcombe's interval of the difference
+    of the two mean points (a closed form: the same verdict for any report seed)."""
+    d, lo, hi = stats.bounded_difference_interval(cell.points[:, -1], base.points[:, -1], 0, 2, level)
+    word = {1: "beats random", -1: "worse than random", 0: "not distinguishable"}[stats.direction(lo, hi)]
+    return f"{word} ({d:+.2f} [{lo:+.2f}, {hi:+.2f}])"
+
+
+def match_band(value: float) -> tuple[float, float]:
+    """The goals that match a paper value: within a factor of 2, or 2 goals, whichever is wider."""
+    return max(0.0, min(value / MATCH_FACTOR, value - MATCH_FLOOR)), max(value * MATCH_FACTOR, value + MATCH_FLOOR)
+
+
+def side_verdict(paper: float, lo: float, hi: float) -> str:
+    """One side of a score (goals for, or against) against the paper's: "matches" if our interval
+    lies inside :func:`match_band`, "lower" / "higher" if wholly below / above it, else
+    "inconclusive" (the interval is too wide to tell)."""
+    b_lo, b_hi = match_band(paper)
+    if b_lo <= lo and hi <= b_hi:
+        return "matches"
+    if hi < b_lo:
+        return "lower"
+    if lo > b_hi:
+        return "higher"
+    return "inconclusive"
+
+
+def compare_with_paper(paper: tuple[float, float], best: dict, unlike: str = "") -> str:
+    """The verdict of one table cell: the paper's best score against ours (the same statistic,
+    :func:`orchestration.statistics.argmax_bootstrap`'s ``best``: the intervals resample the
+    choice of phase). Goals for and goals against are judged apart (:func:`side_verdict`):
+    "reproduced" if both match, "differs (...)" if either lies wholly outside its band, else
+    "inconclusive (...)". ``unlike``: why our test phases are not shaped like the paper's; then
+    only the direction of the goal difference is compared."""
     claim = outcome(*paper)
-    paper_diff = float(paper[0]) - float(paper[1])
-    mean, lo, hi = (float(x) for x in stats.interval(diffs, seed, n_boot, level))
-    ours = {1: "wins", -1: "loses", 0: None}[stats.direction(lo, hi)]  # None: the interval holds 0
+    d, dlo, dhi = best["diff"]
+    ours = {1: "wins", -1: "loses", 0: None}[stats.direction(dlo, dhi)]
+    head = f"paper {claim} {paper[0]:g}–{paper[1]:g}; "
     if unlike:
         direction = ("no clear direction" if ours is None and claim != "draws" else
                      "direction agrees" if ours == claim or (ours is None and claim == "draws") else
                      "direction differs")
-        verdict = f"{direction} (size not compared: {unlike})"
-    elif lo <= paper_diff <= hi:
-        verdict = "consistent"
-    elif ours == claim:
-        verdict = "direction agrees, size differs"
-    elif ours is None:
-        verdict = "no clear direction, size differs"
-    else:
-        verdict = "differs"
-    return f"paper {claim} by {paper_diff:+g}; ours {mean:+.1f} [{lo:+.1f}, {hi:+.1f}]: {verdict}"
+        return head + f"ours {d:+.1f} {interval_text(dlo, dhi)}: {direction} (size not compared: {unlike})"
+    sides = {"goals for": side_verdict(paper[0], *best["goals_for"][1:]),
+             "goals against": side_verdict(paper[1], *best["goals_against"][1:])}
+    off = [f"{k} {v}" for k, v in sides.items() if v in ("lower", "higher")]
+    unsure = [k for k, v in sides.items() if v == "inconclusive"]
+    verdict = ("reproduced" if not off and not unsure else f"differs ({', '.join(off)})" if off else
+               f"inconclusive ({', '.join(unsure)})")
+    gf, ga = best["goals_for"], best["goals_against"]
+    return head + f"ours {gf[0]:.1f} {interval_text(*gf[1:])}–{ga[0]:.1f} {interval_text(*ga[1:])}: {verdict}"
 
 
 def unlike_paper(cell: Cell, paper_phase: dict) -> str:
@@ -92,12 +120,35 @@ def unlike_paper(cell: Cell, paper_phase: dict) -> str:
             f"{paper_phase['test_games']} of {paper_phase['game_steps']}")
 
 
+def score_text(gf: float, ga: float) -> str:
+    return f"{gf:.1f}–{ga:.1f}"
+
+
+def interval_text(lo: float, hi: float) -> str:
+    """``[lo, hi]`` to one decimal; an interval of no width (every resample alike: every seed
+    scored the same) is printed as what it is, never as ``[x, x]``."""
+    return "(all seeds alike)" if hi - lo < 0.05 else f"[{lo:.1f}, {hi:.1f}]"
+
+
+def cell_scores(cell: Cell, seed: stats.Seed, n_boot: int) -> dict:
+    """A cell's scores: ``final`` (the final phase's seed means), ``best`` (the paper's
+    statistic with argmax-bootstrap intervals), ``held_out`` (the selection-aware best phase)."""
+    best = stats.argmax_bootstrap(cell.goals_for, cell.goals_against, (*_tuple(seed), "best"), n_boot)
+    held = stats.held_out_best(cell.goals_for, cell.goals_against, seed=(*_tuple(seed), "held_out"))
+    return {"final": (float(cell.goals_for[:, -1].mean()), float(cell.goals_against[:, -1].mean())),
+            "best": best, "best_games": int(cell.games[best["phase"]]), "held_out": held}
+
+
+def _tuple(seed) -> tuple:
+    return tuple(seed) if isinstance(seed, (tuple, list)) else (seed,)
+
+
 def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference: dict,
-               seed: int = 0, n_boot: int = 1000) -> list[dict]:
-    """Rows of Table 1/2: per learner x opponent Pr the best seed-mean score, the paper's value,
-    whether it agrees with the paper's (:func:`compare_with_paper`), final points, and (where the
-    ``random`` baseline ran) whether the learner beats it with 95% confidence. Each interval is
-    seeded by ``seed`` and the cell it is about."""
+               seed: int = 0, n_boot: int = 10_000) -> list[dict]:
+    """Rows of Table 1/2: per learner x opponent Pr the final phase's score, the best phase's
+    (the paper's statistic, its intervals resampling the choice of phase), the held-out best
+    phase's, the paper's value and :func:`compare_with_paper`'s verdict, final points with their
+    Wilson interval, and (where the ``random`` baseline ran) :func:`versus_baseline`."""
     paper_phase = paper_test_phase()
     rows = []
     ref = reference.get(team_size, {})
@@ -108,40 +159,40 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
             cell = grid.get((protocol, team_size, ln, pr))
             base = baseline_for(grid, protocol, team_size, ln, pr)
             paper = ref.get(method(ln), {}).get(pr)
-            row = {"learner": ln, "opponent_pr": pr, "seeds": cell.n if cell else 0, "ours": "missing",
-                   "best_games": "", "goals_for": "", "goals_against": "", "final_points": "", "vs_random": "",
-                   "paper": f"{paper[0]:g}-{paper[1]:g}" if paper is not None else "", "verdict": ""}
-            diffs = None
+            row = {"learner": ln, "opponent_pr": pr, "seeds": cell.n if cell else 0, "final": "missing",
+                   "best": "", "best_games": "", "best_interval": "", "held_out": "", "final_points": "",
+                   "vs_random": "", "paper": f"{paper[0]:g}-{paper[1]:g}" if paper is not None else "",
+                   "verdict": ""}
+            sc = None
             if cell is not None:
-                b = best_phase(cell)
-                k = int(np.flatnonzero(cell.games == b["games"])[0])
-                diffs = cell.goals_for[:, k] - cell.goals_against[:, k]
-                row.update(ours=f"{b['goals_for']:.1f}-{b['goals_against']:.1f}", best_games=b["games"],
-                           goals_for=b["goals_for"], goals_against=b["goals_against"],
-                           final_points=round(b["final_points"], 3))
+                sc = cell_scores(cell, (seed, protocol, team_size, ln, pr), n_boot)
+                b, h = sc["best"], sc["held_out"]
+                row.update(final=score_text(*sc["final"]), best=score_text(b["goals_for"][0], b["goals_against"][0]),
+                           best_games=sc["best_games"],
+                           best_interval=f"{interval_text(*b['goals_for'][1:])}–{interval_text(*b['goals_against'][1:])}",
+                           held_out="" if np.isnan(h["diff"]) else
+                           f"{score_text(h['goals_for'], h['goals_against'])} ({h['diff']:+.1f})",
+                           final_points=points_text(cell))
                 if base is not None and method(ln) not in BASELINES:
-                    row["vs_random"] = versus_baseline(cell, base, (seed, "vs_random", protocol, team_size, ln, pr),
-                                                       n_boot)
+                    row["vs_random"] = versus_baseline(cell, base)
             if paper is not None:
-                row["verdict"] = (f"paper {outcome(*paper)}; ours missing" if diffs is None else
-                                  compare_with_paper(paper, diffs, (seed, "verdict", protocol, team_size, ln, pr),
-                                                     n_boot, unlike=unlike_paper(cell, paper_phase)))
+                row["verdict"] = (f"paper {outcome(*paper)}; ours missing" if sc is None else
+                                  compare_with_paper(paper, sc["best"], unlike=unlike_paper(cell, paper_phase)))
             rows.append(row)
     return rows
 
 
-TABLE_COLUMNS = ("learner", "opponent_pr", "seeds", "ours", "best_games", "paper", "verdict", "final_points", "vs_random")
+TABLE_COLUMNS = ("learner", "opponent_pr", "seeds", "final", "best", "best_games", "best_interval", "held_out",
+                 "paper", "verdict", "final_points", "vs_random")
 
 
 def points_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference: dict,
-                seed: int = 0, n_boot: int = 1000) -> tuple[list[dict], list[str]]:
+                seed: int = 0, n_boot: int = 10_000) -> tuple[list[dict], list[str]]:
     """The grid at a glance (one team size): a row per opponent Pr (1 first), a column per
     learner (readings side by side, in the report's order), each cell "mean final points
-    [95% bootstrap] (seeds) / best phase's seed-mean score" and the paper's best scores of
-    Table 1/2 in the last column ("CMAC model / CMAC-Q / PIPE"). Returns (rows, columns).
-
-    Each interval (:func:`orchestration.statistics.interval` of the final phase's points) is
-    seeded by ``seed`` and the cell, ``(seed, "final_points", protocol, team size, learner, Pr)``."""
+    [95% Wilson] / best phase's seed-mean score (held-out best goal difference)", the paper's
+    best scores of Table 1/2 in the last column ("CMAC model / CMAC-Q / PIPE"). Returns (rows,
+    columns)."""
     learners = report_order({k[2] for k in grid if k[0] == protocol and k[1] == team_size})
     ref = reference.get(team_size, {})
     paper_methods = [m for m in LEARNER_ORDER if m in ref]
@@ -154,10 +205,11 @@ def points_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, referenc
             if cell is None:
                 row[ln] = "—"
                 continue
-            mean, lo, hi = (float(x) for x in stats.interval(cell.points[:, -1], (seed, "final_points", protocol,
-                                                                                   team_size, ln, pr), n_boot))
             b = best_phase(cell)
-            row[ln] = f"{mean:.2f} [{lo:.2f}, {hi:.2f}] ({cell.n}) / {b['goals_for']:.1f}–{b['goals_against']:.1f}"
+            h = stats.held_out_best(cell.goals_for, cell.goals_against, seed=(seed, protocol, team_size, ln, pr,
+                                                                               "held_out"))
+            held = "" if np.isnan(h["diff"]) else f" ({h['diff']:+.1f})"
+            row[ln] = f"{points_text(cell)} / {score_text(b['goals_for'], b['goals_against'])}{held}"
         row[paper_col] = " / ".join(f"{ref[m][pr][0]:g}–{ref[m][pr][1]:g}" if pr in ref[m] else "—"
                                     for m in paper_methods)
         rows.append(row)

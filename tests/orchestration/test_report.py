@@ -1,4 +1,5 @@
-"""The report stage (issue 7) on a synthetic MLflow experiment with known numbers."""
+"""The report stage on a synthetic MLflow experiment with known numbers (every figure below
+computed by hand from SYNTH)."""
 
 import subprocess
 import sys
@@ -10,7 +11,9 @@ from mlflow.entities import Metric, Param
 from mlflow.tracking import MlflowClient
 
 from orchestration.config import compose
-from orchestration.report import best_phase, bootstrap_band, build, cells, collect, compare_with_paper, run_report
+from orchestration.collect import cells, collect
+from orchestration.report import build, run_report
+from orchestration.tables import best_phase, compare_with_paper, match_band, side_verdict
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -65,18 +68,36 @@ def test_collect_and_hand_computed_means(mlflow_uri):
     assert b["games"] == 100 and b["goals_for"] == pytest.approx(4.0) and b["goals_against"] == pytest.approx(2.0)
 
 
-@pytest.mark.parametrize("paper,diffs,expected", [
-    ((85, 2), [80, 90, 85], "paper wins by +83; ours +85.0 [+80.0, +90.0]: consistent"),
-    ((85, 2), [2, 3, 2.8], "paper wins by +83; ours +2.6 [+2.0, +3.0]: direction agrees, size differs"),
-    ((85, 2), [-2, 3, 1], "paper wins by +83; ours +0.7 [-2.0, +3.0]: no clear direction, size differs"),
-    ((27, 1), [-8, -9, -7], "paper wins by +26; ours -8.0 [-9.0, -7.0]: differs"),
-    ((0, 0), [0, 0], "paper draws by +0; ours +0.0 [+0.0, +0.0]: consistent"),
-    ((0, 0), [1, -1], "paper draws by +0; ours +0.0 [-1.0, +1.0]: consistent"),
+@pytest.mark.parametrize("paper,lo,hi,expected", [
+    (85, 70.0, 100.0, "matches"),        # inside [42.5, 170]
+    (85, 2.0, 9.0, "lower"),             # wholly below the band
+    (85, 30.0, 200.0, "inconclusive"),   # holds 85, but too wide to tell
+    (13, 0.6, 153.8, "inconclusive"),    # a wide interval no longer earns agreement
+    (2, 0.0, 3.5, "matches"),            # near 0 the band is +-2 goals: [0, 4]
+    (0, 0.0, 0.0, "matches"),
+    (24, 0.0, 0.3, "lower"),
+    (2, 5.0, 9.0, "higher"),
 ])
-def test_verdict_needs_the_paper_score_inside_our_interval(paper, diffs, expected):
-    # a bootstrap of 3 (or 2) seeds: its 95% interval spans (nearly) min..max of the seeds
-    got = compare_with_paper(paper, np.array(diffs, float), 0, 4000)
-    assert got == expected
+def test_one_side_of_a_score_against_the_paper(paper, lo, hi, expected):
+    assert side_verdict(paper, lo, hi) == expected
+
+
+def test_match_band_is_a_factor_of_two_or_two_goals():
+    assert match_band(85) == (42.5, 170) and match_band(2) == (0.0, 4.0) and match_band(0) == (0.0, 2.0)
+    assert match_band(13) == (6.5, 26)
+
+
+def test_verdict_judges_goals_for_and_against_apart():
+    best = {"goals_for": (7.0, 5.0, 9.0), "goals_against": (3.0, 1.0, 5.0), "diff": (4.0, -4.0, 8.0)}
+    assert compare_with_paper((85, 2), best) == \
+        "paper wins 85–2; ours 7.0 [5.0, 9.0]–3.0 [1.0, 5.0]: differs (goals for lower)"
+    both = {"goals_for": (80.0, 60.0, 100.0), "goals_against": (2.0, 1.0, 3.0), "diff": (78.0, 60.0, 98.0)}
+    assert compare_with_paper((85, 2), both).endswith(": reproduced")
+    wide = {"goals_for": (0.0, 0.0, 1.7), "goals_against": (88.1, 0.6, 153.8), "diff": (-88.1, -153.3, -0.6)}
+    assert compare_with_paper((0, 13), wide).endswith(": inconclusive (goals against)")
+    flat = {"goals_for": (0.0, 0.0, 0.0), "goals_against": (0.1, 0.0, 0.3), "diff": (-0.1, -0.3, 0.0)}
+    assert compare_with_paper((0, 24), flat) == \
+        "paper loses 0–24; ours 0.0 (all seeds alike)–0.1 [0.0, 0.3]: differs (goals against lower)"
 
 
 def test_one_run_per_cell_and_seed_the_newest(mlflow_uri, capsys):
@@ -98,15 +119,6 @@ def test_one_run_per_cell_and_seed_the_newest(mlflow_uri, capsys):
     assert err.count("warning: 1 finished trial run(s) share") == 1  # the behaviour rerun is not one
 
 
-def test_bootstrap_band_brackets_mean_and_is_seeded():
-    vals = np.array([[0, 2, 1], [2, 2, 0], [1, 0, 2], [2, 1, 1.0]])
-    m, lo, hi = bootstrap_band(vals, 0, 500)
-    np.testing.assert_allclose(m, vals.mean(0))
-    assert np.all(lo <= m) and np.all(m <= hi) and np.all(lo < hi)
-    m2, lo2, hi2 = bootstrap_band(vals, 0, 500)
-    np.testing.assert_array_equal(lo, lo2)
-
-
 def test_build_figures_and_tables(mlflow_uri, tmp_path):
     rows = collect(mlflow_uri, write_synthetic(mlflow_uri))
     # 2000 resamples: pipe's bootstrap below puts 1/27 (3.7%) of its mass on 0, near the 2.5%
@@ -119,37 +131,47 @@ def test_build_figures_and_tables(mlflow_uri, tmp_path):
     assert sorted(fig["lines"][1.0]) == ["cmac_model", "pipe", "random"] and fig["lines"][0.0] == ["cmac_model"]
     assert ("pipe", 0.0) in fig["missing"]
     table = {(r["learner"], r["opponent_pr"]): r for r in summary["tables"]["table1"]}
-    assert table[("cmac_model", 1.0)]["ours"] == "7.0-3.0" and table[("cmac_model", 1.0)]["paper"] == "85-2"
-    # best phase 20: seed goal differences 8 and 0 -> +4.0, bootstrap interval [0, 8]; paper +83
-    assert table[("cmac_model", 1.0)]["verdict"] == "paper wins by +83; ours +4.0 [+0.0, +8.0]: no clear direction, size differs"
-    assert table[("cmac_model", 0.0)]["verdict"] == "paper loses by -145; ours -9.0 [-9.0, -9.0]: direction agrees, size differs"
+    cm = table[("cmac_model", 1.0)]
+    assert (cm["final"], cm["best"], cm["best_games"], cm["paper"]) == ("7.0–3.0", "7.0–3.0", 20, "85-2")
+    # two seeds: a resample is s0 s0 (best phase 20: 9-1), s0 s1 (7-3) or s1 s1 (5-5)
+    assert cm["best_interval"] == "[5.0, 9.0]–[1.0, 5.0]"
+    # held out: s0 chooses phase 20 and s1 scores it 5-5; s1 chooses 20 and s0 scores 9-1
+    assert cm["held_out"] == "7.0–3.0 (+4.0)"
+    assert cm["verdict"] == "paper wins 85–2; ours 7.0 [5.0, 9.0]–3.0 [1.0, 5.0]: differs (goals for lower)"
+    # one seed: every resample alike; 1 goal matches the paper's 1 (band [0, 3]), 10 is below 146's
+    assert table[("cmac_model", 0.0)]["verdict"] == \
+        "paper loses 1–146; ours 1.0 (all seeds alike)–10.0 (all seeds alike): differs (goals against lower)"
     assert table[("pipe", 0.0)]["verdict"] == "paper loses; ours missing"
-    # pipe: best phase 100, seed differences 7, -1, 0 (mean +2.0); its phases are not the
-    # paper's: direction only, and the interval holds 0
+    # pipe's phases are not the paper's: direction only; its best phase 100 (+2.0) holds 0
     assert table[("pipe", 1.0)]["verdict"].endswith(
         ": no clear direction (size not compared: 10 test games of 5000 steps per phase, the paper 20 of 5000)")
-    assert table[("cmac_q", 1.0)]["ours"] == "missing"
-    # final points: random 0, 0, 0; cmac_model 2, 1 -> beats it (every resample's mean >= 1);
-    # pipe 2, 0, 1 -> not distinguishable (a resample 0, 0, 0 has probability 1/27 > 2.5%)
-    assert table[("cmac_model", 1.0)]["vs_random"] == "beats random"
-    assert table[("pipe", 1.0)]["vs_random"] == "not distinguishable"
+    assert table[("pipe", 1.0)]["held_out"] == "3.4–2.5 (+0.9)"  # enumerated by hand in test_statistics
+    assert table[("cmac_q", 1.0)]["final"] == "missing"
+    # final points: cmac_model 2, 1 against random 0, 0, 0: Newcombe's interval of 2 vs 3 seeds
+    # still holds 0 (a bootstrap would have called it)
+    assert table[("cmac_model", 1.0)]["vs_random"].startswith("not distinguishable (+1.50 [-0.")
+    assert cm["final_points"] == "1.50 [0.40, 1.95]"
     assert table[("cmac_model", 0.0)]["vs_random"] == ""  # no baseline ran there
     assert "random" in fig["lines"][1.0]
     assert (tmp_path / "table1.md").read_text().count("\n") > 10
-    # the grid at a glance: final points [bootstrap] (seeds) / best phase; the paper's Table 1 last
+    # the grid at a glance: final points [Wilson] / best phase (held-out goal difference)
     pts = summary["points"]["points1"]
     assert pts["columns"] == ["Pr", "cmac_model", "pipe", "random", "paper (Table 1: cmac_model / cmac_q / pipe)"]
     by_pr = {r["Pr"]: r for r in pts["rows"]}
     assert list(by_pr) == ["1", "0.75", "0.5", "0.25", "0"]
-    # cmac_model final points 2, 1: every resample's mean is 1, 1.5 or 2
-    assert by_pr["1"]["cmac_model"] == "1.50 [1.00, 2.00] (2) / 7.0–3.0"
-    # pipe 2, 0, 1: a resample of all 0s (or all 2s) has probability 1/27 > 2.5%; best phase 100
-    assert by_pr["1"]["pipe"] == "1.00 [0.00, 2.00] (3) / 4.0–2.0"
-    assert by_pr["1"]["random"] == "0.00 [0.00, 0.00] (3) / 0.3–1.3"
-    assert by_pr["0"]["cmac_model"] == "0.00 [0.00, 0.00] (1) / 1.0–10.0" and by_pr["0"]["pipe"] == "—"
+    assert by_pr["1"]["cmac_model"] == "1.50 [0.40, 1.95] / 7.0–3.0 (+4.0)"
+    assert by_pr["1"]["pipe"] == "1.00 [0.25, 1.75] / 4.0–2.0 (+0.9)"
+    # random: 0 points of 3 (Wilson's upper end 0.56 x 2); held out -1.0, enumerated by hand
+    assert by_pr["1"]["random"] == "0.00 [0.00, 1.12] / 0.3–1.3 (-1.0)"
+    assert by_pr["0"]["cmac_model"] == "0.00 [0.00, 1.59] / 1.0–10.0" and by_pr["0"]["pipe"] == "—"
     assert by_pr["1"]["paper (Table 1: cmac_model / cmac_q / pipe)"] == "85–2 / 92–6 / 225–18"
-    assert "| 1 | 1.50 [1.00, 2.00] (2) / 7.0–3.0 |" in (tmp_path / "points1.md").read_text()
-    assert (tmp_path / "phases.csv").read_text().splitlines()[0].startswith("learner,opponent_pr,team_size")
+    assert "| 1 | 1.50 [0.40, 1.95] / 7.0–3.0 (+4.0) |" in (tmp_path / "points1.md").read_text()
+    assert (tmp_path / "phases.csv").read_text().splitlines()[0].startswith("learner,reading,opponent_pr")
+    assert not (tmp_path / "aggregate.png").exists()  # no learner met every opponent
+    for name in ("claims.md", "claims.csv", "headline.md"):
+        assert (tmp_path / name).stat().st_size > 100
+    every = [r for r in summary["claims"]["claims"]]
+    assert {r["verdict"] for r in every} <= {"yes", "no", "not shown", "n/a"}
 
 
 def test_report_stage_logs_artifacts(mlflow_uri, tmp_path):
@@ -204,8 +226,8 @@ def test_side_by_side_readings(mlflow_uri, tmp_path):
     assert "cmac_model [paper_fit]" in summary["figures"]["figure3"]["lines"]["1.0"]
     rows = {(r["learner"], r["opponent_pr"]): r for r in summary["tables"]["table1"]}
     fit = rows[("cmac_model [paper_fit]", 1.0)]
-    assert fit["ours"] == "8.0-0.3" and fit["paper"] == "85-2" and fit["vs_random"] == "beats random"
-    assert rows[("cmac_model", 1.0)]["ours"] == "7.0-3.0"  # the default reading's row is unchanged
+    assert fit["best"] == "8.0–0.3" and fit["paper"] == "85-2" and fit["vs_random"].startswith("beats random")
+    assert rows[("cmac_model", 1.0)]["best"] == "7.0–3.0"  # the default reading's row is unchanged
     one = compose([f"mlflow.tracking_uri={mlflow_uri}", f"mlflow.experiment={exp}", "report.reading=nothing_here",
                    f"report.dir={tmp_path}/rep2"])
     with pytest.raises(ValueError, match="report.reading: no finished trials of reading 'nothing_here'"):
@@ -213,7 +235,7 @@ def test_side_by_side_readings(mlflow_uri, tmp_path):
 
 
 def test_figure_is_readable_at_a_glance(mlflow_uri):
-    """Issue 15: one legend for the figure, outside every panel; bands translucent and below every
+    """One legend for the figure, outside every panel; bands translucent and below every
     line; no two learners drawn alike, the random team a grey dashed line; PIPE's games on the
     CMAC learners' x scale with its own top axis."""
     from matplotlib.collections import PolyCollection
@@ -223,7 +245,7 @@ def test_figure_is_readable_at_a_glance(mlflow_uri):
 
     rows = collect(mlflow_uri, write_synthetic(mlflow_uri))
     rows += [dict(r, learner=f"{r['learner']} [joint]", reading="joint") for r in rows if r["learner"] == "cmac_model"]
-    fig, drawn = draw_figure(cells(rows), "paper", 1, 0, 200)
+    fig, drawn = draw_figure(cells(rows), "paper", 1)
     panels = [ax for ax in fig.axes if ax.get_title().startswith("Opponent(")]
     assert [ax.get_title() for ax in panels] == [f"Opponent({pr:g})" for pr in drawn["panels"]]
     legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + fig.legends

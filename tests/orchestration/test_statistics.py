@@ -2,6 +2,7 @@
 computed by hand (constant samples, a two-seed bootstrap enumerated, separated samples)."""
 
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -108,3 +109,98 @@ def test_the_interval_always_holds_its_mean():
 
 def test_direction():
     assert [stats.direction(*x) for x in ((0.1, 2), (-2, -0.1), (0, 1), (-1, 0), (0, 0))] == [1, -1, 0, 0, 0]
+
+
+# ---- bounded means: Wilson and Newcombe, in closed form ----------------------------------------
+Z = stats.Z95
+
+
+def test_wilson_at_the_boundaries_has_width():
+    lo, hi = stats.wilson(20, 20)
+    assert hi == 1.0 and lo == pytest.approx(20 / (20 + Z * Z))  # p = 1: lo = n / (n + z^2)
+    lo, hi = stats.wilson(0, 20)
+    assert lo == 0.0 and hi == pytest.approx(Z * Z / (20 + Z * Z))
+    assert stats.wilson(0, 0) == (0.0, 1.0)
+    lo, hi = stats.wilson(10, 20)  # p = 1/2: centre 1/2, half z sqrt(1/(4n) + z^2/(4n^2)) / (1 + z^2/n)
+    half = Z * math.sqrt(0.25 / 20 + Z * Z / 1600) / (1 + Z * Z / 20)
+    assert (lo, hi) == pytest.approx((0.5 - half, 0.5 + half))
+
+
+def test_bounded_mean_interval_never_has_zero_width():
+    mean, lo, hi = stats.bounded_mean_interval(np.full(20, 2.0), 0, 2)
+    assert (mean, hi) == (2.0, 2.0) and lo == pytest.approx(2 * 20 / (20 + Z * Z))  # 1.68
+    mean, lo, hi = stats.bounded_mean_interval(np.zeros(20), 0, 2)
+    assert (mean, lo) == (0.0, 0.0) and hi == pytest.approx(2 * Z * Z / (20 + Z * Z))  # 0.32
+    mean, lo, hi = stats.bounded_mean_interval(np.ones(20), 0, 2)  # every seed a tie
+    assert mean == 1.0 and lo < 1.0 < hi
+    with pytest.raises(ValueError, match="outside"):
+        stats.bounded_mean_interval([3.0], 0, 2)
+
+
+def test_newcombe_difference_combines_the_two_wilson_intervals():
+    a, b = np.full(20, 2.0), np.zeros(20)
+    d, lo, hi = stats.bounded_difference_interval(a, b, 0, 2)
+    la = 20 / (20 + Z * Z)
+    ub = Z * Z / (20 + Z * Z)
+    assert d == 2.0 and hi == pytest.approx(2.0)
+    assert lo == pytest.approx(2 * (1 - math.sqrt((1 - la) ** 2 + ub ** 2)))
+    d, lo, hi = stats.bounded_difference_interval(np.full(20, 2.0), np.full(20, 2.0), 0, 2)  # 20 of 20 each
+    assert d == 0.0 and lo < 0 < hi and lo == pytest.approx(-hi)
+
+
+# ---- the best phase ------------------------------------------------------------------------------
+def test_held_out_best_by_hand_two_seeds():
+    # seed 0's best phase is 0 (+3), seed 1's is 1 (+1); each scores the other's choice 0
+    gf = np.array([[3.0, 0.0], [0.0, 1.0]])
+    got = stats.held_out_best(gf, np.zeros((2, 2)))
+    assert (got["goals_for"], got["goals_against"], got["diff"]) == (0.0, 0.0, 0.0)
+    assert float((gf.mean(axis=0)).max()) == 1.5  # the naive best
+    np.testing.assert_array_equal(got["phase_share"], [0.5, 0.5])
+
+
+def test_held_out_best_by_hand_three_seeds():
+    # (goals for, against) per seed and phase; the six (choose, score) halvings worked by hand:
+    # {0}->{1,2} -0.5, {1,2}->{0} +7, {1}->{0,2} -3, {0,2}->{1} -1, {2}->{0,1} +3, {0,1}->{2} 0
+    gf = np.array([[2.0, 7.0], [1.0, 3.0], [0.0, 2.0]])
+    ga = np.array([[2.0, 0.0], [0.0, 4.0], [6.0, 2.0]])
+    got = stats.held_out_best(gf, ga)
+    assert got["diff"] == pytest.approx(5.5 / 6) and got["goals_for"] == pytest.approx(20.5 / 6)
+    assert got["goals_against"] == pytest.approx(2.5)
+    assert np.isnan(stats.held_out_best(gf[:1], ga[:1])["diff"])  # one seed: nothing to hold out
+
+
+def test_held_out_best_equals_the_best_when_every_seed_agrees():
+    gf = np.tile([1.0, 5.0, 2.0], (8, 1)) + np.arange(8)[:, None]  # phase 1 best for every seed
+    ga = np.zeros_like(gf)
+    got = stats.held_out_best(gf, ga, max_splits=30, seed=3)  # C(8, 4) = 70 > 30: random halvings
+    assert got["diff"] == pytest.approx(float((gf - ga).mean(axis=0).max()))
+
+
+def test_held_out_bootstrap_never_scores_a_seed_on_itself():
+    # every seed has a phase of its own where it scores 100: chosen on a half, such a phase is 0
+    # on the other half, whatever the resample; a copy of a seed on both sides would show
+    n = 6
+    gf = 100.0 * np.eye(n)
+    boots = stats.held_out_bootstrap(gf, np.zeros((n, n)), 0, 2000)
+    assert boots.size > 1900 and np.all(boots == 0.0)
+    assert stats.held_out_best(gf, np.zeros((n, n)))["diff"] == 0.0
+    assert float(gf.mean(axis=0).max()) == pytest.approx(100 / 6)  # the naive best's winner's curse
+
+
+def test_argmax_bootstrap_resamples_the_choice():
+    gf = np.array([[3.0, 0.0], [0.0, 1.0]])
+    got = stats.argmax_bootstrap(gf, np.zeros((2, 2)), 0, 4000)
+    assert got["phase"] == 0 and got["goals_for"][0] == 1.5
+    # resamples: s0 s0 -> phase 0, 3; s1 s1 -> phase 1, 1; s0 s1 -> phase 0, 1.5
+    assert got["goals_for"][1:] == (1.0, 3.0)
+    flat = stats.argmax_bootstrap(np.ones((5, 3)), np.zeros((5, 3)), 0, 500)
+    assert flat["phase"] == 0 and flat["diff"] == (1.0, 1.0, 1.0)  # ties: the first phase
+
+
+def test_iqm_and_stratified_interval():
+    assert stats.iqm(np.arange(1, 9)) == 4.5  # the middle half 3, 4, 5, 6
+    assert stats.iqm([7.0]) == 7.0
+    point, lo, hi = stats.stratified_interval([np.full(4, 1.0), np.full(3, 2.0)], np.mean, 0, 300)
+    assert (point, lo, hi) == (pytest.approx(10 / 7),) * 3  # within-stratum resampling keeps each mean
+    point, lo, hi = stats.stratified_interval([np.array([0.0, 2.0]), np.array([1.0, 1.0])], np.mean, 1, 2000)
+    assert point == 1.0 and lo == pytest.approx(0.5) and hi == pytest.approx(1.5)
