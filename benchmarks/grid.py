@@ -1,5 +1,5 @@
 """What the paper's whole grid costs, measured on a sample of real paper-protocol trials (paper
-section 4; SPEC section 3; issue 15 "Speed").
+section 4, "Experiments"; docs/speed.md).
 
 The grid: learners ``cmac_model``, ``cmac_q``, ``pipe`` and the ``random`` team x opponent Pr
 0, 0.25, 0.5, 0.75, 1 x team size 1 and 3, 20 seeds each, ``protocol=paper`` (200 training
@@ -44,8 +44,9 @@ draws, about 77% of it the five 3-player CMAC model cells: if each of them varie
 the three above (a standard deviation of ~23%) and independently, the total's is ~10%. To
 sample more seeds, raise ``SAMPLE_SEEDS`` (the totals then use the per-cell means).
 
-``--quick`` plays the same 40 cells on a tiny protocol (100-step games, a few of them), without
-the warm-up, to check the machinery; its figures mean nothing.
+``--quick`` plays the same 40 cells, on the same two warmed-up workers, on a tiny protocol
+(100-step games, a few of them) to check the machinery: the same code path as a full run, only
+the protocol differs; its figures mean nothing.
 """
 
 from __future__ import annotations
@@ -81,15 +82,25 @@ def _overrides(learner: str, team_size: int, pr: float, quick: bool) -> list[str
     return base + (TINY if quick else ["protocol=paper"])
 
 
+def warm_overrides(learner: str, team_size: int) -> list[str]:
+    """The warm-up trial of ``learner``: the tiny protocol, one training game and one test phase
+    (in ``protocol.schedules.<its schedule>``, the learner registry's entry)."""
+    import learners
+
+    schedule = learners.entry(learner).schedule
+    return _overrides(learner, team_size, 1.0, True) + [f"protocol.schedules.{schedule}.train_games=1",
+                                                        f"protocol.schedules.{schedule}.test_every=1"]
+
+
 def _warm() -> None:
     """Pool initializer: one tiny trial of every learner and team size (loads numba's cache)."""
-    from orchestration.config import compose
+    from orchestration.config import compose, validate
     from orchestration.trial import run_trial
 
     for learner in LEARNERS:
         for team_size in TEAM_SIZES:
-            cfg = compose(_overrides(learner, team_size, 1.0, True)
-                          + [f"protocol.learners.{learner}.train_games=1", f"protocol.learners.{learner}.test_every=1"])
+            cfg = compose(warm_overrides(learner, team_size))
+            validate(cfg)
             run_trial(cfg, 0)
 
 
@@ -106,15 +117,16 @@ def measure_trial(overrides: list[str], seed: int) -> dict:
 
 
 def run_sample(quick: bool, workers: int = WORKERS) -> tuple[dict, float]:
-    """Every cell's sampled trials on ``workers`` fresh processes: ((learner, team size, Pr) ->
-    list of :func:`measure_trial` results, one per seed of ``SAMPLE_SEEDS``), wall seconds."""
+    """Every cell's sampled trials on ``workers`` fresh processes, each warmed up first
+    (:func:`_warm`): ((learner, team size, Pr) -> list of :func:`measure_trial` results, one per
+    seed of ``SAMPLE_SEEDS``), wall seconds. ``quick``: the tiny protocol instead of the paper's."""
     cells = sorted(((ln, ts, pr) for ln in LEARNERS for ts in TEAM_SIZES for pr in PRS),
                    key=lambda c: -PRIOR[c[0], c[1]] * (1 + c[2]))
     jit = os.environ.pop("NUMBA_DISABLE_JIT", None)  # the workers run the compiled kernels
     try:
         t0 = time.perf_counter()
         with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=None if quick else _warm) as pool:
+                                 initializer=_warm) as pool:
             futures = {pool.submit(measure_trial, _overrides(*c, quick), seed): c for c in cells for seed in SAMPLE_SEEDS}
             results: dict[tuple, list] = {c: [] for c in cells}
             for f in as_completed(futures):

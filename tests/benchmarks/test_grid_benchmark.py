@@ -1,6 +1,6 @@
-"""The grid benchmark (benchmarks/grid.py) on its tiny --quick protocol: every cell measured
-by real worker processes, and the totals built from the cells as documented. Never asserts on
-timings."""
+"""The grid benchmark (benchmarks/grid.py) on its tiny --quick protocol, the same code path as a
+full run (the workers' warm-up included): every cell measured by real worker processes, and the
+totals built from the cells as documented. Never asserts on timings."""
 
 import math
 
@@ -8,6 +8,15 @@ import pytest
 
 from benchmarks import farm
 from benchmarks import grid as G
+from orchestration.config import compose, schedule, validate
+
+
+def test_the_warm_up_trials_compose_for_every_learner():
+    for ln in G.LEARNERS:
+        for ts in G.TEAM_SIZES:
+            cfg = compose(G.warm_overrides(ln, ts))
+            validate(cfg)
+            assert (schedule(cfg).train_games, schedule(cfg).test_every) == (1, 1)
 
 
 def test_quick_grid_measures_every_cell_and_adds_them_up(monkeypatch):
