@@ -36,6 +36,8 @@ def _unit(key: str) -> str:
         return "/s"
     if leaf.startswith("ms_"):
         return "ms"
+    if leaf.startswith("ns_"):
+        return "ns"
     if leaf.startswith("s_per_"):
         return "s"
     if "_over_" in leaf:

@@ -274,3 +274,16 @@ def learn_transition(cells_t, a, r, cells_next, terminal, model):
         j = term if terminal else cells_next[k]
         model_add(model, k, cells_t[k], a, j, r)
     return sweep(cells_t, model)
+
+
+@njit(**SK.NO_NRT)
+def learn_stream(cells_t, actions, rewards, cells_next, terminal, model):
+    """:func:`learn_transition` for every row of a recorded stream of transitions, in order:
+    ``cells_t``, ``cells_next`` int64 (T, z), ``actions`` int64 (T,), ``rewards`` float64 (T,),
+    ``terminal`` bool (T,) (what a game loop learns from, one learning player's transition a
+    row). Every row must fit the model (:func:`~learners._world_model.fits`; the caller sizes
+    its rows first). Returns the predecessor updates made in all."""
+    n = 0
+    for t in range(cells_t.shape[0]):
+        n += learn_transition(cells_t[t], actions[t], rewards[t], cells_next[t], terminal[t], model)
+    return n

@@ -18,7 +18,8 @@ REQUIRED = [
     for k in ("env_steps_per_s", "sensing_steps_per_s", "nojit_sensing_steps_per_s",
               "jit_over_nojit", "ms_per_game_sensing")
 ] + ["compile_s.cold", "compile_s.cached", "import_s.cached",
-     "grid.paper.cpu_s", "grid.paper.wall_s_2cores", "learner.cmac_model.3v3.s_per_paper_trial"]
+     "grid.paper.cpu_s", "grid.paper.wall_s_2cores", "learner.cmac_model.3v3.s_per_paper_trial",
+     "sweep.cmac_model.3v3.s_per_game", "sweep.cmac_model.3v3.updates_per_game"]
 
 
 def test_registry_runs_selects_and_records_errors():

@@ -1,0 +1,222 @@
+"""Speed of the CMAC model's prioritized sweep alone, on a recorded realistic workload (paper
+appendices "Our Prioritized Sweeping" and "Non-Pessimistic Value Functions"; kernels in
+:mod:`learners._sweep`, world model in :mod:`learners._world_model`).
+
+The workload, recorded when the benchmark starts (a few seconds): a 3-player CMAC-model team
+with the paper's settings (``conf/learner/cmac_model.yaml``: U_max = 1000, non-pessimistic
+values) plays ``warmup_games`` training games against ``Opponent(1.0)`` (seeded, restarts off);
+its world model is then copied (the *snapshot*) and one more training game is played step by
+step from Python (the steps of :func:`learners._cmac_loop.play_game`), recording every learning
+player's transition (cells before and after, action, reward, terminal) as it is learned. The
+replay (:func:`learners._sweep.learn_stream`) learns that stream again, in one compiled call, on
+a fresh copy of the snapshot sized for the whole game: the world-model updates and one sweep per
+transition, what a training game spends most of its time on, without the simulator.
+
+Checks (a failed one fails the benchmark): every replay ends with Q, V and Delta equal bit for
+bit to the recorded game's (which grew its rows on the way: growing changes no bit), and to a
+hash stored in :data:`EXPECTED` for the trials' behaviour version and this machine's
+architecture (the workload depends on the simulator and the learner, which bump
+``orchestration.identity.BEHAVIOUR`` when their results change). So a kernel change is timed,
+and shown to keep every bit, in seconds. Without a stored hash (another architecture, a new
+behaviour version) ``...hash_checked`` is 0 and the hash is printed to be stored.
+
+Figures (``sweep.cmac_model.3v3``):
+
+* ``.s_per_game``: seconds to replay the game's stream (best of ``repeats``), ``..._median``;
+* ``.transitions``: the stream's length (learning players x steps), ``.goals_in_game`` its
+  goals, ``.updates_per_game`` the sweeps' predecessor updates, ``.ns_per_update`` nanoseconds
+  per update of the best replay;
+* ``.record_s``: seconds to record the workload (the warm-up games included);
+* ``.hash_checked``: 1 if the final arrays matched the stored hash, 0 if none is stored.
+
+``--quick``: the same code path on 500-step games after one warm-up game; its figures mean nothing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import platform
+import time
+
+from benchmarks.registry import benchmark, best_and_median
+
+PR = 1.0
+TEAM_SIZE = 3
+LABEL = "sweep.cmac_model.3v3"
+
+#: the workloads (seeds whose recorded game has goals and whose snapshot has nonzero Q-values, so
+#: that the bit-for-bit check sees real values: a short early game of this team rarely scores)
+FULL = dict(t_end=None, warmup_games=3, repeats=5, seed=31)
+QUICK = dict(t_end=500, warmup_games=1, repeats=2, seed=1)
+
+#: (behaviour version, architecture, "full" | "quick") -> the replay's final Q, V, Delta hash
+EXPECTED = {
+    (1, "x86_64", "full"): "6d47ac2fc2ca2ac2",
+    (1, "x86_64", "quick"): "9f7dedc460507318",
+}
+
+
+def _copy(model):
+    """A deep copy of a world model (``lp`` included)."""
+    return type(model)(*(a.copy() for a in model))
+
+
+def _sized(model, S, P):
+    """A copy of ``model`` with successor rows of S and predecessor lists of P entries (at least
+    its own), every list and its order kept (as :func:`learners._world_model.grown`)."""
+    import numpy as np
+
+    parts = {k: v.copy() for k, v in model._asdict().items()}
+    old_s, old_p = model.succ.shape[3], model.pred.shape[2]
+    if S > old_s:
+        parts["succ"] = np.zeros(model.succ.shape[:3] + (S,), np.int64)
+        parts["succ"][..., :old_s] = model.succ
+        parts["lst"] = np.zeros(model.lst.shape[:3] + (S, model.lst.shape[4]))
+        parts["lst"][..., :old_s, :] = model.lst
+        parts["vbuf"] = np.zeros(S)
+    if P > old_p:
+        parts["pred"] = np.zeros(model.pred.shape[:2] + (P,), np.int64)
+        parts["pred"][..., :old_p] = model.pred
+    return type(model)(**parts)
+
+
+def final_hash(model) -> str:
+    """16 hex digits of a hash of the model's Q, V and Delta (float64, bit for bit)."""
+    h = hashlib.sha256()
+    for name in ("Q", "V", "Delta"):
+        arr = getattr(model, name)
+        h.update(f"{name}{arr.dtype.str}{arr.shape}".encode())
+        h.update(arr.tobytes())
+    return h.hexdigest()[:16]
+
+
+def record(t_end: int | None, warmup_games: int, seed: int) -> dict:
+    """The workload (module docstring): ``snapshot`` (the world model after the warm-up games),
+    ``stream`` (cells_t, actions, rewards, cells_next, terminal: int64 (T, z), int64 (T,),
+    float64 (T,), int64 (T, z), bool (T,)), ``final`` (the model after the recorded game) and
+    ``updates`` (the recorded game's predecessor updates). ``t_end``: the games' steps (None: the
+    simulator's); ``seed``: the learner's generator is seeded with it, the games' with seed + 1."""
+    import numpy as np
+
+    from learners import _cmac_loop as CL
+    from learners import _sweep as SW
+    from learners import _world_model as WM
+    from learners.cmac_model import CMACModel
+    from orchestration.config import compose
+    from soccer import Match, Opponent
+    from soccer import _kernels as SK
+
+    lcfg = compose([f"team.size={TEAM_SIZE}", "learner=cmac_model"]).learner
+    match = Match(TEAM_SIZE, {"t_end": t_end} if t_end else None)
+    learner = CMACModel(lcfg, match, 0, np.random.default_rng(seed), 200)
+    learner.restart_enabled = False  # a restart would empty the model
+    opp = Opponent(PR)
+    rng = np.random.default_rng(seed + 1)
+    for _ in range(warmup_games):
+        learner.train_game(match, opp, match.uniforms(rng))
+    snapshot = _copy(learner.model)
+
+    # one training game, the steps of CL.play_game (learn=True) one at a time, recording
+    model, work, layout, ts = learner.model, learner.work, learner.layout, TEAM_SIZE
+    game = match.game(0, opp, match.uniforms(rng))
+    m, s = match.state, match.scratch
+    lp = model.lp
+    rule = (lp[WM.LP_PMAX], lp[WM.LP_TIES] != 0.0, lp[WM.LP_COMBINE] != 0.0)
+    bootstrap_goals, last_rule = lp[WM.LP_GOAL] != 0.0, int(lp[WM.LP_LAST])
+    cells, cells_next = work.cells, work.cells_next
+    CL.begin_team_game(m, s, game, layout, cells)
+    steps = int(SK.game_length(m))
+    rows = []
+    updates = 0
+    for t in range(steps):
+        if not WM.fits(model, ts):
+            model = WM.grown(model, ts)
+        r = CL.team_step(m, s, game, t, layout, model.Q, model.n_ia, rule, cells, cells_next, work.qv)
+        last = t == steps - 1
+        if not (last and last_rule == 2):
+            terminal = bool((r != 0.0 and not bootstrap_goals) or (last and last_rule == 1))
+            for p in range(ts):
+                a = int(s.actions[p])
+                rows.append((cells[p].copy(), a, float(r), cells_next[p].copy(), terminal))
+                updates += SW.learn_transition(cells[p], a, r, cells_next[p], terminal, model)
+        cells, cells_next = cells_next, cells
+    learner.model = model
+    stream = (np.array([x[0] for x in rows], np.int64), np.array([x[1] for x in rows], np.int64),
+              np.array([x[2] for x in rows], np.float64), np.array([x[3] for x in rows], np.int64),
+              np.array([x[4] for x in rows], np.bool_))
+    return {"snapshot": snapshot, "stream": stream, "final": model, "updates": updates}
+
+
+def replay(workload: dict):
+    """The recorded stream learned on a fresh copy of the snapshot, sized for the whole game:
+    (seconds, predecessor updates, the model after it)."""
+    from learners import _sweep as SW
+
+    final = workload["final"]
+    model = _sized(workload["snapshot"], final.succ.shape[3], final.pred.shape[2])
+    t0 = time.perf_counter()
+    n = SW.learn_stream(*workload["stream"], model)
+    return time.perf_counter() - t0, int(n), model
+
+
+def measure(t_end: int | None, warmup_games: int, repeats: int, seed: int, size: str) -> dict[str, float]:
+    """Record the workload, replay it ``repeats`` times (each checked bit for bit against the
+    recorded game and against :data:`EXPECTED` under ``size``); the figures of the module
+    docstring."""
+    import numpy as np
+
+    from orchestration.identity import BEHAVIOUR
+
+    t0 = time.perf_counter()
+    workload = record(t_end, warmup_games, seed)
+    record_s = time.perf_counter() - t0
+    if not (workload["snapshot"].Q.any() and workload["stream"][2].any()):
+        raise RuntimeError("the workload has no goal in the recorded game or only zero Q-values before it: "
+                           "the bit-for-bit check would compare zeros (choose another seed)")
+    replay(workload)  # compiles learn_stream or loads it from the cache; not timed
+    times = []
+    for _ in range(repeats):
+        seconds, n, model = replay(workload)
+        if n != workload["updates"]:
+            raise RuntimeError(f"the replay made {n} updates, the recorded game {workload['updates']}")
+        for name in ("Q", "V", "Delta"):
+            if not np.array_equal(getattr(model, name), getattr(workload["final"], name)):
+                raise RuntimeError(f"the replay's final {name} differs from the recorded game's")
+        times.append(seconds)
+    got = final_hash(model)
+    expected = EXPECTED.get((BEHAVIOUR, platform.machine(), size))
+    if expected is not None and got != expected:
+        raise RuntimeError(f"the replay's final Q, V, Delta hash {got} != the stored {expected}: the kernels "
+                           "changed a result")
+    if expected is None:
+        print(f"{LABEL}: no stored hash for {(BEHAVIOUR, platform.machine(), size)}; this run's: {got!r}")
+    best, median = best_and_median(times)
+    transitions = workload["stream"][0].shape[0]
+    return {
+        f"{LABEL}.s_per_game": best,
+        f"{LABEL}.s_per_game_median": median,
+        f"{LABEL}.transitions": transitions,
+        f"{LABEL}.goals_in_game": int(np.count_nonzero(workload["stream"][2])) // TEAM_SIZE,
+        f"{LABEL}.updates_per_game": workload["updates"],
+        f"{LABEL}.ns_per_update": 1e9 * best / max(workload["updates"], 1),
+        f"{LABEL}.record_s": record_s,
+        f"{LABEL}.hash_checked": 1.0 if expected is not None else 0.0,
+    }
+
+
+def nojit_hash() -> dict:
+    """The quick workload's final hashes, replayed and as recorded (run in a subprocess with
+    ``NUMBA_DISABLE_JIT=1``: the Python path of the same kernels)."""
+    import numba
+
+    if not numba.config.DISABLE_JIT:
+        raise RuntimeError("nojit_hash needs NUMBA_DISABLE_JIT=1")
+    workload = record(QUICK["t_end"], QUICK["warmup_games"], QUICK["seed"])
+    return {"replay": final_hash(replay(workload)[2]), "recorded": final_hash(workload["final"])}
+
+
+@benchmark("sweep", name="cmac_model.3v3")
+def sweep_3v3(*, quick: bool = False) -> dict[str, float]:
+    """CMAC model 3v3: one training game's world-model updates and sweeps, replayed alone."""
+    cfg = QUICK if quick else FULL
+    return measure(cfg["t_end"], cfg["warmup_games"], cfg["repeats"], cfg["seed"], "quick" if quick else "full")
