@@ -14,13 +14,13 @@ the random opponent, with the paper's settings from ``conf/learner/cmac_model.ya
   those games per second of them; ``...ps_updates_per_sweep`` the mean updates per sweep.
 * ``learner.cmac_model.L.ms_per_test_game``: a greedy test game (no learning), averaged.
 * ``learner.cmac_model.1v1.s_per_paper_trial_estimate``: 200 training games and 20 test phases
-  of 20 test games (SPEC section 3) at those rates: 200 x s_per_train_game + 400 x test game.
+  of 20 test games (the paper's protocol, section 4) at those rates: 200 x s_per_train_game + 400 x test game.
   Training games later in a trial cost more than these early ones (the model grows, the sweeps
   with it): in 3 players the estimate undercounted ~3x (65 s estimated, 117-185 s measured for
   three seeds vs Opponent(1.0)), so there is none for 3v3. The measured whole trials are ``learner.cmac_model.{1v1,3v3}.
   s_per_paper_trial`` of :mod:`benchmarks.grid` (``--only grid``).
 
-Targets (issue "CMAC model speed"): 1v1 <= 0.25 s and 3v3 <= 0.8 s per training game, a 1v1
+Targets: 1v1 <= 0.25 s and 3v3 <= 0.8 s per training game, a 1v1
 paper trial <= 1 minute.
 """
 

@@ -1,4 +1,4 @@
-"""Speed of CMAC-Q(lambda) games (issue 4, "Speed"; learner in :mod:`learners.cmac_q`).
+"""Speed of CMAC-Q(lambda) games (learner in :mod:`learners.cmac_q`).
 
 Figures (``L`` is ``1v1`` or ``3v3``; the CMAC-Q team plays west against ``Opponent(0.5)``,
 with the paper's settings from ``conf/learner/cmac_q.yaml``, after ``WARMUP_GAMES`` training
@@ -11,7 +11,7 @@ games so that compile time is excluded and the tables are no longer all zero):
 * ``learner.cmac_q.L.ref_ms_per_game_sensing``: the reference measured here in the same run,
   interleaved with the CMAC-Q games: a scripted ``Opponent(0.5)`` vs ``Opponent(0.5)`` game with
   every player's observation computed every step (what ``sim.L.ms_per_game_sensing`` measures).
-* ``learner.cmac_q.L.train_over_sensing``: the ratio of the two (issue target: <= 1.5).
+* ``learner.cmac_q.L.train_over_sensing``: the ratio of the two (target: <= 1.5).
 * ``learner.cmac_q.L.plain_over_fast``: a training game with the plain reference (every trace
   updated every step) over one with the lazy form, on the same learner state and uniforms.
 """

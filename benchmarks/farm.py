@@ -58,7 +58,7 @@ not the plain one: read these figures with the load average of the table's capti
 run even on a quiet machine (seed 1 of the paper protocol: 6.4, 8.2, 7.0 s in one process),
 which is more than the 5% target itself: compare several runs, not one.
 ``--quick`` runs only the plain process on a tiny grid (starting Ray takes several seconds);
-tests/benchmarks runs the Ray worker on that grid in a slow test.
+tests/benchmarks runs the whole measurement (:func:`measure`) on a tiny grid in a slow test.
 """
 
 from __future__ import annotations
@@ -74,6 +74,7 @@ SEEDS = 10
 QUICK_SEEDS = 2
 #: the figures of this process's last full (not --quick) farm benchmark, for benchmarks.grid
 MEASURED: dict[str, float] = {}
+ENV = {"NUMBA_DISABLE_JIT": None}  # the subprocesses run the compiled kernels
 BASE = ["protocol=paper", "learner=cmac_model", "team.size=1", f"seeds={SEEDS}"]
 QUICK_BASE = ["protocol=smoke", "learner=cmac_model", "team.size=1", "protocol.t_end=100",
               "protocol.schedules.default.train_games=2", "protocol.schedules.default.test_every=1",
@@ -186,13 +187,26 @@ def ray_worker(overrides: list[str], num_cpus: int) -> dict:
 })
 def farm(*, quick: bool = False) -> dict[str, float]:
     """The farm's CPU overhead (Ray + MLflow vs plain trials) and its 1 -> 2 core scaling."""
-    overrides = QUICK_BASE if quick else BASE
-    env = {"NUMBA_DISABLE_JIT": None}
+    if quick:  # starting a Ray takes several seconds; tests/benchmarks runs measure() on a tiny grid
+        return _plain_figures(run_in_subprocess("benchmarks.farm:plain_worker", {"overrides": QUICK_BASE},
+                                                env=ENV))
+    out = measure(BASE)
+    MEASURED.update(out)
+    return out
+
+
+def _plain_figures(plain: dict) -> dict[str, float]:
+    return {"farm.trials": plain["trials"], "farm.plain.cpu_s": plain["cpu_s"],
+            "farm.plain.trials_cpu_s": plain["trials_cpu_s"], "farm.plain.wall_s": plain["wall_s"]}
+
+
+def measure(overrides: list[str]) -> dict[str, float]:
+    """The whole measurement (module docstring) of the grid ``overrides``: the plain process and
+    the two Ray runs on it, then the plain process and ``ray2`` on ``QUICK_BASE``. The
+    marginal-overhead figures need the grid's CPU above ``QUICK_BASE``'s (absent otherwise)."""
+    env = ENV
     plain = run_in_subprocess("benchmarks.farm:plain_worker", {"overrides": overrides}, env=env)
-    out = {"farm.trials": plain["trials"], "farm.plain.cpu_s": plain["cpu_s"],
-           "farm.plain.trials_cpu_s": plain["trials_cpu_s"], "farm.plain.wall_s": plain["wall_s"]}
-    if quick:  # starting a Ray takes several seconds; tests/benchmarks runs ray_worker itself
-        return out
+    out = _plain_figures(plain)
     ray2 = run_in_subprocess("benchmarks.farm:ray_worker", {"overrides": overrides, "num_cpus": 2}, env=env)
     ray1 = run_in_subprocess("benchmarks.farm:ray_worker", {"overrides": overrides, "num_cpus": 1}, env=env)
     # the same two runs on the near-empty QUICK_BASE grid: what the farm costs before any trial
@@ -200,7 +214,6 @@ def farm(*, quick: bool = False) -> dict[str, float]:
     ray0 = run_in_subprocess("benchmarks.farm:ray_worker", {"overrides": QUICK_BASE, "num_cpus": 2}, env=env)
     fixed = ray0["cpu_s"] - plain0["cpu_s"]
     grid = plain["cpu_s"] - plain0["cpu_s"]
-    marginal = 100.0 * ((ray2["cpu_s"] - ray0["cpu_s"]) - grid) / grid
     out.update({
         "farm.ray2.cpu_s": ray2["cpu_s"],
         "farm.ray2.driver_cpu_s": ray2["driver_cpu_s"],
@@ -220,12 +233,13 @@ def farm(*, quick: bool = False) -> dict[str, float]:
         "farm.overhead_cpu_pct": 100.0 * (ray2["cpu_s"] - plain["cpu_s"]) / plain["cpu_s"],
         "farm.ray2.workers_extra_cpu_pct": 100.0 * (ray2["workers_cpu_s"] / plain["trials_cpu_s"] - 1.0),
         "farm.fixed_cpu_s": fixed,
-        "farm.marginal_overhead_cpu_pct": marginal,
         "farm.scaling_2_over_1": ray1["sweep_wall_s"] / ray2["sweep_wall_s"],
         "farm.scaling_2_over_1_with_start": ((ray1["start_s"] + ray1["sweep_wall_s"])
                                              / (ray2["start_s"] + ray2["sweep_wall_s"])),
     })
-    if marginal < 5.0:  # else no grid is big enough
-        out["farm.grid_cpu_s_for_5pct"] = 100.0 * fixed / (5.0 - marginal)
-    MEASURED.update(out)
+    if grid > 0.0:  # else the grid is too small to tell its trials from the fixed cost
+        marginal = 100.0 * ((ray2["cpu_s"] - ray0["cpu_s"]) - grid) / grid
+        out["farm.marginal_overhead_cpu_pct"] = marginal
+        if marginal < 5.0:  # else no grid is big enough
+            out["farm.grid_cpu_s_for_5pct"] = 100.0 * fixed / (5.0 - marginal)
     return out

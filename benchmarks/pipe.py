@@ -1,4 +1,4 @@
-"""Speed of PIPE games (issue 5, "Speed"; learner in :mod:`learners.pipe`).
+"""Speed of PIPE games (learner in :mod:`learners.pipe`).
 
 Figures (``L`` is ``1v1`` or ``3v3``; the PIPE team plays west against ``Opponent(0.5)``):
 
@@ -9,7 +9,7 @@ Figures (``L`` is ``1v1`` or ``3v3``; the PIPE team plays west against ``Opponen
 * ``learner.pipe.L.ref_ms_per_game_sensing``: the reference measured here in the same run,
   interleaved with the PIPE games: a scripted ``Opponent(0.5)`` vs ``Opponent(0.5)`` game with
   every player's observation computed every step (what ``sim.L.ms_per_game_sensing`` measures).
-* ``learner.pipe.L.game_over_sensing``: the ratio of the two (issue target: <= 2).
+* ``learner.pipe.L.game_over_sensing``: the ratio of the two (target: <= 2).
 * ``learner.pipe.L.small_program_over_sensing``: the same ratio for a team program of about
   50 nodes in all (4 trees of ``SMALL_NODES_PER_TREE``), the other reading of "~50 nodes".
 * ``learner.pipe.L.s_per_train_game``: a whole generation of ``PIPE.train_game`` (programs

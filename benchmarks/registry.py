@@ -17,7 +17,7 @@ not report the same key. ``quick=True`` asks for a tiny configuration (few games
 that only checks the machinery; its figures are not meaningful.
 
 Every non-underscore module of the :mod:`benchmarks` package is imported by :func:`discover`,
-so a later issue adds its benchmarks by dropping a module beside :mod:`benchmarks.sim`.
+so a new benchmark is added by dropping a module beside :mod:`benchmarks.sim`.
 
 This module imports only the standard library, so that a subprocess started by
 :func:`run_in_subprocess` can time imports of the project from a clean interpreter.

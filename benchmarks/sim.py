@@ -1,4 +1,4 @@
-"""Speed of the compiled soccer simulator (issue 2, "Speed").
+"""Speed of the compiled soccer simulator (paper section 2, "The Soccer Simulator").
 
 Figures (``L`` is ``1v1`` or ``3v3``; a *step* is one environment step of the whole match):
 
@@ -20,7 +20,7 @@ Figures (``L`` is ``1v1`` or ``3v3``; a *step* is one environment step of the wh
   cache (best of a few). ``import_s.cached``: the ``import soccer`` + ``Match(...)`` part of
   the cached runs.
 
-Targets (issue 2, shown in the table, never asserted): 1v1 sensing <= 3 ms per game, 3v3
+Targets (shown in the table, never asserted): 1v1 sensing <= 3 ms per game, 3v3
 <= 15 ms, compiled >= 30x the no-JIT path, cached import < 2 s.
 
 Nothing here imports numpy or soccer at module level: the subprocess workers time those imports.

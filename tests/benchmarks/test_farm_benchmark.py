@@ -38,3 +38,17 @@ def test_ray_worker_runs_the_grid_through_the_farm():
     assert out["trials"] == len(F.GRID_PRS) * F.QUICK_SEEDS and out["max_running"] >= 1
     assert out["workers_cpu_s"] > 0 and out["system_cpu_s"] > 0 and out["driver_cpu_s"] > 0
     assert out["cpu_s"] == pytest.approx(out["workers_cpu_s"] + out["system_cpu_s"] + out["driver_cpu_s"])
+
+
+@pytest.mark.slow
+def test_the_whole_measurement_runs_on_a_tiny_grid():
+    """The full benchmark's code path (plain, ray2 and ray1 on the grid, then plain and ray2 on
+    the near-empty grid) on QUICK_BASE itself."""
+    import math
+
+    out = F.measure(F.QUICK_BASE)
+    for key in ("farm.overhead_cpu_pct", "farm.fixed_cpu_s", "farm.scaling_2_over_1", "farm.ray1.cpu_s",
+                "farm.ray2.workers_extra_cpu_pct", "farm.scaling_2_over_1_with_start"):
+        assert key in out
+    assert all(isinstance(v, (int, float)) and math.isfinite(v) for v in out.values())
+    assert out["farm.trials"] == len(F.GRID_PRS) * F.QUICK_SEEDS
