@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The paper's grid at the paper's scale, into one MLflow experiment, then the
-# report with both readings side by side and the results as one CSV (docs/paper/ is replaced
-# as a whole by the report, so this script lives beside it). Resumable: rerun after a
+# The paper's grid at the paper's scale, into one MLflow experiment, then the results as one CSV
+# (docs/paper/results.csv, the data of record) and the report rebuilt from that file alone, with
+# both readings side by side: everything docs/paper/ shows (it is replaced as a whole by the
+# report, so this script lives beside it). The report from the CSV is the report from MLflow
+# (tests/orchestration/test_report_sources.py). Resumable: rerun after a
 # stop and the farm skips the finished trials (trial keys). Each sweep prints its wall time.
 #   bash docs/grid.sh [TRACKING_URI]      # default: sqlite:///$HOME/soccer-runs/paper.db
 set -euo pipefail
@@ -17,5 +19,9 @@ echo "grid.sh: default grid: $SECONDS s of wall" >&2
 SECONDS=0
 python launch.py -m learner=cmac_model,cmac_q reading=joint opponent.pr=0,0.25,0.5,0.75,1 team.size=1,3 $store
 echo "grid.sh: joint grid: $SECONDS s of wall" >&2
-python launch.py stage=report $store "report.reading=[default,joint]" report.dir=docs/paper
-python launch.py stage=export $store export.path=docs/paper/results.csv
+# the random team under the departure's name (scripted teams ignore its learner.* keys), the
+# baseline the report compares `joint` with for 1 player against Opponent(1.0) (20 trials)
+python launch.py learner=random reading=joint opponent.pr=1 team.size=1 $store
+results=docs/paper/results.csv
+python launch.py stage=export $store export.path=$results
+python launch.py stage=report report.results=$results "report.reading=[default,joint]" report.dir=docs/paper

@@ -99,7 +99,10 @@ def print_summary(cfgs: list[DictConfig], result) -> None:
     # a sweep over readings or protocols needs them to tell its rows apart
     extra = [key for key in ("reading", "protocol") if len({str(_label(c, key)) for c in cfgs}) > 1
              or (key == "reading" and str(cfgs[0].reading) != "default")]
-    for col in (*extra, "learner", "opp. Pr", "team", "seeds", "final points (mean)", "best score (mean)"):
+    # each seed's own best, a quick look at what the seeds reached; the report's best phase is
+    # the best of the seed means (docs/statistics.md), a different statistic, hence the name
+    for col in (*extra, "learner", "opp. Pr", "team", "seeds", "final points (mean)",
+                "each seed's best phase (mean)"):
         table.add_column(col, no_wrap=col in ("reading", "protocol", "learner"))  # names stay whole
     for cfg, sums in zip(cfgs, result.summaries):
         done = [x for x in sums if x is not None]

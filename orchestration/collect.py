@@ -1,5 +1,6 @@
 """MLflow records -> tidy rows -> (seeds x phases) arrays per cell of the grid, and the paper's
-own numbers (paper section 4, Figures 3-4 and Tables 1-2; SPEC section 5, "MLflow records").
+own numbers (paper section 4, Figures 3-4 and Tables 1-2; the records: docs/reading.md §5.4).
+:func:`read_results` reads the same rows back from a results CSV (``stage=export``'s).
 
 :func:`collect` reads every FINISHED trial run of an experiment into one row per test phase
 (``COLUMNS``); :func:`cells` groups the rows into one :class:`Cell` per (protocol, team size,

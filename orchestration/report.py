@@ -260,6 +260,11 @@ def run_report(cfg: DictConfig) -> Path:
             summary["replay"] = best_replay(cfg, rows, tmp)
         write_html(summary, rows, cfg, tmp, source)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
+        if results and Path(results).resolve().is_relative_to(target):
+            # the results file read lives in the folder being replaced (docs/paper/results.csv): keep it
+            kept = tmp / Path(results).resolve().relative_to(target)
+            kept.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(Path(results).resolve(), kept)
         if target.exists():
             shutil.rmtree(target)
         tmp.rename(target)

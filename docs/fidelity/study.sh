@@ -32,4 +32,4 @@ python launch.py stage=fidelity $S report.dir=docs/fidelity
 P="protocol=paper mlflow.experiment=paper-protocol"
 python launch.py -m learner=cmac_model,random opponent.pr=0.5,1 $P
 python launch.py -m reading=paper_fit learner=cmac_model opponent.pr=0.5,1 $P
-python launch.py stage=report "report.reading=[default,paper_fit]" $P report.dir=docs/paper
+python launch.py stage=report "report.reading=[default,paper_fit]" $P report.dir=docs/fidelity/paper-protocol

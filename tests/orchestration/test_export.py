@@ -1,4 +1,4 @@
-"""stage=export (issue 15): the CSV holds the numbers MLflow holds, for a real smoke grid run
+"""stage=export: the CSV holds the numbers MLflow holds, for a real smoke grid run
 through the farm; checked against an independent read of the child runs' metric histories."""
 
 import csv
@@ -96,7 +96,7 @@ def test_export_writes_what_mlflow_holds(smoke_store, capsys):
     header, rows = read_csv(out)
     assert tuple(header) == EXPORT_COLUMNS
     assert header[:10] == ["learner", "reading", "opponent_pr", "team_size", "seed", "training_games", "goals_for",
-                           "goals_against", "points", "restarts"]  # SPEC section 5's columns first
+                           "goals_against", "points", "restarts"]  # the documented columns first (docs/reading.md §5.4)
     got = [as_tuple(r) for r in rows]
     truth = mlflow_truth(uri, "grid")
     assert len(truth) == len(GRID) * SEEDS * PHASES + 2  # every phase of every trial, nothing else

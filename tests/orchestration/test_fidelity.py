@@ -1,5 +1,6 @@
 """The fidelity study's table on synthetic rows with known numbers."""
 
+import csv
 import itertools
 import re
 import shlex
@@ -172,8 +173,20 @@ def test_the_grid_script_runs_only_valid_configurations():
         line = line.strip()
         if not line.startswith("python launch.py"):
             continue
-        jobs += launch_jobs(shlex.split(line.replace("$store", "mlflow.experiment=paper"))[2:])
+        line = line.replace("$store", "mlflow.experiment=paper").replace("$results", "docs/paper/results.csv")
+        jobs += launch_jobs(shlex.split(line)[2:])
     sweeps = [j for j in jobs if not any(w.startswith("stage=") for w in j)]
-    assert len(sweeps) == 2 * (4 * 5 + 2 * 5)  # 2 team sizes x (4 learners x 5 Pr default, 2 x 5 joint)
+    # 2 team sizes x (4 learners x 5 Pr default, 2 x 5 joint), and the random team under joint
+    assert len(sweeps) == 2 * (4 * 5 + 2 * 5) + 1
+    made = set()
     for overrides in jobs:
-        validate(compose(overrides))
+        cfg = compose(overrides)
+        validate(cfg)
+        if cfg.stage == "run":
+            made.add((cfg.learner.name, cfg.reading, float(cfg.opponent.pr), int(cfg.team.size)))
+    # everything docs/paper/ shows, the script makes
+    with open(REPO / "docs" / "paper" / "results.csv", newline="") as f:
+        shown = {(r["learner"], r["reading"], float(r["opponent_pr"]), int(r["team_size"])) for r in csv.DictReader(f)}
+    assert shown <= made, sorted(shown - made)
+    stages = [next(w for w in j if w.startswith("stage=")) for j in jobs if any(w.startswith("stage=") for w in j)]
+    assert stages == ["stage=export", "stage=report"]  # the report is built from the export alone

@@ -54,6 +54,19 @@ def test_report_from_csv_is_the_report_from_mlflow(smoke_grid):
     assert str(folder) not in (from_mlflow / "report.html").read_text()  # the store by its file name only
 
 
+def test_a_results_file_inside_the_report_folder_is_kept(smoke_grid):
+    """docs/grid.sh builds docs/paper/ from docs/paper/results.csv: replacing the folder keeps it."""
+    folder, uri = smoke_grid
+    store = [f"mlflow.tracking_uri={uri}", "mlflow.experiment=grid", "report.bootstrap=200", "report.replay=false"]
+    run_export(compose(["stage=export", *store, f"export.path={folder}/pub/results.csv"]))
+    before = (folder / "pub" / "results.csv").read_bytes()
+    (folder / "pub" / "stale.md").write_text("from an older report")
+    out = run_report(compose(["stage=report", *store, f"report.results={folder}/pub/results.csv",
+                              f"report.dir={folder}/pub"]))
+    assert (out / "results.csv").read_bytes() == before and not (out / "stale.md").exists()
+    assert (out / "claims.md").exists()
+
+
 def test_a_bad_results_file_is_one_line_and_writes_nothing(tmp_path):
     (tmp_path / "bad.csv").write_text("learner,seed\ncmac_model,0\n")
     for path, says in ((tmp_path / "none.csv", "is not a file"), (tmp_path / "bad.csv", "lacks the column(s)")):
