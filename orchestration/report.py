@@ -127,7 +127,7 @@ def _source_text(source: dict) -> str:
             f"store {html.escape(source['name'])})")
 
 
-def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path, source: dict) -> None:
+def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path, source: dict, version: str) -> None:
     """``out/report.html``: titled and captioned sections for the headline claims, the figures,
     the replay, the tables, every claim, missing cells and seed counts. No machine paths: the
     source is named by its file name."""
@@ -144,7 +144,7 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path, sour
              "</style></head><body>",
              "<h1>Reproduction report: Wiering, Salustowicz &amp; Schmidhuber (1999), "
              "<i>Reinforcement Learning Soccer Teams with Incomplete World Models</i></h1>"
-             f"<p>Built from the {_source_text(source)}; code version {html.escape(code_version())}; trial behaviour "
+             f"<p>Built from the {_source_text(source)}; code version {html.escape(version)}; trial behaviour "
              f"version(s) {', '.join(str(b) for b in summary['behaviours'])}. How every interval and verdict is "
              f"computed: docs/statistics.md.</p>"]
     for name, crows in summary["claims"].items():
@@ -236,6 +236,7 @@ def run_report(cfg: DictConfig) -> Path:
     from rich.console import Console
 
     readings = report_readings(cfg.report.reading)
+    version = code_version()  # before anything is written into the checkout
     results = cfg.report.get("results")
     if results:
         all_rows = read_results(results)
@@ -258,7 +259,7 @@ def run_report(cfg: DictConfig) -> Path:
         summary = build(rows, tmp, int(cfg.report.seed), int(cfg.report.bootstrap), readings)
         if cfg.report.replay and not results:
             summary["replay"] = best_replay(cfg, rows, tmp)
-        write_html(summary, rows, cfg, tmp, source)
+        write_html(summary, rows, cfg, tmp, source, version)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
         if results and Path(results).resolve().is_relative_to(target):
             # the results file read lives in the folder being replaced (docs/paper/results.csv): keep it
@@ -272,7 +273,7 @@ def run_report(cfg: DictConfig) -> Path:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     if not results:
-        _log_to_mlflow(cfg, target)
+        _log_to_mlflow(cfg, target, version)
     console = Console()
     for name in summary["claims"]:
         console.print((target / f"headline{name[len('claims'):]}.md").read_text(), markup=False, highlight=False,
@@ -316,11 +317,11 @@ def best_replay(cfg: DictConfig, rows: list[dict], out: Path) -> dict | None:
     return None
 
 
-def _log_to_mlflow(cfg: DictConfig, folder: Path) -> None:
+def _log_to_mlflow(cfg: DictConfig, folder: Path, version: str) -> None:
     from mlflow.tracking import MlflowClient
 
     client = MlflowClient(cfg.mlflow.tracking_uri)
     exp = client.get_experiment_by_name(cfg.mlflow.experiment)
-    run = client.create_run(exp.experiment_id, run_name="report", tags={"kind": "report", "code_version": code_version()})
+    run = client.create_run(exp.experiment_id, run_name="report", tags={"kind": "report", "code_version": version})
     client.log_artifacts(run.info.run_id, str(folder))
     client.set_terminated(run.info.run_id, "FINISHED")
