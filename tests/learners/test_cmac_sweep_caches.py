@@ -37,7 +37,8 @@ def test_kept_caches_equal_rebuilt_ones(team_size):
     hit = lrn.wil[..., WM.W_N] > 0
     assert hit.any() == (team_size == 3)  # only the non-pessimistic 3-player model uses it
     n, c = lrn.wil[hit][:, WM.W_N], lrn.wil[hit][:, WM.W_COUNT]
-    ref = [SW.wilson_lower.py_func(ci / ni, ni, 1.96) for ni, ci in zip(n, c)]
+    wilson = getattr(SW.wilson_lower, "py_func", SW.wilson_lower)  # the Python function (also without JIT)
+    ref = [wilson(ci / ni, ni, 1.96) for ni, ci in zip(n, c)]
     np.testing.assert_array_equal(lrn.wil[hit][:, WM.W_BOUND], ref)
 
 
