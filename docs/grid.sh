@@ -25,3 +25,4 @@ python launch.py learner=random reading=joint opponent.pr=1 team.size=1 $store
 results=docs/paper/results.csv
 python launch.py stage=export $store export.path=$results
 python launch.py stage=report report.results=$results "report.reading=[default,joint]" report.dir=docs/paper
+python docs/include.py README.md docs/results.md   # the tables the README and docs/results.md show

@@ -37,3 +37,46 @@ def test_no_specification_citations_or_history_in_tracked_files():
                 if pattern.search(line):
                     hits.append(f"{path}:{number}: {why}: {line.strip()[:100]}")
     assert not hits, "\n" + "\n".join(hits)
+
+
+def test_generated_tables_in_the_readme_and_docs_are_fresh():
+    """Every ``<!-- include: PATH -->`` block holds PATH's table as the report wrote it."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("include", REPO / "docs" / "include.py")
+    include = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(include)
+    for page in ("README.md", "docs/results.md"):
+        text = (REPO / page).read_text()
+        assert include.BLOCK.search(text), f"{page} has no generated block"
+        assert include.stale(REPO / page) == [], f"{page}: rerun python docs/include.py {page}"
+
+
+def test_the_results_summary_counts_the_published_verdicts():
+    import csv
+    from collections import Counter
+
+    with open(REPO / "docs" / "paper" / "claims.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    text = " ".join((REPO / "docs" / "results.md").read_text().split())
+    for reading, label in (("default", "the default reading"), ("joint", "`joint`")):
+        n = Counter(r["verdict"] for r in rows if r["reading"] == reading)
+        assert f"{label} supports {n['yes']}, contradicts {n['no']} and cannot tell {n['not shown']}" in text
+    assert f"Of the {len(rows) // 2} claim rows" in text
+
+
+ZERO_WIDTH = re.compile(r"\[([+-]?\d+(?:\.\d+)?), \1\]")
+#: pages printed by the earlier statistics from stores that are not published (the fidelity
+#: study's and the quick grid's): rebuilt when those grids are rerun
+EARLIER = ("docs/fidelity.md", "docs/fidelity/", "docs/quick/")
+
+
+def test_no_interval_of_zero_width_is_printed():
+    hits = []
+    for path in tracked_text_files():
+        if not path.endswith(".md") or path.startswith(EARLIER) or path == "docs/statistics.md":
+            continue
+        for number, line in enumerate((REPO / path).read_text().splitlines(), 1):
+            if ZERO_WIDTH.search(line):
+                hits.append(f"{path}:{number}: {ZERO_WIDTH.search(line).group(0)}")
+    assert not hits, "\n" + "\n".join(hits)
