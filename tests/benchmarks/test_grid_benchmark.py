@@ -11,12 +11,17 @@ from benchmarks import grid as G
 from orchestration.config import compose, schedule, validate
 
 
-def test_the_warm_up_trials_compose_for_every_learner():
+def test_the_warm_up_and_paper_trials_compose_for_every_learner():
+    """What a full run composes beyond --quick: every cell on the paper's protocol."""
     for ln in G.LEARNERS:
         for ts in G.TEAM_SIZES:
             cfg = compose(G.warm_overrides(ln, ts))
             validate(cfg)
             assert (schedule(cfg).train_games, schedule(cfg).test_every) == (1, 1)
+            for pr in G.PRS:
+                cfg = compose(G._overrides(ln, ts, pr, False))
+                validate(cfg)
+                assert cfg.protocol.name == "paper" and cfg.opponent.pr == pr
 
 
 def test_quick_grid_measures_every_cell_and_adds_them_up(monkeypatch):
