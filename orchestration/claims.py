@@ -104,6 +104,11 @@ def _combine(verdicts: list[str]) -> str:
     return "no" if "no" in verdicts else "not shown"
 
 
+def _decide(lo: float, hi: float, threshold: float) -> str:
+    """yes if the interval lies above ``threshold``, no if below, else not shown."""
+    return "yes" if lo > threshold else "no" if hi < threshold else "not shown"
+
+
 def _greedy_note(learner: str, cell: Cell) -> str:
     """CMAC-Q's final test is its only greedy one (P_max reaches 1.0 at the last training
     game): its last three phases beside its final points."""
@@ -136,7 +141,7 @@ def _per_cell(learner: str, prs, team_size: int, test: Callable[[Cell], str]) ->
 def wins_on_average(learner: str, prs, team_size: int) -> Rule:
     def test(cell):
         _, lo, hi = stats.bounded_mean_interval(final_points(cell), 0, 2)
-        return "yes" if lo > 1 else ("no" if hi < 1 else "not shown")
+        return _decide(lo, hi, 1)
     return _per_cell(learner, prs, team_size, test)
 
 
@@ -167,7 +172,7 @@ def _share_test(event: Callable[[Cell], np.ndarray], threshold: float, above: bo
         hits = event(cell)
         lo, hi = stats.wilson(int(hits.sum()), hits.size)
         if above:
-            return "yes" if lo > threshold else ("no" if hi < threshold else "not shown")
+            return _decide(lo, hi, threshold)
         return "yes" if hi < threshold else ("no" if lo > threshold else "not shown")
     return test
 
@@ -229,7 +234,7 @@ def better(a: str, b: str, prs, team_size: int, games: Optional[int] = None) -> 
         d, lo, hi = stats.bounded_difference_interval(pa, pb, 0, 2)
         when = "final phase" if games is None else f"after {games} training games"
         where = "Pr " + ", ".join(f"{p:g}" for p in prs)
-        return ("yes" if lo > 0 else "no" if hi < 0 else "not shown",
+        return (_decide(lo, hi, 0),
                 f"{NAMES[a]} − {NAMES[b]}, mean points ({when}, {where}): {d:+.2f} [{lo:+.2f}, {hi:+.2f}] "
                 f"({pa.mean():.2f} vs {pb.mean():.2f})")
     return rule
@@ -242,7 +247,7 @@ def better_against(learner: str, pr_a: float, pr_b: float, team_size: int) -> Ru
         if ca is None or cb is None:
             return "n/a", "cells missing"
         d, lo, hi = stats.bounded_difference_interval(final_points(ca), final_points(cb), 0, 2)
-        return ("yes" if lo > 0 else "no" if hi < 0 else "not shown",
+        return (_decide(lo, hi, 0),
                 f"{_pr(pr_a)} − {_pr(pr_b)}: {d:+.2f} [{lo:+.2f}, {hi:+.2f}] "
                 f"({_pr(pr_a)}: {points_text(ca)}; {_pr(pr_b)}: {points_text(cb)})")
     return rule
@@ -259,7 +264,7 @@ def jumps_at_end(learner: str, team_size: int) -> Rule:
         mean, lo, hi = stats.bounded_mean_interval(d, -2, 2)
         before = np.mean([c.points[:, -2].mean() for c in got])
         after = np.mean([c.points[:, -1].mean() for c in got])
-        return ("yes" if lo > 0 else "no" if hi < 0 else "not shown",
+        return (_decide(lo, hi, 0),
                 f"final − previous phase, mean points over all opponents: {mean:+.2f} [{lo:+.2f}, {hi:+.2f}] "
                 f"({before:.2f} → {after:.2f}, {d.size} trials)")
     return rule
@@ -300,50 +305,55 @@ def _phase_pairs(cell: Cell, after: int = 0):
     return out
 
 
+def _restart_shares(g: Grid, team_size: int, share: Callable[[tuple], Optional[tuple[float, int]]],
+                    after: int = 0):
+    """Per seed of the CMAC model (every opponent): ``share(counts)`` of its
+    :func:`_phase_pairs` counts, ``(share, weight)`` or None to leave the seed out. Returns
+    (shares, total weight), or None where a cell or its restart counts are missing."""
+    shares, total = [], 0
+    for pr in PAPER_PRS:
+        cell = g.cell(CM, pr, team_size)
+        if cell is None or cell.restarts is None:
+            return None
+        for counts in _phase_pairs(cell, after):
+            got = share(counts)
+            if got is not None:
+                shares.append(got[0])
+                total += got[1]
+    return shares, total
+
+
+def _seed_share_rule(team_size: int, threshold: float, share, what: str, unit: str, after: int = 0) -> Rule:
+    """The mean over seeds of a per-seed share (seeds the unit: a bounded mean in [0, 1]) above
+    ``threshold``."""
+    def rule(g: Grid) -> Verdict:
+        got = _restart_shares(g, team_size, share, after)
+        if got is None:
+            return "n/a", "cells or restart counts missing"
+        shares, total = got
+        if not shares:
+            return "n/a", f"no {unit}"
+        mean, lo, hi = stats.bounded_mean_interval(shares, 0, 1)
+        return (_decide(lo, hi, threshold),
+                f"{what}: {100 * mean:.0f}% [{100 * lo:.0f}%, {100 * hi:.0f}%] of {total} {unit}, {len(shares)} seeds")
+    return rule
+
+
 def policy_stability(team_size: int, threshold: float, after: int) -> Rule:
     """Between consecutive test phases with no restart between them, the CMAC model's test
     outcome (points) stays the same: each seed's share of such pairs, their mean over seeds
-    (a bounded mean, so seeds are the unit) above ``threshold``."""
-    def rule(g: Grid) -> Verdict:
-        shares, pairs = [], 0
-        for pr in PAPER_PRS:
-            cell = g.cell(CM, pr, team_size)
-            if cell is None or cell.restarts is None:
-                return "n/a", "cells or restart counts missing"
-            for same, steady, _, _ in _phase_pairs(cell, after):
-                if steady:
-                    shares.append(same / steady)
-                    pairs += steady
-        if not shares:
-            return "n/a", "no pair of phases without a restart"
-        mean, lo, hi = stats.bounded_mean_interval(shares, 0, 1)
-        return ("yes" if lo > threshold else "no" if hi < threshold else "not shown",
-                f"outcome unchanged between consecutive phases without a restart"
-                f"{f' (after {after} games)' if after else ''}: {100 * mean:.0f}% [{100 * lo:.0f}%, {100 * hi:.0f}%] "
-                f"of {pairs} pairs, {len(shares)} seeds")
-    return rule
+    above ``threshold``."""
+    return _seed_share_rule(
+        team_size, threshold, lambda c: (c[0] / c[1], c[1]) if c[1] else None,
+        "outcome unchanged between consecutive phases without a restart" + (f" (after {after} games)" if after else ""),
+        "pairs", after)
 
 
 def improvements_from_restarts(team_size: int) -> Rule:
     """Of the CMAC model's increases in points between consecutive test phases, the share with a
     restart between them above 1/2 (per seed, then the mean over seeds that improved)."""
-    def rule(g: Grid) -> Verdict:
-        shares, ups = [], 0
-        for pr in PAPER_PRS:
-            cell = g.cell(CM, pr, team_size)
-            if cell is None or cell.restarts is None:
-                return "n/a", "cells or restart counts missing"
-            for _, _, up_restart, up in _phase_pairs(cell):
-                if up:
-                    shares.append(up_restart / up)
-                    ups += up
-        if not shares:
-            return "n/a", "no improvement between phases"
-        mean, lo, hi = stats.bounded_mean_interval(shares, 0, 1)
-        return ("yes" if lo > MAINLY else "no" if hi < MAINLY else "not shown",
-                f"improvements with a restart between the phases: {100 * mean:.0f}% [{100 * lo:.0f}%, {100 * hi:.0f}%] "
-                f"({ups} improvements, {len(shares)} seeds)")
-    return rule
+    return _seed_share_rule(team_size, MAINLY, lambda c: (c[2] / c[3], c[3]) if c[3] else None,
+                            "improvements with a restart between the phases", "improvements")
 
 
 def single_agent_better(learners) -> Rule:
@@ -356,7 +366,7 @@ def single_agent_better(learners) -> Rule:
                 parts.append("n/a")
                 continue
             d, lo, hi = stats.bounded_difference_interval(p1, p3, 0, 2)
-            parts.append("yes" if lo > 0 else "no" if hi < 0 else "not shown")
+            parts.append(_decide(lo, hi, 0))
             numbers.append(f"{NAMES[ln]} {d:+.2f} [{lo:+.2f}, {hi:+.2f}]")
         return _combine(parts), "1 − 3 players, mean final points over all opponents: " + "; ".join(numbers)
     return rule
@@ -406,7 +416,7 @@ def best_score_above(a: str, others, pr: float, team_size: int, seed: int, n_boo
                 continue
             lo, hi = (float(x) for x in np.quantile(ba[:m] - bb[:m], [0.025, 0.975]))
             lo, hi = min(lo, d), max(hi, d)
-            parts.append("yes" if lo > 0 else "no" if hi < 0 else "not shown")
+            parts.append(_decide(lo, hi, 0))
             numbers.append(f"− {NAMES[b]} ({hb['diff']:+.1f}): {d:+.1f} "
                            + ("(all seeds alike)" if hi - lo < 0.05 else f"[{lo:+.1f}, {hi:+.1f}]"))
         return _combine(parts), f"held-out best goal difference, {NAMES[a]} {ha['diff']:+.1f}; " + "; ".join(numbers)
