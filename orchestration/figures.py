@@ -33,6 +33,7 @@ def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
+    matplotlib.rcParams["svg.hashsalt"] = "soccer-farm"  # SVG element ids from the content, not a random salt
     import matplotlib.pyplot as plt
 
     return plt
@@ -67,7 +68,7 @@ def figure(grid: dict[tuple, Cell], protocol: str, team_size: int, out_base: Pat
     plt = _pyplot()
     fig, drawn = draw_figure(grid, protocol, team_size)
     fig.savefig(out_base.with_suffix(".png"), dpi=110)
-    fig.savefig(out_base.with_suffix(".svg"))
+    fig.savefig(out_base.with_suffix(".svg"), metadata={"Date": None})  # the same file for the same data
     plt.close(fig)
     return drawn
 
@@ -239,6 +240,6 @@ def aggregate_figure(grid: dict[tuple, Cell], protocol: str, team_sizes, out_bas
                 ax.axvline(0, color="0.6", lw=1, ls=":")
     fig.suptitle(f"Every opponent at once (protocol {protocol}): 95% stratified-bootstrap intervals", fontsize=11)
     fig.savefig(out_base.with_suffix(".png"), dpi=110)
-    fig.savefig(out_base.with_suffix(".svg"))
+    fig.savefig(out_base.with_suffix(".svg"), metadata={"Date": None})  # the same file for the same data
     plt.close(fig)
     return {"drawn": True, "estimates": estimates}

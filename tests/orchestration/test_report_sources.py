@@ -42,9 +42,9 @@ def test_report_from_csv_is_the_report_from_mlflow(smoke_grid):
                                    f"report.dir={folder}/from_csv"]))
     names = sorted(p.name for p in from_mlflow.iterdir())
     assert names == sorted(p.name for p in from_csv.iterdir())
-    data = [n for n in names if n.endswith((".md", ".csv", ".json"))]
+    data = [n for n in names if n.endswith((".md", ".csv", ".json", ".svg", ".png"))]
     assert {"table1.md", "points1.csv", "claims.csv", "claims.md", "headline.md", "phases.csv",
-            "summary.json"} <= set(data)
+            "summary.json", "figure3.svg", "figure3.png"} <= set(data)
     match, mismatch, errors = filecmp.cmpfiles(from_mlflow, from_csv, data, shallow=False)
     assert mismatch == [] and errors == [] and len(match) == len(data)
     # the export is the report's data: the same rows in the same columns
