@@ -8,10 +8,18 @@ MLflow runs (tag ``reading``) and writes ``fidelity_table.md/.csv`` and ``fideli
   (``learner=random``) and against a team that always goes forward (``learner=forward``); per
   game of each run's own test phase (its recorded ``protocol.test_games``, whatever protocol
   the command line names);
-* the CMAC model's final-phase points (mean over seeds with a 95% bootstrap interval) and best
-  phase score (seed means) against Opponent(1.0) and Opponent(0), the random baseline's points
-  beside them, and the CMAC model's goals scored per training game against Opponent(1.0);
-* which of the paper's facts the reading is consistent with (see ``FACTS``).
+* the CMAC model's final-phase points (mean over seeds with its 95% Wilson score interval, a
+  bounded mean in [0, 2], as the report's: docs/statistics.md) and best phase score (seed
+  means) against Opponent(1.0) and Opponent(0), the random baseline's points beside them, and
+  the CMAC model's goals scored per training game against Opponent(1.0);
+* which of the paper's facts the reading is consistent with (see ``FACTS``); F1 is judged by
+  Newcombe's interval of the difference of the two mean final points, a closed form, so no
+  verdict depends on a random draw.
+
+Both intervals depend on the per-seed points only through their sum and the number of seeds,
+so a table's intervals and F1 verdicts follow from its means and the seed counts
+(:func:`points_cell`, :func:`beats_random`; ``docs/fidelity/refresh_intervals.py`` recomputes a
+published table from them).
 """
 
 from __future__ import annotations
@@ -28,7 +36,8 @@ from orchestration.tables import best_phase, markdown_table, write_csv
 
 #: the paper's facts a reading is checked against (section 4, Table 1; docs/reading.md §1.12)
 FACTS = {
-    "F1": "CMAC model beats the random baseline vs Opponent(1.0) (95%, final points)",
+    "F1": "CMAC model beats the random baseline vs Opponent(1.0): Newcombe's 95% interval of the difference of "
+          "mean final points above 0",
     "F2": "CMAC model (almost) always wins vs Opponent(1.0): mean final points >= 1.5",
     "F3": "vs Opponent(0) the CMAC model mostly ties or wins: mean final points >= 0.5",
     "F4": "the good program scores >= 20 goals a game against a still team and < 1 against a forward one",
@@ -48,13 +57,36 @@ def _goals_per_game(cell: Cell | None, against: bool) -> float:
     return float(stats.seed_mean(m[:, -1] / cell.test_games))
 
 
-def table(rows: list[dict], seed: int = 0, n_boot: int = 1000) -> tuple[list[dict], dict]:
+def points_cell(points) -> tuple[float, str]:
+    """Final-phase points (float (seeds,), each 0, 1 or 2) -> their mean and the printed cell
+    ``"mean [lo, hi]"`` (95% Wilson score interval)."""
+    mean, lo, hi = stats.bounded_mean_interval(points, 0, 2)
+    return mean, f"{mean:.2f} [{lo:.2f}, {hi:.2f}]"
+
+
+def beats_random(cmac_points, random_points) -> bool:
+    """Fact F1: Newcombe's 95% interval of mean(cmac_points) - mean(random_points) (final-phase
+    points, float (seeds,) each) lies above 0."""
+    _, lo, _ = stats.bounded_difference_interval(cmac_points, random_points, 0, 2)
+    return lo > 0
+
+
+def consistent(f1: bool, opp1_mean: float, opp0_mean: float, good_vs_still: float, good_vs_forward: float) -> str:
+    """The ``consistent`` column: the facts (``FACTS``) that hold, ``"F1, F3, F4"`` say, or
+    ``"none"``. ``f1``: :func:`beats_random`'s verdict; the means: the CMAC model's mean final
+    points vs Opponent(1.0) and Opponent(0); the goals: the good program's per test game."""
+    ok = [name for name, holds in (("F1", f1), ("F2", opp1_mean >= 1.5), ("F3", opp0_mean >= 0.5),
+                                   ("F4", good_vs_still >= 20 and good_vs_forward < 1)) if holds]
+    return ", ".join(ok) if ok else "none"
+
+
+def table(rows: list[dict]) -> tuple[list[dict], dict]:
     """One dict per reading and team size (COLUMNS; 3-player rows are labelled "reading [3 players]")
     and the 1-player learning curves (reading -> (games int (phases,), mean points float (phases,))).
 
     ``rows``: :func:`orchestration.collect.collect`'s (``test_games``: the run's test games per
-    phase). Intervals: :mod:`orchestration.statistics`, ``n_boot`` resamples, seeded by
-    ``(seed, "points" | "F1", team size, reading, opponent Pr)``. Raises ValueError (one line)
+    phase). Intervals: :func:`points_cell` and :func:`beats_random` (closed forms, no
+    resampling). Raises ValueError (one line)
     if a reading's runs are of more than one protocol (a row compares readings, not protocols)."""
     by_reading: dict[tuple[int, str], list[dict]] = defaultdict(list)
     for r in rows:
@@ -81,10 +113,8 @@ def table(rows: list[dict], seed: int = 0, n_boot: int = 1000) -> tuple[list[dic
         for pr, tag in ((1.0, "opp1"), (0.0, "opp0")):
             cm, rnd = grid.get(("cmac_model", pr)), grid.get(("random", pr))
             if cm is not None:
-                mean, lo, hi = (float(x) for x in stats.interval(cm.points[:, -1], (seed, "points", ts, reading, pr),
-                                                                  n_boot))
+                mean, row[f"cmac_{tag}_points"] = points_cell(cm.points[:, -1])
                 b = best_phase(cm)
-                row[f"cmac_{tag}_points"] = f"{mean:.2f} [{lo:.2f}, {hi:.2f}]"
                 row[f"cmac_{tag}_best"] = f"{b['goals_for']:.1f}-{b['goals_against']:.1f}"
                 row["seeds"] = cm.n
                 checks[f"{tag}_mean"] = mean
@@ -95,20 +125,10 @@ def table(rows: list[dict], seed: int = 0, n_boot: int = 1000) -> tuple[list[dic
             if rnd is not None:
                 row[f"random_{tag}_points"] = f"{stats.seed_mean(rnd.points[:, -1]):.2f}"
             if cm is not None and rnd is not None and pr == 1.0:
-                _, lo, hi = stats.difference_interval(cm.points[:, -1], rnd.points[:, -1],
-                                                      (seed, "F1", ts, reading, pr), n_boot)
-                checks["F1"] = stats.direction(lo, hi) == 1
+                checks["F1"] = beats_random(cm.points[:, -1], rnd.points[:, -1])
         row["cmac_opp1_train_goals"] = f"{stats.seed_mean(list(train.values())):.2f}" if train else ""
-        ok = []
-        if checks.get("F1"):
-            ok.append("F1")
-        if checks.get("opp1_mean", 0) >= 1.5:
-            ok.append("F2")
-        if checks.get("opp0_mean", 0) >= 0.5:
-            ok.append("F3")
-        if row["good_vs_still"] >= 20 and row["good_vs_forward"] < 1:
-            ok.append("F4")
-        row["consistent"] = ", ".join(ok) if ok else "none"
+        row["consistent"] = consistent(checks.get("F1", False), checks.get("opp1_mean", 0), checks.get("opp0_mean", 0),
+                                       row["good_vs_still"], row["good_vs_forward"])
         for c in COLUMNS:
             v = row.get(c, "")
             row[c] = f"{v:.1f}" if isinstance(v, float) else v
@@ -116,13 +136,19 @@ def table(rows: list[dict], seed: int = 0, n_boot: int = 1000) -> tuple[list[dic
     return out, curves
 
 
-def write(rows_out: list[dict], curves: dict, folder: Path, best: int = 5) -> None:
-    """``fidelity_table.md/.csv`` and ``fidelity_curves.png`` (the ``best`` readings by final
-    points, and the default) into ``folder``."""
+def write_table(rows_out: list[dict], folder: Path) -> None:
+    """``fidelity_table.md/.csv`` (the rows, and the facts' legend under the markdown table)
+    into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
     write_csv(rows_out, folder / "fidelity_table.csv", COLUMNS)
     legend = "\n".join(f"- {k}: {v}" for k, v in FACTS.items())
     (folder / "fidelity_table.md").write_text(markdown_table(rows_out, COLUMNS) + "\n" + legend + "\n")
+
+
+def write(rows_out: list[dict], curves: dict, folder: Path, best: int = 5) -> None:
+    """``fidelity_table.md/.csv`` and ``fidelity_curves.png`` (the ``best`` readings by final
+    points, and the default) into ``folder``."""
+    write_table(rows_out, folder)
     final = {k: v[1][-1] for k, v in curves.items() if k != BASELINE}
     chosen = sorted(final, key=final.get, reverse=True)[:best]
     if "default" in curves and "default" not in chosen:
@@ -134,7 +160,7 @@ def run_fidelity(cfg: DictConfig) -> Path:
     """The stage: the experiment's runs -> the table and the figure in ``report.dir``. The
     command line's ``protocol`` plays no part (each run's own recorded protocol counts)."""
     rows = collect(cfg.mlflow.tracking_uri, cfg.mlflow.experiment)
-    out, curves = table(rows, int(cfg.report.seed), int(cfg.report.bootstrap))
+    out, curves = table(rows)
     folder = Path(cfg.report.dir).resolve()
     write(out, curves, folder)
     print((folder / "fidelity_table.md").read_text())

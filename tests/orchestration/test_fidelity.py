@@ -10,7 +10,8 @@ import pytest
 from omegaconf import OmegaConf
 
 from orchestration.config import compose, validate
-from orchestration.fidelity import BASELINE, run_fidelity, table, write
+from orchestration import statistics as stats
+from orchestration.fidelity import BASELINE, beats_random, consistent, run_fidelity, table, write
 from orchestration.identity import BEHAVIOUR, trial_key
 from orchestration.tracking import Tracker
 from orchestration.trial import points
@@ -39,14 +40,18 @@ def test_table_facts_points_and_consistency(tmp_path):
         rows += rows_for(reading, "random", 0.0, [(0, 50)] * 4)
         rows += rows_for(reading, "still", 0.0, [(0, 380)] * 4)
         rows += rows_for(reading, "forward", 0.0, [(0, 0)] * 4)
-    out, curves = table(rows, n_boot=200)
+    out, curves = table(rows)
     by = {r["reading"]: r for r in out}
     assert [r["reading"] for r in out] == ["default", "good"]
     assert by["default"]["good_vs_still"] == "38.0" and by["default"]["good_vs_random"] == "5.0"
     assert by["default"]["good_vs_forward"] == "0.0"
-    assert by["default"]["cmac_opp1_points"].startswith("1.00") and by["good"]["cmac_opp1_points"].startswith("2.00")
+    # Wilson, z = 1.96, n = 4: p = 1/2 -> 1/2 +- 0.3500 (x 2 points); p = 1 -> lower end 0.7551 - 0.2449
+    assert by["default"]["cmac_opp1_points"] == "1.00 [0.30, 1.70]"
+    assert by["good"]["cmac_opp1_points"] == "2.00 [1.02, 2.00]"
     assert by["good"]["cmac_opp1_best"] == "5.0-0.0" and by["default"]["random_opp1_points"] == "0.75"
-    assert by["good"]["consistent"] == "F1, F2, F3, F4"
+    # 4 wins of 4 against the random team's 0.75 (points 0, 2, 1, 0; Wilson upper end 1.561):
+    # Newcombe's lower end 1.25 - sqrt((2 - 1.020)^2 + (1.561 - 0.75)^2) = -0.02, so F1 is not shown
+    assert by["good"]["consistent"] == "F2, F3, F4"
     assert by["default"]["consistent"] == "F3, F4"  # a draw is not better than random (0.75) with 95%
     assert set(curves) == {"default", "good", BASELINE}  # the default rules' random team: the reference line
     write(out, curves, tmp_path)
@@ -54,14 +59,40 @@ def test_table_facts_points_and_consistency(tmp_path):
     assert "| default |" in (tmp_path / "fidelity_table.md").read_text()
 
 
+def test_f1_is_newcombes_interval_of_the_difference_of_mean_points():
+    """8 wins of 8 against the random team's points 0, 2, 1, 0 twice (mean 0.75): Wilson, n = 8,
+    z = 1.96: the CMAC model's lower end 2 x (0.8378 - 0.1622) = 1.351, the random team's upper
+    end 2 x (0.4155 + 0.2787) = 1.389, so Newcombe's lower end is
+    1.25 - sqrt((2 - 1.351)^2 + (1.389 - 0.75)^2) = 1.25 - 0.910 = 0.34 > 0: F1 holds."""
+    random_points = [0, 2, 1, 0] * 2
+    _, lo, hi = stats.bounded_difference_interval([2] * 8, random_points, 0, 2)
+    assert lo == pytest.approx(0.340, abs=0.001) and hi == pytest.approx(1.726, abs=0.001)
+    assert beats_random([2] * 8, random_points)
+    assert not beats_random([2] * 4, random_points[:4])  # lower end -0.02 (the test above)
+    assert not beats_random([1] * 8, random_points)
+    rows = []
+    for learner, pr, per_seed in (("cmac_model", 1.0, [(5, 0)] * 8), ("cmac_model", 0.0, [(0, 0)] * 8),
+                                  ("random", 1.0, [(1, 2), (2, 1), (1, 1), (0, 3)] * 2)):
+        rows += rows_for("default", learner, pr, per_seed)
+    out, _ = table(rows)
+    assert out[0]["cmac_opp1_points"] == "2.00 [1.35, 2.00]" and out[0]["consistent"] == "F1, F2, F3"
+
+
+def test_consistent_lists_the_facts_that_hold():
+    assert consistent(True, 1.5, 0.5, 20.0, 0.9) == "F1, F2, F3, F4"
+    assert consistent(False, 1.49, 0.49, 20.0, 1.0) == "none"
+    assert consistent(False, 1.0, 0.9, 35.2, 0.0) == "F3, F4"
+
+
 def test_three_player_rows_are_their_own_and_stay_off_the_figure():
     rows = rows_for("default", "cmac_model", 1.0, [(0, 0)] * 3)
     three = rows_for("default", "cmac_model", 1.0, [(4, 1)] * 3)
     for r in three:
         r["team_size"], r["run_id"] = 3, r["run_id"] + "t3"
-    out, curves = table(rows + three, n_boot=100)
+    out, curves = table(rows + three)
     assert [r["reading"] for r in out] == ["default", "default [3 players]"]
-    assert out[1]["cmac_opp1_points"].startswith("2.00") and out[0]["cmac_opp1_points"].startswith("1.00")
+    # Wilson, n = 3: p = 1 -> lower end 0.7192 - 0.2808 = 0.4385; p = 1/2 -> 1/2 +- 0.3747
+    assert out[1]["cmac_opp1_points"] == "2.00 [0.88, 2.00]" and out[0]["cmac_opp1_points"] == "1.00 [0.25, 1.75]"
     assert list(curves) == ["default"]  # no random rows here: no baseline line
 
 
