@@ -21,25 +21,32 @@ def fail(message: str, code: int = 2) -> None:
     sys.exit(code)
 
 
-def precheck(argv: list[str]) -> None:
+def precheck(argv: list[str]) -> DictConfig | None:
     """Check the command line before Hydra starts (Hydra's own errors are several lines): every
     override read by Hydra's grammar, every config group value (each value of a sweep: ``a,b``,
     ``choice``, ``range``, ``glob``) checked, and what Hydra composes first composed: a run's
-    configuration (then validated), or a sweep's base (its overrides that are not sweeps; the
-    farm launcher composes and validates each job). One line and exit 2 on the first error."""
+    configuration, returned (the app runs it: composed once, validated once, by
+    :func:`run_configs`), or a sweep's base (its overrides that are not sweeps; the farm
+    launcher composes and validates each job). With Hydra's own flags (``--cfg``, ``--help``,
+    ...) the configuration is validated and None returned (Hydra shows its page). One line and
+    exit 2 on the first error."""
     from hydra._internal.utils import get_args_parser
 
     args, _ = get_args_parser().parse_known_args(argv)
     if args.help or args.hydra_help or args.info or args.shell_completion or args.config_path \
             or args.config_name or args.config_dir or args.experimental_rerun:
-        return  # Hydra's own pages and other configurations: nothing of ours to check
+        return None  # Hydra's own pages and other configurations: nothing of ours to check
     try:
         check_group_overrides(args.overrides, multirun=args.multirun)
         if args.multirun:
             compose([ov for ov, p in zip(args.overrides, parse_overrides(args.overrides))
                      if not p.is_sweep_override()])
-        else:
-            validate(compose(args.overrides))
+            return None
+        cfg = compose(args.overrides)
+        if args.cfg:
+            validate(cfg)
+            return None
+        return cfg
     except ValueError as exc:
         fail(str(exc))
 
@@ -49,8 +56,10 @@ def main_task(cfg: DictConfig) -> None:
     run_configs([cfg])
 
 
-def run_configs(cfgs: list[DictConfig]) -> list[dict]:
-    """Validate every configuration, then run the stage (the sweep or the report)."""
+def run_configs(cfgs: list[DictConfig]) -> list:
+    """Validate every configuration, then run the stage (the sweep or the report). Returns one
+    value per configuration: a sweep's mean final points (:func:`configuration_value`), None for
+    the other stages."""
     try:
         for cfg in cfgs:
             validate(cfg)
@@ -71,7 +80,7 @@ def run_configs(cfgs: list[DictConfig]) -> list[dict]:
                 stage_fn[cfg.stage](cfg)
         except ValueError as exc:
             fail(str(exc))
-        return [{} for _ in cfgs]
+        return [None for _ in cfgs]
     from orchestration.farm import run_sweep
 
     try:
@@ -86,7 +95,14 @@ def run_configs(cfgs: list[DictConfig]) -> list[dict]:
         for line in result.failures:
             console.print(f"[red]failed:[/] {line}", highlight=False)
         fail(f"{result.failed} trial(s) failed; rerun the same command to retry them", 1)
-    return [{"records": r} for r in result.records]
+    return [configuration_value(sums) for sums in result.summaries]
+
+
+def configuration_value(summaries: list) -> float:
+    """What a sweeper optimises for one configuration: its mean final-phase points over the seeds
+    that finished (NaN if none did)."""
+    done = [x["final_points"] for x in summaries if x is not None]
+    return float(seed_mean(done)) if done else float("nan")
 
 
 def _label(cfg: DictConfig, key: str) -> str:

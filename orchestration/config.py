@@ -1,128 +1,172 @@
-"""Configuration: dataclass schemas registered in Hydra's ConfigStore, composition, and the
-checks that turn bad input into one clear line (docs/reading.md §5.3).
+"""Configuration: every section's schema (a dataclass whose fields carry their defaults,
+allowed values and meaning: :mod:`soccer.schema`), stored in Hydra's ConfigStore, composition,
+and the one check that turns bad input into one clear line (docs/reading.md §5.3).
 
-The values live in ``conf/``; the schemas here give them types (``learner.*``: each learner's
-own schema, :mod:`learners.base`). Every bad value, type or key, from the command line or a
-sweep (Hydra's ``a,b``, ``choice``, ``range``, ``glob``), raises ValueError with one line naming
-the key and the allowed values, before any work starts.
+Hydra composes ``conf/config.yaml``'s defaults list: this module's :class:`Config` (the
+top-level keys, ``mlflow.*``, ``ray.*``, ``report.*``, ...), ``sim=default`` (the simulator's
+:class:`~soccer.config.SimConf`), ``learner=<name>`` (each registered learner's schema with its
+defaults, :data:`learners.LEARNERS`), and the value files of ``conf/`` (``protocol``, ``team``,
+``opponent``, ``reading``). Composition rejects a value of the wrong type and an unknown key;
+:func:`validate` checks every value by the same schemas (:func:`soccer.schema.check`). Every bad
+value, type or key, from the command line or a sweep (Hydra's ``a,b``, ``choice``, ``range``,
+``glob``), raises ValueError with one line naming the key and the allowed values, before any
+work starts.
 """
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass, field
+import importlib.resources
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Dict, Optional
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
-from soccer.config import CONF_DIR, SimConf, check_pr, check_team_size, validate_sim
+import learners
+from soccer.config import TEAM_SIZES, SimConf
+from soccer.schema import (Rule, allowed, check, choice, flag, integer, keys, node, number, optional, section,
+                           setting, text)
+
+#: the folder of the package ``orchestration.conf`` (the repository's conf/: the value files)
+CONF_DIR = Path(str(importlib.resources.files("orchestration.conf")))
 
 STAGES = ("run", "report", "replay", "fidelity", "export")
 POLICY_KEEP = ("final", "every_phase", "none")
-#: the config groups of conf/ a command line chooses from
+#: the config groups a command line chooses from
 GROUPS = ("learner", "protocol", "team", "opponent", "sim", "reading")
 
 
 @dataclass
 class ScheduleConf:
-    train_games: int = MISSING
-    test_every: int = MISSING
+    train_games: int = integer(MISSING, 1, "training games of a trial")
+    test_every: int = integer(MISSING, 1, "a test phase after every this many training games")
 
 
 @dataclass
 class ProtocolConf:
-    name: str = MISSING
-    seeds: int = MISSING
-    test_games: int = MISSING
-    t_end: Optional[int] = None
-    test_at_start: bool = False
+    """``protocol.*``: the values are conf/protocol/<name>.yaml (docs/reading.md §3)."""
+
+    name: str = text(MISSING, "the protocol's name")
+    seeds: int = integer(MISSING, 1, "trials per configuration")
+    test_games: int = integer(MISSING, 1, "test games per test phase")
+    t_end: Optional[int] = optional(None, integer(MISSING, 1), "null: the simulator's t_end")
+    test_at_start: bool = flag(False, "also test the untrained team at 0 training games")
     #: schedule name -> training games and test interval; a learner's schedule is named by its
     #: registry entry (learners.LEARNERS)
-    schedules: Dict[str, ScheduleConf] = field(default_factory=dict)
+    schedules: Dict[str, ScheduleConf] = setting({}, Rule("a mapping of schedules {train_games, test_every}"),
+                                                 "per schedule: training games and test interval")
 
 
 @dataclass
 class OpponentConf:
-    pr: float = MISSING
+    pr: float = number(1.0, 0, 1, doc="Opponent(Pr): a random action with probability pr, else the good program "
+                                      "(paper section 4; the paper's grid: pr in {0, 0.25, 0.5, 0.75, 1})")
 
 
 @dataclass
 class TeamConf:
-    size: int = MISSING
+    size: int = choice(1, TEAM_SIZES, "players per team (paper: 1 or 3)")
 
 
 @dataclass
 class MlflowConf:
-    tracking_uri: str = MISSING
-    experiment: str = MISSING
-    policies: str = MISSING
-    flush_s: float = MISSING
+    tracking_uri: str = text("sqlite:///mlflow.db", "the MLflow store")
+    experiment: str = text("soccer", "the MLflow experiment")
+    policies: str = choice("final", POLICY_KEEP, "policy artifacts of each child run")
+    flush_s: float = number(5.0, 0, lo_open=True, doc="streamed test phases reach MLflow in batches at most this "
+                                                      "many seconds apart")
 
 
 @dataclass
 class ReplayConf:
-    run_id: Optional[str] = None
-    phase: Optional[int] = None
-    games: int = MISSING
-    seed: int = MISSING
-    frame_every: int = MISSING
-    fps: int = MISSING
-    dir: str = MISSING
+    """``replay.*``: stage=replay, watch a trial's learned team."""
+
+    run_id: Optional[str] = text(None, "the trial's child run id (MLflow UI, or the report's best trial)", True)
+    phase: Optional[int] = optional(None, integer(MISSING, 0), "null: the final policy; N: the policy after N "
+                                    "training games (needs mlflow.policies=every_phase)")
+    games: int = integer(1, 1, "test games to play and animate")
+    seed: int = integer(0, doc="seed of the replayed games")
+    frame_every: int = integer(10, 1, "animate every 10th step (a 5000-step game -> 500 frames)")
+    fps: int = integer(25, 1, "frames per second of the animation")
+    dir: str = text("replays", "output folder")
 
 
 @dataclass
 class ReportConf:
-    dir: str = MISSING
-    seed: int = MISSING
-    bootstrap: int = MISSING
-    replay: bool = MISSING
-    reading: Any = MISSING  # a reading, or a list of them shown side by side
-    results: Optional[str] = None  # a results CSV (stage=export's) to build from instead of MLflow
+    """``report.*``: stage=report."""
+
+    dir: str = text("report", "output folder (replaced as a whole when the report is rebuilt)")
+    seed: int = integer(0, doc="seed of the bootstrap confidence bands")
+    bootstrap: int = integer(10000, 1, "bootstrap resamples per interval of goals (points use closed-form "
+                             "Wilson intervals)")
+    replay: bool = flag(True, "replay the best trial into the report (replay.* settings)")
+    reading: Any = setting("default", Rule("a reading, or a list of them"),
+                           "the reading (conf/reading/) whose trials the figures and tables show, or a list of "
+                           "them side by side")
+    results: Optional[str] = text(None, "a results CSV (stage=export's, e.g. docs/paper/results.csv): build "
+                                  "from it, not MLflow", True)
 
 
 @dataclass
 class ExportConf:
-    path: str = MISSING  # the CSV file stage=export writes
+    """``export.*``: stage=export, the results as one CSV, a row per (trial, test phase)."""
+
+    path: str = text("results.csv", "the file written (relative to the working folder)")
 
 
 @dataclass
 class RayConf:
-    address: Optional[str] = None
-    num_cpus: Optional[int] = None
-    object_store_mb: int = MISSING
-    max_retries: int = MISSING
-    poll_s: float = MISSING
+    address: Optional[str] = text(None, "null: a local Ray on all cores; auto or ray://host:port: a cluster", True)
+    num_cpus: Optional[int] = optional(None, integer(MISSING, 1), "local Ray only: cores to use (null: all)")
+    object_store_mb: int = integer(256, 1, "local Ray only: trials pass small records, not arrays")
+    max_retries: int = integer(3, 0, "a trial whose worker or node dies is retried this often")
+    poll_s: float = number(1.0, 0, lo_open=True, doc="the driver collects streamed test phases at least this "
+                                                     "often (one actor call each)")
 
 
 @dataclass
 class Config:
-    sim: SimConf = field(default_factory=SimConf)
-    learner: Any = MISSING
-    opponent: OpponentConf = field(default_factory=OpponentConf)
-    team: TeamConf = field(default_factory=TeamConf)
-    protocol: ProtocolConf = field(default_factory=ProtocolConf)
-    stage: str = "run"
-    reading: str = "default"
-    seeds: int = MISSING
-    seed_base: int = 0
-    mlflow: MlflowConf = field(default_factory=MlflowConf)
-    report: ReportConf = field(default_factory=ReportConf)
-    replay: ReplayConf = field(default_factory=ReplayConf)
-    export: ExportConf = field(default_factory=ExportConf)
-    ray: RayConf = field(default_factory=RayConf)
+    """The whole configuration (docs/reading.md §4, §5)."""
+
+    sim: SimConf = section(SimConf, "the simulator (sim=default)")
+    learner: Any = setting(None, Rule("a learner's settings"), "the learner's settings (learner=<name>)")
+    opponent: OpponentConf = section(OpponentConf)
+    team: TeamConf = section(TeamConf)
+    protocol: ProtocolConf = section(ProtocolConf)
+    stage: str = choice("run", STAGES, "what the app does")
+    reading: str = text("default", "a named set of overrides (conf/reading/): the fidelity study's axis")
+    seeds: int = integer("${protocol.seeds}", 1, "trials per configuration (paper: 20)")
+    seed_base: int = integer(0, doc="trial i of a configuration uses seed seed_base + i")
+    mlflow: MlflowConf = section(MlflowConf)
+    report: ReportConf = section(ReportConf)
+    replay: ReplayConf = section(ReplayConf)
+    export: ExportConf = section(ExportConf)
+    ray: RayConf = section(RayConf)
 
 
 def register() -> None:
-    ConfigStore.instance().store(name="config_schema", node=Config)
+    """Store the schemas in Hydra's ConfigStore: the top level, ``sim=default`` and every
+    registered learner's ``learner=<name>`` (a scripted team: its name only, untyped, so that it
+    can ignore a reading's learner keys)."""
+    cs = ConfigStore.instance()
+    cs.store(name="config_schema", node=Config)
+    cs.store(group="sim", name="default", node=node(SimConf))
+    for name in learners.LEARNERS:
+        schema = learners.learner_class(name).Conf
+        cs.store(group="learner", name=name,
+                 node={"name": name} if learners.entry(name).scripted else node(schema))
 
 
 register()
 
 
 def group_options(group: str) -> list[str]:
-    """The options of a config group (the YAML files under conf/<group>/)."""
-    return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
+    """The options of a config group: the schemas stored in Hydra's ConfigStore and the YAML
+    files under conf/<group>/."""
+    stored = {n.removesuffix(".yaml") for n in ConfigStore.instance().list(group)} \
+        if ConfigStore.instance().repo.get(group) else set()
+    return sorted(stored | {p.stem for p in (CONF_DIR / group).glob("*.yaml")})
 
 
 class _GroupOptions:
@@ -172,12 +216,18 @@ def override_values(ov) -> list[str]:
 
 def check_group_overrides(overrides: list[str], multirun: bool = True) -> None:
     """Reject, before Hydra composes, an unparsable override, an unknown choice of a config group
-    (every value of a sweep checked) and, without ``multirun``, a sweep (one line each)."""
-    for ov in parse_overrides(list(overrides)):
+    (every value of a sweep checked) and, without ``multirun``, a sweep (one line each). The
+    farm's sweeper enumerates its sweeps, so an interval is an error with it; another sweeper
+    (``hydra/sweeper=optuna``) samples intervals itself, and each job it launches is validated
+    by the farm's launcher."""
+    parsed = parse_overrides(list(overrides))
+    own_sweeper = all(ov.key_or_group != "hydra/sweeper" or ov.value() == "farm" for ov in parsed)
+    for ov in parsed:
         if ov.is_sweep_override() and not multirun:
             raise ValueError(f"{ov.key_or_group}: {ov.get_value_string()!r} is a sweep "
                              f"(allowed: one value; add -m to run a sweep)")
-        override_values(ov)  # an interval, an empty sweep
+        if own_sweeper or ov.is_discrete_sweep() or not ov.is_sweep_override():
+            override_values(ov)  # an interval, an empty sweep
         if ov.key_or_group in GROUPS and not ov.is_delete():
             check_group_values(ov)
 
@@ -201,66 +251,54 @@ def check_group_values(ov) -> None:
 
 def compose(overrides: list[str] | None = None) -> DictConfig:
     """The resolved configuration for command-line style ``overrides`` (no sweeps), as Hydra
-    composes it for a run. ValueError: one line naming the key (a bad value, type or key)."""
+    composes it for a run. ValueError: one line naming the key (a bad type or key)."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_module
 
     overrides = list(overrides or [])
     check_group_overrides(overrides, multirun=False)
     try:
-        with initialize_config_module(config_module="conf", version_base="1.3"):
+        with initialize_config_module(config_module="orchestration.conf", version_base="1.3"):
             return hydra_compose(config_name="config", overrides=overrides)
     except Exception as exc:  # Hydra's and OmegaConf's multi-line errors
         raise ValueError(composition_error(exc, overrides)) from None
 
 
-#: OmegaConf's names of the types it converts to, as the allowed values of a key
-_TYPE_WORDS = {"Integer": "an integer", "Float": "a number", "String": "a string", "Boolean": "true | false"}
-
-
-def composition_error(exc: BaseException, overrides: list[str], compose_fn=None) -> str:
+def composition_error(exc: BaseException, overrides: list[str]) -> str:
     """One line for an error Hydra raised composing ``overrides``: the key, the value and the
-    allowed values where OmegaConf names them (a wrong type, an unknown key). ``compose_fn``
-    (overrides -> config; default :func:`compose`) composes the configuration without the
-    offending key, to list the keys beside it."""
+    allowed values its schema declares (a wrong type), or the keys beside it (an unknown key;
+    a reading's key that the learner lacks names the reading)."""
     from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
     cause: BaseException | None = exc
     while cause is not None and not (isinstance(cause, OmegaConfBaseException) and cause.full_key):
-        cause = cause.__cause__  # Hydra raises its errors from OmegaConf's
+        cause = cause.__cause__ or cause.__context__  # Hydra raises its errors from (or during) OmegaConf's
     if cause is None:
         lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
         return lines[0] if lines else type(exc).__name__
     key = str(cause.full_key)
     if isinstance(cause, (ConfigAttributeError, ConfigKeyError)):
-        return f"{key}: {_unknown_key(key, overrides, compose_fn or compose)}"
-    msg = str(getattr(cause, "msg", cause))
+        parent = cause.parent_node
+        beside = keys(cause.object_type) if cause.object_type not in (None, dict) else \
+            [str(k) for k in parent] if isinstance(parent, DictConfig) else []
+        if not key.startswith("learner."):
+            return f"{key}: no such key (allowed: {', '.join(beside)})"
+        reading = next((ov.partition("=")[2] for ov in overrides if ov.partition("=")[0] == "reading"), "default")
+        origin = f" (set by reading {reading!r})" if key.removeprefix("learner.") in reading_learner_keys(reading) else ""
+        name = _learner_name(parent, overrides)
+        return f"{key}: learner {name!r} has no such setting{origin} (allowed: {', '.join(beside)})"
     if isinstance(cause, ValidationError):
-        word = re.search(r"converted to (\w+)|not a valid (bool)", msg)
-        if word:
-            allowed = _TYPE_WORDS.get(word.group(1) or "Boolean", word.group(1))
-            return f"{key}: {cause.value!r} is not allowed (allowed: {allowed})"
-    return f"{key}: {msg.splitlines()[0]}"
+        return f"{key}: {cause.value!r} is not allowed (allowed: {allowed(cause.object_type, cause.key)})"
+    return f"{key}: {str(getattr(cause, 'msg', cause)).splitlines()[0]}"
 
 
-def _unknown_key(key: str, overrides: list[str], compose_fn) -> str:
-    """``no such key (allowed: ...)``: the keys beside ``key`` in the configuration composed
-    without the overrides that set it."""
-    parent, _, _ = key.rpartition(".")
-    name = (lambda ov: ov.partition("=")[0].lstrip("+~"))
-    rest = [ov for ov in overrides if name(ov) != key and not name(ov).startswith(f"{key}.")]
-    node = None
-    if len(rest) < len(overrides):  # else the key comes from a conf file: no composition to compare
-        try:
-            cfg = compose_fn(rest)
-            node = OmegaConf.select(cfg, parent) if parent else cfg
-        except Exception:
-            pass
-    if not isinstance(node, DictConfig):
-        return "no such key"
-    keys = [str(k) for k in node if not (parent == "" and k == "hydra")]
-    where = f"learner {cfg.learner.name!r} has no such setting" if key.startswith("learner.") else "no such key"
-    return f"{where} (allowed: {', '.join(keys)})"
+def _learner_name(node, overrides: list[str]) -> str:
+    """The learner a composition error is about: its node's ``name``, else the override's."""
+    while node is not None and node._get_parent() is not None and "name" not in node:
+        node = node._get_parent()
+    if isinstance(node, DictConfig) and "name" in node and node._get_parent() is not None:
+        return str(node.name)
+    return next((ov.partition("=")[2] for ov in overrides if ov.partition("=")[0] == "learner"), "cmac_model")
 
 
 def reading_learner_keys(reading: str) -> tuple[str, ...]:
@@ -282,30 +320,15 @@ def reading_learner_keys(reading: str) -> tuple[str, ...]:
 
 
 def validate(cfg: DictConfig) -> None:
-    """Raise ValueError with one line naming the key and the allowed values."""
-    from learners import entry, settings
-
-    if cfg.stage not in STAGES:
-        raise ValueError(f"stage: {cfg.stage!r} is not allowed (allowed: {' | '.join(STAGES)})")
-    entry(cfg.learner.name)
-    if cfg.mlflow.policies not in POLICY_KEEP:
-        raise ValueError(f"mlflow.policies: {cfg.mlflow.policies!r} is not allowed (allowed: {' | '.join(POLICY_KEEP)})")
-    for key, value in (("mlflow.flush_s", cfg.mlflow.flush_s), ("ray.poll_s", cfg.ray.poll_s)):
-        if not value > 0:
-            raise ValueError(f"{key}: {value!r} is not allowed (allowed: a number of seconds > 0)")
-    check_team_size(cfg.team.size)
-    check_pr(cfg.opponent.pr)
-    settings(cfg.learner, str(cfg.reading), reading_learner_keys(str(cfg.reading)))
-    if not isinstance(cfg.seeds, int) or cfg.seeds < 1:
-        raise ValueError(f"seeds: {cfg.seeds!r} is not allowed (allowed: an integer >= 1)")
-    validate_sim(cfg.sim)
-    sched = schedule(cfg)
-    for key in ("train_games", "test_every"):
-        if sched[key] < 1:
-            raise ValueError(f"protocol.schedules.{schedule_name(cfg)}.{key}: {sched[key]!r} is not allowed "
-                             f"(allowed: an integer >= 1)")
-    if cfg.protocol.test_games < 1:
-        raise ValueError(f"protocol.test_games: {cfg.protocol.test_games!r} is not allowed (allowed: an integer >= 1)")
+    """Every section of ``cfg`` checked by its schema (:func:`soccer.schema.check`), the learner's
+    by its own (a reading's learner keys that a scripted team lacks are dropped), and the
+    learner's schedule present: ValueError with one line naming the key and the allowed values."""
+    learners.entry(cfg.learner.name)
+    data = OmegaConf.to_container(cfg, resolve=True)
+    data.pop("hydra", None)
+    check(Config, data)
+    learners.settings(cfg.learner, str(cfg.reading), reading_learner_keys(str(cfg.reading)))
+    schedule(cfg)
 
 
 def schedule_name(cfg: DictConfig) -> str:

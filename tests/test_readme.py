@@ -27,7 +27,7 @@ def launch_lines() -> list[list[str]]:
     blocks (a line may chain several commands with ``&&``; comments are dropped)."""
     lines = []
     for block in re.findall(r"```bash\n(.*?)```", README, re.S):
-        for line in block.splitlines():
+        for line in block.replace("\\\n", " ").splitlines():  # a continued line is one command
             for command in line.split("&&"):
                 words = shlex.split(command, comments=True)
                 if words[:2] == ["python", "launch.py"]:
@@ -36,9 +36,14 @@ def launch_lines() -> list[list[str]]:
 
 
 def jobs(words: list[str]) -> list[list[str]]:
-    """The configurations one line runs: itself, or a ``-m`` sweep's comma lists expanded."""
+    """The configurations one line runs: itself, or a ``-m`` sweep's comma lists expanded. A
+    sampling sweeper's line (``hydra/sweeper=optuna``) is its fixed part: the sampler's settings
+    and intervals are the sweeper's (tests/orchestration/test_optuna_sweep.py runs one)."""
     if not words or words[0] != "-m":
         return [words]
+    if any(w.startswith("hydra/sweeper=") for w in words):
+        words = ["-m", *(w for w in words[1:] if not w.startswith(("hydra/sweeper=", "hydra.sweeper."))
+                         and "interval(" not in w)]
     choices = [[f"{k}={v}" for v in vals.split(",")] for w in words[1:] for k, _, vals in [w.partition("=")]]
     return [list(combo) for combo in itertools.product(*choices)]
 
