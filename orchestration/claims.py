@@ -30,6 +30,7 @@ import numpy as np
 
 from orchestration import statistics as stats
 from orchestration.collect import PAPER_PRS, Cell, cells, method
+from orchestration.tables import greedy_note
 
 CM, CQ, PIPE = "cmac_model", "cmac_q", "pipe"
 NAMES = {CM: "CMAC model", CQ: "CMAC-Q", PIPE: "PIPE", "random": "random team"}
@@ -110,12 +111,8 @@ def _decide(lo: float, hi: float, threshold: float) -> str:
 
 
 def _greedy_note(learner: str, cell: Cell) -> str:
-    """CMAC-Q's final test is its only greedy one (P_max reaches 1.0 at the last training
-    game): its last three phases beside its final points."""
-    if learner != CQ or cell.points.shape[1] < 2:
-        return ""
-    last = stats.seed_mean(cell.points[:, -3:])
-    return "; last phases " + " / ".join(f"{x:.2f}" for x in last) + " (only the final one greedy)"
+    note = greedy_note(learner, cell)
+    return f"; {note.strip()[1:-1]}, only the final one greedy" if note else ""
 
 
 # ---- rules -------------------------------------------------------------------------------------

@@ -120,6 +120,14 @@ def unlike_paper(cell: Cell, paper_phase: dict) -> str:
             f"{paper_phase['test_games']} of {paper_phase['game_steps']}")
 
 
+def greedy_note(label: str, cell: Cell) -> str:
+    """CMAC-Q's final test is its only greedy one (P_max reaches 1.0 at its last training game):
+    its last three phases' mean points beside its final points; "" for other learners."""
+    if method(label) != "cmac_q" or cell.points.shape[1] < 2:
+        return ""
+    return " (last phases " + " / ".join(f"{x:.2f}" for x in stats.seed_mean(cell.points[:, -3:])) + ")"
+
+
 def score_text(gf: float, ga: float) -> str:
     return f"{gf:.1f}–{ga:.1f}"
 
@@ -172,7 +180,7 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
                            best_interval=f"{interval_text(*b['goals_for'][1:])}–{interval_text(*b['goals_against'][1:])}",
                            held_out="" if np.isnan(h["diff"]) else
                            f"{score_text(h['goals_for'], h['goals_against'])} ({h['diff']:+.1f})",
-                           final_points=points_text(cell))
+                           final_points=points_text(cell) + greedy_note(ln, cell))
                 if base is not None and method(ln) not in BASELINES:
                     row["vs_random"] = versus_baseline(cell, base)
             if paper is not None:
