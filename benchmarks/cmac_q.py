@@ -31,19 +31,16 @@ QUICK = dict(t_end=200, repeats=1, plain_repeats=1)
 
 def _speed(team_size: int, quick: bool) -> dict[str, float]:
     import numpy as np
-    from omegaconf import OmegaConf
 
     from learners import _cmac_q as QK
     from learners.cmac_q import CMACQ
     from soccer import Match, Opponent
-    from soccer.config import CONF_DIR
 
     cfg = QUICK if quick else FULL
     label = f"learner.cmac_q.{team_size}v{team_size}"
-    lcfg = OmegaConf.load(CONF_DIR / "learner" / "cmac_q.yaml")
     match = Match(team_size, {"t_end": cfg["t_end"]} if cfg["t_end"] else None)
     rng = np.random.default_rng(SEED)
-    learner = CMACQ(lcfg, match, 0, np.random.default_rng(SEED + 1), 200)
+    learner = CMACQ(CMACQ.Conf(), match, 0, np.random.default_rng(SEED + 1), 200)
     opp = Opponent(PR)
 
     def train_game():

@@ -34,22 +34,19 @@ QUICK = dict(t_end=200, repeats=1, train_generations=1)
 
 def _speed(team_size: int, quick: bool) -> dict[str, float]:
     import numpy as np
-    from omegaconf import OmegaConf
 
     from learners import pipe as P
     from soccer import Match, Opponent
     from soccer import _kernels as SK
-    from soccer.config import CONF_DIR
 
     cfg = QUICK if quick else FULL
     label = f"learner.pipe.{team_size}v{team_size}"
-    lcfg = OmegaConf.load(CONF_DIR / "learner" / "pipe.yaml")
     match = Match(team_size, {"t_end": cfg["t_end"]} if cfg["t_end"] else None)
     rng = np.random.default_rng(SEED)
     d = SK.obs_dim(team_size)
     big = P.random_program(rng, d, NODES_PER_TREE, P_FUNCTION)
     small = P.random_program(rng, d, SMALL_NODES_PER_TREE, P_FUNCTION)
-    learner = P.PIPE(lcfg, match, 0, np.random.default_rng(SEED + 1), 1000)
+    learner = P.PIPE(P.PIPEConf(), match, 0, np.random.default_rng(SEED + 1), 1000)
     opp = Opponent(PR)
 
     def pipe_game(prog):

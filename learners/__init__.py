@@ -1,9 +1,10 @@
 """The registry of learners and scripted teams (paper sections 3 and 4; docs/reading.md §2, §3).
 
-Adding a learner takes three places: its module (the :class:`~learners.base.Learner` subclass,
-its settings schema ``Conf`` and its compiled kernel), its ``conf/learner/<name>.yaml``, and
-one :data:`LEARNERS` entry here. Everything else derives from the entry: the command line's
-``learner`` choices and settings checks, each protocol's schedule (an entry names the schedule
+Adding a learner takes two places: its module (the :class:`~learners.base.Learner` subclass,
+its settings schema ``Conf`` with every default, range and meaning, and its compiled kernel)
+and one :data:`LEARNERS` entry here. Everything else derives from the entry: the command line's
+``learner`` choices (Hydra's ``learner=<name>``: the schema with its defaults, stored in Hydra's
+ConfigStore by :mod:`orchestration.config`) and settings checks, each protocol's schedule (an entry names the schedule
 ``protocol.schedules.<schedule>`` it trains and tests by; ``default`` unless it needs its own),
 the report's order and roles (:func:`order`, :func:`scripted_teams`, :func:`fact_teams`,
 :func:`baselines`) and the tests' matrices over learners.

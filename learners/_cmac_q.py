@@ -94,17 +94,20 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from learners._cmac_action import CMAC_LP, LP_GAMMA, LP_PMAX
 from learners._cmac_loop import begin_team_game, team_step
 from soccer import _kernels as SK
+from soccer._layout import Layout
 
-# learner parameter vector (float64)
-LP_GAMMA = 0
-LP_LAMBDA = 1
-LP_ALPHA_C = 2
-LP_BETA = 3
-LP_PMAX = 4
-LP_RESCALE = 5  # fast form: rescale when phi would fall below this
-N_LP = 6
+# the learner parameter vector ``lp`` (float64): the learner.* setting at each index
+# (learners.cmac_q.CMACQConf; soccer.schema.pack builds it), after the parameters every CMAC
+# kernel reads (CMAC_LP: gamma; P_max, set per game by the exploration schedule)
+LP = Layout(CMAC_LP)
+LP_LAMBDA = LP.slot("lambda")  # lambda of the team's size
+LP_ALPHA_C = LP.slot("alpha_c")
+LP_BETA = LP.slot("beta")
+LP_RESCALE = LP.slot("rescale_below")  # fast form: rescale when phi would fall below this
+N_LP = LP.size
 
 # trace state (float64)
 TS_PHI = 0

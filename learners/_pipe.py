@@ -16,7 +16,7 @@ component ``k`` of the observation is ``FIRST_INPUT + k`` (docs/reading.md §1.1
 Evaluation scans a tree's prefix array backwards with a value stack (every argument is
 evaluated; there are no side effects). The operators are protected so that a result is never
 NaN or inf (constants in the float64 vector ``ep``, indices ``EP_*``, from
-``conf/learner/pipe.yaml``):
+``learner=pipe``, :class:`learners.pipe.PIPEConf`):
 
 * ``+ - *``: the exact result, clamped to [-value_bound, value_bound];
 * ``%`` (protected division) a % b = 1 if |b| < div_eps, else a / b (clamped);
@@ -42,6 +42,7 @@ import numpy as np
 from numba import njit
 
 from soccer import _kernels as SK
+from soccer._layout import Layout
 
 # ---- opcodes ------------------------------------------------------------------------------
 OP_ADD = 0
@@ -61,11 +62,14 @@ MAX_ARITY = 3
 FUNCTION_NAMES = ("+", "-", "*", "%", "sin", "cos", "exp", "rlog", "ifltz")
 
 # ---- evaluation parameter vector -----------------------------------------------------------
-EP_EXP_CLIP = 0
-EP_DIV_EPS = 1
-EP_LOG_EPS = 2
-EP_BOUND = 3
-N_EP = 4
+#: ``ep`` float64 (N_EP,): the learner.eval.* setting at each index (learners.pipe.EvalConf;
+#: soccer.schema.pack builds it)
+EP = Layout()
+EP_EXP_CLIP = EP.slot("exp_clip")
+EP_DIV_EPS = EP.slot("div_eps")
+EP_LOG_EPS = EP.slot("log_eps")
+EP_BOUND = EP.slot("value_bound")
+N_EP = EP.size
 
 
 #: A team program as the kernels take it: ``ops``, ``consts``, ``starts`` (above).

@@ -35,28 +35,31 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from learners._cmac_action import CMAC_LP, LP_GAMMA, LP_PMAX  # noqa: F401  (the kernels' shared parameters)
 from soccer import _kernels as SK
+from soccer._layout import Layout
 
 #: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), and
 #: ``vbuf`` float64 (S,), the sweep's scratch.
 Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "pred", "pred_n", "fill",
                              "heap", "hpos", "hpri", "hsize", "lp", "vbuf"))
 
-# the learner parameter vector ``lp`` (float64) of the CMAC model
-LP_GAMMA = 0  # gamma, the discount factor
-LP_EPS = 1  # epsilon, the sweep's cutoff
-LP_UMAX = 2  # U_max, the updates per sweep
-LP_NONPESS = 3  # 1: non-pessimistic value functions
-LP_Z = 4  # z_alpha of the non-pessimistic update
-LP_PMAX = 5  # P_max of the Max-random rule
+# the learner parameter vector ``lp`` (float64) of the CMAC model: the learner.* setting at
+# each index (learners.cmac_model.CMACModelConf; soccer.schema.pack builds it: a choice is its
+# option's index, a flag 0 / 1), after the parameters every CMAC kernel reads (CMAC_LP)
+LP = Layout(CMAC_LP)
+LP_EPS = LP.slot("epsilon")  # epsilon, the sweep's cutoff
+LP_UMAX = LP.slot("u_max")  # U_max, the updates per sweep
+LP_NONPESS = LP.slot("non_pessimistic")  # 1: non-pessimistic value functions
+LP_Z = LP.slot("z_alpha")  # z_alpha of the non-pessimistic update
 # readings the paper leaves open (the defaults, all 0, are the project's reading)
-LP_TIES = 6  # 0: ties broken uniformly at random; 1: the first maximal action
-LP_COMBINE = 7  # 0: Q(x, a) = mean over all filters; 1: mean over the filters that tried (f_k, a)
-LP_V_UNTRIED = 8  # 0: V_k(c) = max over all actions (untried: Q = 0); 1: over tried actions only
-LP_GOAL = 9  # 0: a goal is terminal; 1: bootstrapped from the kick-off state
-LP_LAST = 10  # the game's last transition: 0 stored like any other; 1 terminal; 2 not stored
-LP_QFLOOR = 11  # a Q-value below this in magnitude is stored as 0 (0: none, the exact arithmetic)
-N_LP = 12
+LP_TIES = LP.slot("ties")  # 0: ties broken uniformly at random; 1: the first maximal action
+LP_COMBINE = LP.slot("combine")  # 0: Q(x, a) = mean over all filters; 1: mean over the filters that tried (f_k, a)
+LP_V_UNTRIED = LP.slot("v_untried")  # 0: V_k(c) = max over all actions (untried: Q = 0); 1: over tried actions only
+LP_GOAL = LP.slot("goal")  # 0: a goal is terminal; 1: bootstrapped from the kick-off state
+LP_LAST = LP.slot("last_step")  # the game's last transition: 0 stored like any other; 1 terminal; 2 not stored
+LP_QFLOOR = LP.slot("q_floor")  # a Q-value below this in magnitude is stored as 0 (0: none, the exact arithmetic)
+N_LP = LP.size
 
 F_PRED = 0  # fill[F_PRED]: the longest predecessor list
 F_ROW = 1  # fill[F_ROW]: the longest successor row

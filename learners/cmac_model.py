@@ -12,68 +12,61 @@ modules it imports; this class owns the arrays.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
+
+from soccer.schema import MISSING
 
 import numpy as np
 
 from learners import _cmac_loop as CL
 from learners import _world_model as WM
-from learners.base import (Learner, LearnerConf, Rule, by_team_size, choice, flag, integer, number,
-                           per_team, setting)
-from learners.filters import DESIGNS, make_filters
+from learners.base import Learner
+from learners.filters import CMACConf, make_filters
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
+from soccer.schema import by_team_size, choice, flag, integer, number, pack, section
 from soccer.sim import Match
-
-
-#: the readings the paper leaves open (learner.* keys; docs/reading.md §2.5): allowed values, the
-#: first is the project's default
-READINGS = {
-    "ties": ("random", "first"),
-    "combine": ("mean", "tried"),
-    "v_untried": ("include", "exclude"),
-    "goal": ("terminal", "bootstrap"),
-    "last_step": ("transition", "terminal", "drop"),
-}
-#: restart check: "recent" = the opponent scored in the most recent game (paper); "window" = in any
-#: of the last ``no_goal_games`` games
-RESTART_RULES = ("recent", "window")
 
 
 @dataclass
 class RestartConf:
-    """``learner.restart.*``: the multiple-restarts rule."""
+    """``learner.restart.*``: the multiple-restarts rule (paper)."""
 
-    enabled: bool = flag()
-    every: int = integer(1)
-    no_goal_games: int = integer(1)
-    rule: str = choice(*RESTART_RULES)
+    enabled: bool = flag(True, "paper: multiple restarts")
+    every: int = integer(5, 1, "paper: check every 5 training games ...")
+    no_goal_games: int = integer(5, 1, "paper: ... whether the team has not scored for 5 successive games")
+    rule: str = choice("recent", ("recent", "window"), "paper: ... and the opponent scored in the most recent "
+                       "game (recent) | window: in any of them")
 
 
 @dataclass
-class CMACModelConf(LearnerConf):
-    """``learner=cmac_model``: the schema of ``conf/learner/cmac_model.yaml`` (the values)."""
+class CMACModelConf(CMACConf):
+    """``learner=cmac_model`` (paper section 3 and section 4 "CMAC model set-up"; docs/reading.md
+    §2.2). The readings the paper leaves open (docs/reading.md §2.5; the fidelity study sweeps
+    them) have the project's reading as their first option and default."""
 
-    gamma: float = number(0, 1)
-    n_c: int = integer(2)
-    epsilon: float = number(0, lo_open=True)
-    u_max: int = integer(1)
-    p_max: float = number(0, 1)
-    z_alpha: float = number(0)
-    non_pessimistic: Any = by_team_size(flag())
-    restart: RestartConf = field(default_factory=RestartConf)
-    ties: str = choice(*READINGS["ties"])
-    combine: str = choice(*READINGS["combine"])
-    v_untried: str = choice(*READINGS["v_untried"])
-    goal: str = choice(*READINGS["goal"])
-    last_step: str = choice(*READINGS["last_step"])
-    q_init: float = number()
-    q_floor: float = number(0)
-    filters: Any = setting(Rule(" | ".join(DESIGNS) + " | a list of filter specifications"))  # checked by make_filters
-
-    def validate(self) -> None:
-        make_filters(3, self.n_c, self.filters)  # its one-line errors (3 players: every component name)
+    name: str = "cmac_model"
+    n_c: int = integer(20, 2, "paper: 20 cells (21 for the offset distance/speed filters)")
+    epsilon: float = number(0.01, 0, lo_open=True, doc="paper: the prioritized sweep's cutoff")
+    u_max: int = integer(1000, 1, "paper: at most 1000 updates per sweep")
+    p_max: float = number(1.0, 0, 1, doc="paper: greedy (Max-random with P_max = 1)")
+    z_alpha: float = number(1.96, 0, doc="paper: z of the non-pessimistic (Wilson) bound")
+    non_pessimistic: Any = by_team_size({"team1": False, "team3": True}, flag(MISSING),
+                                        "paper: non-pessimistic value functions only for 3-player teams")
+    restart: RestartConf = section(RestartConf, "paper: multiple restarts")
+    ties: str = choice("random", ("random", "first"), "argmax ties: random | first")
+    combine: str = choice("mean", ("mean", "tried"),
+                          "Q(x, a): mean over all filters (paper) | tried: over the filters that tried (f_k, a)")
+    v_untried: str = choice("include", ("include", "exclude"),
+                            "V_k(c) = max over all actions, untried Q = 0 | exclude: over tried actions")
+    goal: str = choice("terminal", ("terminal", "bootstrap"),
+                       "a goal transition: terminal | bootstrap (from the kick-off state)")
+    last_step: str = choice("transition", ("transition", "terminal", "drop"),
+                            "the game's last transition: transition | terminal | drop")
+    q_init: float = number(0.0, doc="paper: Q-values are initially zero (untried pairs keep it; > 0 = optimistic)")
+    q_floor: float = number(0.0, 0, doc="ours: 0 = exact arithmetic | e.g. 1e-200: |Q| below it stored as 0 "
+                                        "(long runs stay out of slow subnormal floats)")
 
 
 class CMACModel(Learner):
@@ -89,18 +82,7 @@ class CMACModel(Learner):
         z = self.filters.z
         C = self.filters.max_cells + 1  # + the terminal cell of goal transitions
         A = SK.N_ACTIONS
-        self.lp = np.zeros(WM.N_LP)
-        self.lp[WM.LP_GAMMA] = cfg.gamma
-        self.lp[WM.LP_EPS] = cfg.epsilon
-        self.lp[WM.LP_UMAX] = cfg.u_max
-        self.lp[WM.LP_NONPESS] = float(bool(per_team(cfg.non_pessimistic, ts)))
-        self.lp[WM.LP_Z] = cfg.z_alpha
-        self.lp[WM.LP_PMAX] = cfg.p_max
-        self.lp[WM.LP_QFLOOR] = cfg.q_floor
-        # readings the paper leaves open: each value's index in READINGS is its code
-        for key, index in (("ties", WM.LP_TIES), ("combine", WM.LP_COMBINE), ("v_untried", WM.LP_V_UNTRIED),
-                           ("goal", WM.LP_GOAL), ("last_step", WM.LP_LAST)):
-            self.lp[index] = READINGS[key].index(getattr(cfg, key))
+        self.lp = pack(WM.LP, cfg, ts)
         # every array of the model (Q, V, counts, queue, successor rows), held as the one
         # structure the kernels take; changed in place, but for growing (_play)
         self.model = WM.new_model(z, C, self.lp)

@@ -23,14 +23,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from soccer.schema import MISSING
+
 import numpy as np
 
 from learners import _cmac_loop as CL
 from learners import _cmac_q as QK
-from learners.base import Learner, LearnerConf, Rule, by_team_size, choice, integer, number, per_team, setting
-from learners.filters import DESIGNS, make_filters
+from learners.base import Learner
+from learners.filters import CMACConf, make_filters
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
+from soccer.schema import by_team_size, choice, integer, number, pack, per_team
 from soccer.sim import Match
 
 TRACE_MODES = {"fast": QK.MODE_FAST, "plain": QK.MODE_PLAIN}
@@ -45,25 +48,27 @@ def p_max_schedule(game: int, train_games: int, start: float, end: float) -> flo
 
 
 @dataclass
-class CMACQConf(LearnerConf):
-    """``learner=cmac_q``: the schema of ``conf/learner/cmac_q.yaml`` (the values). The YAML key
-    ``lambda`` (a Python keyword) is the field ``lambda_``."""
+class CMACQConf(CMACConf):
+    """``learner=cmac_q`` (paper section 4 "CMAC Q(lambda) set-up" and appendix
+    "Q(lambda)-learning"; docs/reading.md §2.3; schedule: 200 training games, tests every 20,
+    conf/protocol). The YAML key ``lambda`` (a Python keyword) is the field ``lambda_``."""
 
-    gamma: float = number(0, 1)
-    n_c: int = integer(2)
-    alpha_c: float = number(0, lo_open=True)
-    beta: float = number(0)
-    lambda_: Any = by_team_size(number(0, 1))
-    p_max_start: float = number(0, 1)
-    p_max_end: float = number(0, 1)
-    q_init: float = number()
-    traces: str = choice(*TRACE_MODES)
-    rescale_below: float = number(0, 1, lo_open=True, hi_open=True)
-    alpha_table: int = integer(1)
-    filters: Any = setting(Rule(" | ".join(DESIGNS) + " | a list of filter specifications"))  # checked by make_filters
-
-    def validate(self) -> None:
-        make_filters(3, self.n_c, self.filters)  # its one-line errors (3 players: every component name)
+    name: str = "cmac_q"
+    n_c: int = integer(10, 2, "paper: 10 cells (11 for the offset distance/speed filters)")
+    alpha_c: float = number(1.0, 0, lo_open=True, doc="paper: initial learning rate alpha_c")
+    beta: float = number(0.3, 0, doc="paper: learning rate decay, alpha_n = alpha_c / n^beta (n-th update of an FCAP)")
+    lambda_: Any = by_team_size({"team1": 0.8, "team3": 0.5}, number(MISSING, 0, 1),
+                                "paper: lambda by team size (0.8 for 1-player teams, 0.5 for 3-player teams)")
+    p_max_start: float = number(0.7, 0, 1, doc="paper: Max-random P_max in the first training game ...")
+    p_max_end: float = number(1.0, 0, 1, doc="paper: ... rising linearly to 1.0 in the last one (tests use the "
+                                              "current value)")
+    traces: str = choice("fast", tuple(TRACE_MODES), "ours: fast (lazy fast online Q(lambda), Wiering & "
+                         "Schmidhuber 1998) | plain (reference, O(table) per step)")
+    rescale_below: float = number(1.0e-6, 0, 1, lo_open=True, hi_open=True,
+                                  doc="ours: fast form: fold (gamma lambda)^t into the traces before it falls "
+                                      "below this (rounding ~ 1e-16 / this)")
+    alpha_table: int = integer(1048576, 1, "ours: alpha_c / n^beta is tabulated for n below this (a speed cache; "
+                               "same numbers as computed)")
 
 
 class CMACQ(Learner):
@@ -83,19 +88,11 @@ class CMACQ(Learner):
         z = self.filters.z
         C = self.filters.max_cells
         A = SK.N_ACTIONS
-        lam = float(per_team(cfg.lambda_, ts))
         self.mode = TRACE_MODES[cfg.traces]
-        rescale = float(cfg.rescale_below)
-        self.lam = lam
-        self.lp = np.zeros(QK.N_LP)
-        self.lp[QK.LP_GAMMA] = cfg.gamma
-        self.lp[QK.LP_LAMBDA] = lam
-        self.lp[QK.LP_ALPHA_C] = cfg.alpha_c
-        self.lp[QK.LP_BETA] = cfg.beta
-        self.lp[QK.LP_RESCALE] = rescale
+        self.lam = float(per_team(cfg.lambda_, ts))
         self.p_max_start = float(cfg.p_max_start)
         self.p_max_end = float(cfg.p_max_end)
-        self.lp[QK.LP_PMAX] = self.p_max_start
+        self.lp = pack(QK.LP, cfg, ts, p_max=self.p_max_start)  # P_max: set per game (play)
         self.q_init = float(cfg.q_init)
         # every array of the learner, held as the one structure the kernels take (only ever
         # changed in place)

@@ -322,3 +322,24 @@ def reference_cell(filters: Filters, k: int, x: np.ndarray) -> int:
             c = int(np.sum(cuts <= s))
         cell = cell * n + c
     return cell
+
+
+# ---- the settings both CMAC learners share ------------------------------------------------------
+from soccer.schema import MISSING, Rule, integer, number, setting  # noqa: E402  (the schema helpers)
+from learners.base import LearnerConf  # noqa: E402
+
+
+@dataclass
+class CMACConf(LearnerConf):
+    """The settings every CMAC learner has (the CMAC model, CMAC-Q): its filters and cells, the
+    discount and the initial Q-values. A learner's schema subclasses it with its own defaults."""
+
+    gamma: float = number(0.98, 0, 1, doc="paper: the discount factor")
+    n_c: int = integer(MISSING, 2, doc="cells per filter (+1 for the offset distance/speed filters)")
+    q_init: float = number(0.0, doc="paper: Q-values are initially zero")
+    filters: Any = setting("single", Rule(" | ".join(DESIGNS) + " | a list of filter specifications"),
+                           "paper: two filters per input component (single) | polar: 2-D (distance, angle) "
+                           "filters | a list of filter specifications (module docstring)")
+
+    def validate(self) -> None:
+        make_filters(3, self.n_c, self.filters)  # its one-line errors (3 players: every component name)

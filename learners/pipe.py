@@ -58,15 +58,16 @@ uniforms U decide the actions).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
 from learners import _pipe as PK
-from learners.base import Learner, LearnerConf, Rule, fail, integer, is_number, number, setting
+from learners.base import Learner, LearnerConf
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
+from soccer.schema import Rule, SettingError, integer, is_number, number, pack, section, setting
 from soccer.sim import Match
 
 ARITY = [int(a) for a in PK.ARITY]
@@ -74,58 +75,68 @@ ARITY = [int(a) for a in PK.ARITY]
 
 @dataclass
 class RandomConstantConf:
-    """``learner.random_constant.*``: R_{d,w} and fresh constants are uniform in [low, high)."""
+    """``learner.random_constant.*`` (ours): R_{d,w} and fresh constants are uniform in [low,
+    high) (PIPE paper)."""
 
-    low: float = number()
-    high: float = number()
+    low: float = number(0.0)
+    high: float = number(1.0)
 
 
 @dataclass
 class EvalConf:
-    """``learner.eval.*``: the protected operators' constants (:mod:`learners._pipe`)."""
+    """``learner.eval.*`` (ours): the protected operators' constants (:mod:`learners._pipe`)."""
 
-    exp_clip: float = number()
-    div_eps: float = number(0)
-    log_eps: float = number(0)
-    value_bound: float = number(0, lo_open=True)
+    exp_clip: float = number(20.0, doc="exp(a) = exp(min(a, exp_clip))")
+    div_eps: float = number(1.0e-6, 0, doc="a % b = 1 if |b| < div_eps")
+    log_eps: float = number(1.0e-6, 0, doc="rlog(a) = 0 if |a| < log_eps, else log|a|")
+    value_bound: float = number(1.0e12, 0, lo_open=True,
+                                doc="every +, -, *, %, exp result is clamped to [-value_bound, value_bound]")
 
 
 @dataclass
 class GuardConf:
-    """``learner.guard.*``: bounds on a sampled tree."""
+    """``learner.guard.*`` (ours): bounds on a sampled tree (almost never binding with p_t = 0.8)."""
 
-    max_depth: int = integer(0)
-    max_nodes: int = integer(1)
+    max_depth: int = integer(17, 0, "a node at this depth (root = 0) draws only terminals (Koza's limit)")
+    max_nodes: int = integer(256, 1, "no function is drawn whose arity would make a tree exceed this")
 
 
 @dataclass
 class PIPEConf(LearnerConf):
-    """``learner=pipe``: the schema of ``conf/learner/pipe.yaml`` (the values)."""
+    """``learner=pipe`` (paper sections 3 and 4 "PIPE set-up"; docs/reading.md §2.4). The paper
+    defers PIPE's parameters to its reference [22]; every default is the project's (the module
+    docstring says what each one does)."""
 
-    population: int = integer(1)
-    p_t: float = number(0, 1)
-    epsilon: float = number(0, lo_open=True)
-    lr: float = number(0, 1, lo_open=True)
-    c_lr: float = number(0, 1, lo_open=True)
-    p_el: float = number(0, 1, hi_open=True)  # < 1: elitist learning repeats while a coin says so
-    p_m: float = number(0, 1)
-    mr: float = number(0, 1)
-    t_r: float = number(0, 1)
-    t_p: float = number(0, 1)
-    fitness_offset: Optional[float] = setting(Rule("null | a number", lambda v: v is None or is_number(v)))
-    random_constant: RandomConstantConf = field(default_factory=RandomConstantConf)
-    eval: EvalConf = field(default_factory=EvalConf)
-    guard: GuardConf = field(default_factory=GuardConf)
+    name: str = "pipe"
+    population: int = integer(10, 1, "default: programs per generation, one training game each "
+                              "(1000 games = 100 generations)")
+    p_t: float = number(0.8, 0, 1, doc="default: initial total probability of the terminals in a PPT node")
+    epsilon: float = number(1.0, 0, lo_open=True, doc="default: fitness constant eps in P_TARGET")
+    lr: float = number(0.2, 0, 1, lo_open=True, doc="default: learning rate")
+    c_lr: float = number(0.1, 0, 1, lo_open=True, doc="PIPE paper: each increment raises P by c_lr * lr * (1 - P)")
+    p_el: float = number(0.0, 0, 1, hi_open=True, doc="default: probability of elitist learning before a "
+                         "generation (< 1: it repeats while a coin says so)")
+    p_m: float = number(0.1, 0, 1, doc="default: mutation probability P_M (per entry: P_M / (|S| sqrt|PROG_b|))")
+    mr: float = number(0.2, 0, 1, doc="default: mutation rate (P += mr * (1 - P))")
+    t_r: float = number(0.3, 0, 1, doc="default: a node reuses its constant R_{d,w} when P(R) > T_R")
+    t_p: float = number(0.999999, 0, 1, doc="default: pruning threshold T_P")
+    fitness_offset: Optional[float] = setting(None, Rule("null | a number", lambda v: v is None or is_number(v)),
+                                              "ours: null = fitness measured from the elitist's (FIT - FIT(el) "
+                                              ">= 0) in P_TARGET's ratio; a number c = use max(FIT + c, 0) "
+                                              "(FIT = against - for)")
+    random_constant: RandomConstantConf = section(RandomConstantConf)
+    eval: EvalConf = section(EvalConf)
+    guard: GuardConf = section(GuardConf)
 
     def validate(self) -> None:
         rc = self.random_constant
         if not rc.low < rc.high:
-            fail("random_constant", {"low": rc.low, "high": rc.high}, "low < high")
+            raise SettingError("random_constant", {"low": rc.low, "high": rc.high}, "low < high")
 
 
 @dataclass(frozen=True)
 class Settings:
-    """PIPE's parameters (``conf/learner/pipe.yaml``) for observations of ``n_inputs``."""
+    """PIPE's parameters (:class:`PIPEConf`) for observations of ``n_inputs``."""
 
     n_inputs: int
     population: int
@@ -166,13 +177,7 @@ class Settings:
 def eval_params(cfg) -> np.ndarray:
     """The protected operators' constants, float64 (N_EP,) (``learner.eval.*`` of ``cfg``, a
     :class:`PIPEConf` or a mapping typed and checked here)."""
-    e = PIPEConf.typed(cfg).eval
-    ep = np.zeros(PK.N_EP)
-    ep[PK.EP_EXP_CLIP] = e.exp_clip
-    ep[PK.EP_DIV_EPS] = e.div_eps
-    ep[PK.EP_LOG_EPS] = e.log_eps
-    ep[PK.EP_BOUND] = e.value_bound
-    return ep
+    return pack(PK.EP, PIPEConf.typed(cfg).eval)
 
 
 # ---- the probabilistic prototype tree ------------------------------------------------------

@@ -3,8 +3,8 @@
 
 ``soccer-farm`` runs one configuration x ``seeds`` trials; ``soccer-farm -m learner=a,b
 opponent.pr=x,y`` the grid (any of Hydra's sweeps: ``a,b``, ``choice``, ``range``, ``glob``);
-``stage=report | replay | fidelity`` the later stages. The configuration is the package ``conf``
-(``pkg://conf``), so an installed app works from any folder.
+``stage=report | replay | fidelity`` the later stages. The configuration is the package ``orchestration.conf``
+(``pkg://orchestration.conf``), so an installed app works from any folder.
 """
 
 from __future__ import annotations
@@ -18,15 +18,19 @@ import orchestration.config  # noqa: F401  (registers the schemas in Hydra's Con
 from orchestration.cli import main_task, precheck
 
 
-@hydra.main(config_path="pkg://conf", config_name="config", version_base="1.3")
+@hydra.main(config_path="pkg://orchestration.conf", config_name="config", version_base="1.3")
 def _app(cfg: DictConfig) -> None:
     main_task(cfg)
 
 
 def main() -> None:
-    """The command line (``sys.argv``): checked first (bad input: one line, exit 2), then Hydra."""
-    precheck(sys.argv[1:])
-    _app()
+    """The command line (``sys.argv``): checked first (bad input: one line, exit 2); a plain run
+    then runs the configuration the check composed, a sweep (and Hydra's own flags) goes to Hydra."""
+    cfg = precheck(sys.argv[1:])
+    if cfg is None:
+        _app()
+    else:
+        main_task(cfg)
 
 
 if __name__ == "__main__":

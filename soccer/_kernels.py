@@ -50,6 +50,8 @@ from collections import namedtuple
 
 from numba import njit
 
+from soccer._layout import Layout
+
 #: The state arrays of one match (see the module docstring), built once by soccer.sim.Match.
 MatchState = namedtuple("MatchState", ("pos", "ori", "ball", "ist", "home", "params"))
 #: Per-step work arrays of a match: ``actions`` int64 (n,) (every game loop's action vector),
@@ -64,24 +66,32 @@ Scratch = namedtuple("Scratch", ("actions", "order", "sd", "si", "obs"))
 Game = namedtuple("Game", ("U", "kind", "pr", "side", "sense_from", "sense_to", "traj"))
 
 # ---- parameter vector layout ------------------------------------------------------------
-P_LENGTH = 0
-P_WIDTH = 1
-P_GOAL_WIDTH = 2
-P_PLAYER_R = 3
-P_BALL_R = 4
-P_MOVE = 5
-P_SHOT_SPEED = 6
-P_FRICTION = 7
-P_SHOT_NOISE = 8  # half-width of the shot-angle noise, radians
-P_FACING_TOL = 9  # the good program's "facing" tolerance, radians
-P_CATCH = 10  # 0 end_of_step, 1 swept
-P_OWNED = 11  # 0 front, 1 centre
-P_STEAL = 12  # 0/1: an opponent touching an owned ball takes it
-P_MATES_BLOCK = 13  # 0/1: team-mates collide with each other
-P_T_END = 14
-P_DIST_SCALE = 15  # distances are divided by this (field diagonal by default)
-P_SPEED_SCALE = 16  # ball speed is divided by this (shot speed by default)
-N_PARAMS = 17
+#: The step's parameters ``params`` float64 (N_PARAMS,): the ``sim.*`` setting at each index
+#: (soccer.config.SimConf; soccer.schema.pack builds the vector: a choice is its option's
+#: index, a flag 0 / 1), or the value derived from the settings.
+PARAMS = Layout()
+P_LENGTH = PARAMS.slot("field.length")
+P_WIDTH = PARAMS.slot("field.width")
+P_GOAL_WIDTH = PARAMS.slot("goal_width")
+P_PLAYER_R = PARAMS.slot("player_radius")
+P_BALL_R = PARAMS.slot("ball_radius")
+P_MOVE = PARAMS.slot("move_step")
+P_SHOT_SPEED = PARAMS.slot("shot_speed")
+P_FRICTION = PARAMS.slot("friction")
+# half-width of the shot-angle noise, radians
+P_SHOT_NOISE = PARAMS.slot("shot_noise_deg", lambda sim: math.radians(sim.shot_noise_deg))
+# the good program's "facing" tolerance, radians
+P_FACING_TOL = PARAMS.slot("facing_tol_deg", lambda sim: math.radians(sim.facing_tol_deg))
+P_CATCH = PARAMS.slot("catch")  # 0 end_of_step, 1 swept
+P_OWNED = PARAMS.slot("owned_ball")  # 0 front, 1 centre
+P_STEAL = PARAMS.slot("steal_on_touch")  # 0/1: an opponent touching an owned ball takes it
+P_MATES_BLOCK = PARAMS.slot("mates_block")  # 0/1: team-mates collide with each other
+P_T_END = PARAMS.slot("t_end")
+# distances are divided by this: the field's diagonal (dist_scale=diagonal) or its length
+P_DIST_SCALE = PARAMS.slot("dist_scale", lambda sim: math.hypot(sim.field.length, sim.field.width)
+                           if sim.dist_scale == "diagonal" else sim.field.length)
+P_SPEED_SCALE = PARAMS.slot("speed_scale", lambda sim: sim.shot_speed)  # ball speed is divided by this
+N_PARAMS = PARAMS.size
 
 CATCH_END_OF_STEP = 0
 CATCH_SWEPT = 1

@@ -36,6 +36,7 @@ PACKAGES = ("soccer", "learners")
 #: The files whose sources decide the cache folder (paths below :data:`ROOT`): the modules that
 #: compile kernels and every project module they import, in the order they are hashed.
 KERNEL_SOURCES = (
+    "soccer/_layout.py",  # the parameter vectors' layouts (the index constants P_*, LP_*)
     "soccer/_kernels.py",  # the simulator's step, sensing and opponents; the kernels' options
     "learners/_cmac_cells.py",  # filter cells and the factor kinds FAC_*
     "learners/_cmac_action.py",  # Q(x, a) and the Max-random rule

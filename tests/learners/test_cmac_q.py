@@ -18,13 +18,12 @@ from learners.cmac_q import CMACQ, p_max_schedule
 from soccer import Match, Opponent
 
 ROOT = Path(__file__).resolve().parents[2]
-CONF = ROOT / "conf" / "learner" / "cmac_q.yaml"
 GAMMA = 0.98
 MODES = {"fast": QK.MODE_FAST, "plain": QK.MODE_PLAIN}
 
 
 def cfg(**over):
-    c = OmegaConf.load(CONF)
+    c = OmegaConf.structured(CMACQ.Conf)  # the paper's values (the schema's defaults)
     for k, v in over.items():
         c[k] = v
     return c

@@ -30,7 +30,7 @@ X = PK.FIRST_INPUT  # opcode of input 0
 
 
 def cfg(**over):
-    c = OmegaConf.load(ROOT / "conf" / "learner" / "pipe.yaml")
+    c = OmegaConf.structured(P.PIPEConf)  # the schema's defaults
     for k, v in over.items():
         OmegaConf.update(c, k, v)
     return c

@@ -1,6 +1,6 @@
 """The physics of docs/reading.md §1, each rule from a hand-set state with a hand-computed oracle.
 
-Default geometry (conf/sim/default.yaml): field [0, 4] x [0, 2], mouth y in [0.75, 1.25],
+Default geometry (soccer.config.SimConf): field [0, 4] x [0, 2], mouth y in [0.75, 1.25],
 player and ball radius 0.05, go_forward 0.025, shot 0.12, friction 0.005.
 """
 

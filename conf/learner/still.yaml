@@ -1,2 +1,0 @@
-# A scripted team (not in the paper): still. With opponent.pr=0 it measures a simulator fact (docs/reading.md §1.12).
-name: still

@@ -1,0 +1,385 @@
+"""Typed settings: every setting of the project declared once, checked by one mechanism.
+
+A section of the configuration (``sim``, a learner's ``learner.*``, ``protocol``, ``mlflow``,
+``ray``, ``report``, ...) is a dataclass whose fields are made by the functions below: each
+field carries its type, its default, its allowed values and its documentation, side by side::
+
+    gamma: float = number(0.98, 0, 1, doc="paper: the discount factor")
+
+:func:`check` turns a mapping (a composed ``DictConfig``, a dict) into the dataclass's object,
+checking every key, type and value, and raises :class:`SettingError`, one line naming the key
+and the allowed values (``learner.gamma: 1.5 is not allowed (allowed: a number in [0, 1])``).
+Checks across fields are the dataclass's ``validate()`` method (raising SettingError with the
+key relative to the section). :func:`node` is the section as Hydra composes it (stored in its
+ConfigStore, so composition itself rejects a value of the wrong type; :func:`allowed` gives
+that error its allowed values). :func:`pack` builds a kernel's float64 parameter vector from
+the typed settings by the vector's declared :class:`~soccer._layout.Layout`.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import keyword
+import math
+import typing
+from collections.abc import Callable, Collection, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from omegaconf import MISSING, DictConfig, ListConfig, OmegaConf, open_dict
+from omegaconf.errors import MissingMandatoryValue, ValidationError
+
+from soccer._layout import Layout
+
+TEAM_SIZES = (1, 3)
+
+
+class SettingError(ValueError):
+    """A bad setting: one line ``<key>: <value> is not allowed (allowed: <allowed>)``."""
+
+    def __init__(self, key: str, value: Any = None, allowed: str = "", text: str | None = None):
+        self.key, self.value, self.allowed = key, value, allowed
+        self.text = text if text is not None else f"{value!r} is not allowed (allowed: {allowed})"
+        super().__init__(f"{key}: {self.text}")
+
+    def under(self, prefix: str) -> "SettingError":
+        """The same error with ``prefix`` before its key."""
+        return SettingError(f"{prefix}{self.key}", self.value, self.allowed, self.text)
+
+
+class UnknownSetting(SettingError):
+    """A key the section does not have; ``allowed`` the keys it has."""
+
+    def __init__(self, key: str, allowed: Sequence[str], where: str = "no such key"):
+        self.keys = list(allowed)
+        self.where = where
+        super().__init__(key, None, ", ".join(allowed), f"{where} (allowed: {', '.join(allowed)})")
+
+    def under(self, prefix: str) -> "UnknownSetting":
+        return UnknownSetting(f"{prefix}{self.key}", self.keys, self.where)
+
+
+# ---- allowed values of a setting -------------------------------------------------------------
+@dataclass(frozen=True)
+class Rule:
+    """The allowed values of one setting: ``text`` for the error line, ``ok`` the test, ``code``
+    the value as a kernel reads it (a float; ``team_size`` for per-team-size values)."""
+
+    text: str
+    ok: Callable[[Any], bool] = lambda value: True
+    code: Callable[..., float] = lambda value, team_size=None: float(value)
+
+
+def setting(default: Any, rule: Rule, doc: str = "") -> Any:
+    """A schema field: its default (a mutable one is copied for every object), its rule and its
+    documentation. ``MISSING``: no default (the value comes from a conf file)."""
+    meta = {"rule": rule, "doc": doc}
+    if isinstance(default, (dict, list)):
+        return dataclasses.field(default_factory=lambda: copy.deepcopy(default), metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def section(schema: type, doc: str = "") -> Any:
+    """A nested section (a dataclass of settings) with its defaults."""
+    return dataclasses.field(default_factory=schema, metadata={"doc": doc})
+
+
+def is_number(value) -> bool:
+    """A finite int or float (not a Boolean)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def is_int(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def number_rule(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
+                hi_open: bool = False) -> Rule:
+    if lo is not None and hi is not None:
+        text = f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+    elif lo is not None:
+        text = f"a number {'>' if lo_open else '>='} {lo:g}"
+    else:
+        text = "a number"
+
+    def ok(v) -> bool:
+        return (is_number(v) and (lo is None or (v > lo if lo_open else v >= lo))
+                and (hi is None or (v < hi if hi_open else v <= hi)))
+
+    return Rule(text, ok)
+
+
+def number(default: Any, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
+           hi_open: bool = False, doc: str = "") -> Any:
+    """A finite number in [lo, hi] (either end open or absent)."""
+    return setting(default, number_rule(lo, hi, lo_open=lo_open, hi_open=hi_open), doc)
+
+
+def integer(default: Any, lo: int | None = None, doc: str = "") -> Any:
+    """An integer >= lo (any integer if lo is None)."""
+    if lo is None:
+        return setting(default, Rule("an integer", is_int), doc)
+    return setting(default, Rule(f"an integer >= {lo}", lambda v: is_int(v) and v >= lo), doc)
+
+
+def choice(default: Any, options: Sequence, doc: str = "") -> Any:
+    """One of ``options``; a kernel reads its index in ``options``."""
+    options = tuple(options)
+    return setting(default, Rule(" | ".join(map(str, options)), lambda v: v in options,
+                                 lambda v, team_size=None: float(options.index(v))), doc)
+
+
+def flag(default: Any, doc: str = "") -> Any:
+    """A Boolean; a kernel reads 0 or 1."""
+    return setting(default, Rule("true | false", lambda v: isinstance(v, bool),
+                                 lambda v, team_size=None: float(bool(v))), doc)
+
+
+def text(default: Any, doc: str = "", optional: bool = False) -> Any:
+    """A string (or null, if ``optional``)."""
+    return setting(default, Rule("null | a string" if optional else "a string",
+                                 lambda v: (optional and v is None) or isinstance(v, str)), doc)
+
+
+def optional(default: Any, inner: dataclasses.Field, doc: str = "") -> Any:
+    """null, or a value allowed by the setting ``inner`` (e.g. ``integer(MISSING, 1)``)."""
+    rule: Rule = inner.metadata["rule"]
+    return setting(default, Rule(f"null | {rule.text}", lambda v: v is None or rule.ok(v)), doc)
+
+
+def per_team(value, team_size: int):
+    """A value that depends on the team size: ``{team1: x, team3: y}`` -> x or y."""
+    if isinstance(value, (dict, DictConfig)) and f"team{team_size}" in value:
+        return value[f"team{team_size}"]
+    return value
+
+
+def by_team_size(default: Any, inner: dataclasses.Field, doc: str = "") -> Any:
+    """A value allowed by the setting ``inner`` (e.g. ``flag(MISSING)``), or one per team size
+    ``{team1: ..., team3: ...}`` (read with :func:`per_team`; a kernel reads the team's)."""
+    rule: Rule = inner.metadata["rule"]
+    sizes = {f"team{n}" for n in TEAM_SIZES}
+    keys = ", ".join(f"team{n}: ..." for n in TEAM_SIZES)
+
+    def ok(v) -> bool:
+        if isinstance(v, Mapping):
+            return set(v) == sizes and all(rule.ok(x) for x in v.values())
+        return rule.ok(v)
+
+    return setting(default, Rule(f"{rule.text}, or one per team size {{{keys}}}", ok,
+                                 lambda v, team_size=None: rule.code(per_team(v, team_size))), doc)
+
+
+# ---- YAML keys and field names ----------------------------------------------------------------
+# a YAML key that is a Python keyword (the paper's ``lambda``) is a field with a trailing "_"
+def field_name(key: str) -> str:
+    return f"{key}_" if keyword.iskeyword(key) else key
+
+
+def key_name(name: str) -> str:
+    return name[:-1] if name.endswith("_") and keyword.iskeyword(name[:-1]) else name
+
+
+def keys(schema: type) -> list[str]:
+    """The YAML keys of ``schema``'s fields."""
+    return [key_name(f.name) for f in dataclasses.fields(schema)]
+
+
+def _fields(schema: type) -> dict[str, dataclasses.Field]:
+    return {key_name(f.name): f for f in dataclasses.fields(schema)}
+
+
+def _nested(f: dataclasses.Field) -> type | None:
+    """The dataclass of a nested section (a ``default_factory`` dataclass), else None."""
+    factory = f.default_factory
+    return factory if factory is not dataclasses.MISSING and dataclasses.is_dataclass(factory) else None
+
+
+def _mapping_of(owner: type, f: dataclasses.Field) -> type | None:
+    """X of a ``Dict[str, X]`` field of ``owner`` whose X is a dataclass, else None."""
+    args = getattr(typing.get_type_hints(owner).get(f.name), "__args__", None)
+    if args and len(args) == 2 and dataclasses.is_dataclass(args[1]):
+        return args[1]
+    return None
+
+
+def allowed(schema: type | None, key: str) -> str:
+    """The allowed values of the field ``key`` (a YAML key) of ``schema`` (for errors found by
+    OmegaConf while composing): its rule's text, or the keys of a section."""
+    f = _fields(schema).get(str(key)) if schema is not None and dataclasses.is_dataclass(schema) else None
+    if f is None:
+        return "?"
+    if "rule" in f.metadata:
+        return f.metadata["rule"].text
+    sub = _nested(f)
+    return f"a mapping of {', '.join(keys(sub))}" if sub else "?"
+
+
+def doc(schema: type, key: str) -> str:
+    """The documentation of the field ``key`` (dotted YAML keys) of ``schema``."""
+    owner, parts = schema, key.split(".")
+    for part in parts[:-1]:
+        owner = _nested(_fields(owner)[part])
+    return _fields(owner)[parts[-1]].metadata.get("doc", "")
+
+
+# ---- the check ---------------------------------------------------------------------------------
+def _plain(data) -> dict:
+    if isinstance(data, DictConfig):
+        return OmegaConf.to_container(data, resolve=True)
+    if dataclasses.is_dataclass(data):
+        return {key_name(k): v for k, v in dataclasses.asdict(data).items()}
+    return dict(data)
+
+
+def _check_keys(schema: type, data: Mapping, ignore, where: str) -> dict:
+    """``data`` with field names for keys; UnknownSetting for a key ``schema`` lacks (unless it is
+    in ``ignore``, dotted, or ``ignore is True``)."""
+    fields = _fields(schema)
+    out = {}
+    for key, value in data.items():
+        f = fields.get(str(key))
+        if f is None:
+            if ignore is True or str(key) in ignore:
+                continue
+            raise UnknownSetting(str(key), keys(schema), where)
+        sub = _nested(f)
+        if sub is not None:
+            if not isinstance(value, Mapping):
+                raise SettingError(str(key), value, f"a mapping of {', '.join(keys(sub))}")
+            inner = ignore if ignore is True else {k[len(key) + 1:] for k in ignore if k.startswith(f"{key}.")}
+            try:
+                value = _check_keys(sub, value, inner, where)
+            except SettingError as exc:
+                raise exc.under(f"{key}.") from None
+        out[f.name] = value
+    return out
+
+
+def _check_values(obj) -> None:
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        key = key_name(f.name)
+        try:
+            if dataclasses.is_dataclass(value):
+                _check_values(value)
+            elif _mapping_of(type(obj), f) is not None:
+                for k, v in value.items():
+                    try:
+                        _check_values(v)
+                    except SettingError as exc:
+                        raise exc.under(f"{k}.") from None
+            elif "rule" in f.metadata and not f.metadata["rule"].ok(value):
+                raise SettingError("", value, f.metadata["rule"].text)
+        except SettingError as exc:
+            raise SettingError(f"{key}{'.' if exc.key else ''}{exc.key}", exc.value, exc.allowed,
+                               exc.text) if not isinstance(exc, UnknownSetting) else exc.under(f"{key}.") from None
+    validate = getattr(obj, "validate", None)
+    if validate is not None:
+        validate()
+
+
+def check(schema: type, data, prefix: str = "", ignore: Collection[str] | bool = (),
+          where: str = "no such key"):
+    """``data`` (a mapping: a ``DictConfig``, a dict, or a dataclass object) as an object of
+    ``schema``, every key, type and value checked: SettingError (one line naming ``prefix`` +
+    the key and the allowed values) for the first bad one. ``ignore``: dotted keys to drop
+    although ``schema`` lacks them (True: every such key). ``where``: the words of an unknown
+    key's error."""
+    if type(data) is schema:
+        return data
+    try:
+        fields = _check_keys(schema, _plain(data), ignore, where)
+        try:
+            obj = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), fields))
+        except MissingMandatoryValue as exc:
+            raise SettingError(_yaml_key(exc.full_key), text=f"missing (allowed: "
+                               f"{allowed(_owner(schema, exc.full_key), _last(exc.full_key))})") from None
+        except ValidationError as exc:  # a value of the wrong type
+            raise SettingError(_yaml_key(exc.full_key), exc.value,
+                               allowed(_owner(schema, exc.full_key), _last(exc.full_key))) from None
+        _check_values(obj)
+    except SettingError as exc:
+        raise exc.under(prefix) from None
+    return obj
+
+
+def _yaml_key(dotted) -> str:
+    return ".".join(key_name(p) for p in str(dotted).split("."))
+
+
+def _last(dotted) -> str:
+    return key_name(str(dotted).split(".")[-1])
+
+
+def _owner(schema: type, dotted) -> type | None:
+    """The dataclass holding the field at ``dotted`` (field names) of ``schema``."""
+    owner: type | None = schema
+    entry = False  # the part is the key of a Dict[str, X] entry
+    for part in str(dotted).split(".")[:-1]:
+        if entry:
+            entry = False
+            continue
+        f = _fields(owner).get(key_name(part)) if owner else None
+        if f is None:
+            return None
+        owner, entry = (_nested(f), False) if _nested(f) else (_mapping_of(owner, f), True)
+        if owner is None:
+            return None
+    return owner
+
+
+def node(schema: type) -> DictConfig:
+    """``schema`` with its defaults as Hydra composes it (for its ConfigStore): typed (a value of
+    the wrong type fails composition), with YAML keys (a keyword field ``lambda_`` is ``lambda``,
+    untyped there; :func:`check` types it)."""
+    cfg = OmegaConf.structured(schema)
+    renamed = [f.name for f in dataclasses.fields(schema) if key_name(f.name) != f.name]
+    if renamed:
+        with open_dict(cfg):
+            for name in renamed:
+                cfg[key_name(name)] = OmegaConf.to_container(cfg, resolve=False)[name]
+                del cfg[name]
+    return cfg
+
+
+# ---- kernel parameters ----------------------------------------------------------------------------
+def _at(obj, dotted: str):
+    for part in dotted.split("."):
+        obj = getattr(obj, field_name(part)) if not isinstance(obj, Mapping) else obj[part]
+    return obj
+
+
+def _rule(schema: type, dotted: str) -> Rule:
+    owner = _owner(schema, ".".join(field_name(p) for p in dotted.split(".")))
+    return _fields(owner)[dotted.split(".")[-1]].metadata["rule"]
+
+
+def pack(layout: Layout, settings, team_size: int | None = None, **values) -> np.ndarray:
+    """The float64 vector of ``layout``: each slot's setting of ``settings`` (a schema's object or
+    a mapping of its values; ``values`` supply slots that are not settings) as its rule codes it
+    (a number as itself, a flag 0 / 1, a choice its option's index, a per-team-size value the
+    ``team_size`` team's), or the slot's own function of ``settings``."""
+    schema = type(settings) if dataclasses.is_dataclass(settings) else None
+    out = np.zeros(layout.size, np.float64)
+    for i, (key, of) in enumerate(layout.slots):
+        if key in values:
+            out[i] = values[key]
+        elif of is not None:
+            out[i] = of(settings)
+        elif schema is not None:
+            out[i] = _rule(schema, key).code(_at(settings, key), team_size)
+        else:
+            out[i] = float(_at(settings, key))
+    return out
+
+
+def _is_list(value) -> bool:
+    return isinstance(value, (list, tuple, ListConfig))
+
+
+__all__ = ["MISSING", "Layout", "Rule", "SettingError", "UnknownSetting", "allowed", "by_team_size", "check",
+           "choice", "doc", "flag", "integer", "is_number", "node", "number", "optional", "pack", "per_team",
+           "section", "setting", "text", "TEAM_SIZES"]
