@@ -9,6 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import zipfile
+
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
@@ -35,7 +37,9 @@ def test_installed_app_runs_from_another_folder(tmp_path):
     shutil.rmtree(src)  # the install must not need its sources
     site = Path(subprocess.run([str(venv / "bin" / "python"), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
                                capture_output=True, text=True, check=True).stdout.strip())
-    assert (site / "conf" / "config.yaml").is_file() and (site / "conf" / "learner" / "pipe.yaml").is_file()
+    conf = site / "orchestration" / "conf"
+    assert (conf / "config.yaml").is_file() and (conf / "protocol" / "paper.yaml").is_file()
+    assert not (site / "conf").exists() and not (site / "benchmarks").exists()
     assert (site / "orchestration" / "paper_reference.yaml").is_file()
 
     work = tmp_path / "work"
@@ -67,3 +71,19 @@ def test_installed_app_runs_from_another_folder(tmp_path):
     assert list((tmp_path / "xdg" / "soccer-farm" / "numba").rglob("*_kernels*.nbi"))
     assert not (site / ".numba_cache").exists()
     assert list(work.iterdir()) in ([], [work / "mlruns"])  # MLflow's default artifact folder at most
+
+
+@pytest.mark.slow
+def test_the_wheel_installs_the_projects_packages_only(tmp_path):
+    """A real wheel: its top-level names are the project's four packages (no top-level ``conf``,
+    which any other project could shadow, no ``benchmarks``, run from a checkout); the
+    configuration is the package data of ``orchestration.conf``."""
+    res = subprocess.run([sys.executable, "-m", "pip", "wheel", str(REPO), "-w", str(tmp_path), "--no-deps", "-q"],
+                         capture_output=True, text=True, timeout=900)
+    assert res.returncode == 0, res.stderr[-3000:]
+    (wheel,) = tmp_path.glob("*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    top = {n.split("/")[0] for n in names if not n.split("/")[0].endswith(".dist-info")}
+    assert top == {"soccer", "learners", "orchestration", "hydra_plugins"}, top
+    assert {"orchestration/conf/config.yaml", "orchestration/conf/protocol/paper.yaml",
+            "orchestration/conf/reading/default.yaml", "orchestration/paper_reference.yaml"} <= set(names)

@@ -234,10 +234,11 @@ def test_three_players_share_one_model():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
+@pytest.mark.xfail(strict=True, reason=(
     "measured 3 of 5 seeds (seed 1 restarts at game 50, just before the test, and plays at random; "
-    "seed 3 keeps conceding): the paper-literal CMAC model does not meet this criterion; "
-    "the fidelity study (docs/fidelity.md) tracks this"))
+    "seed 3 keeps conceding): the paper-literal CMAC model does not meet this criterion (the "
+    "fidelity study, docs/fidelity.md, tracks it); strict: a change that makes it pass fails here "
+    "until this mark is removed"))
 def test_learns_to_stop_conceding_against_random_opponent():
     """The learning criterion: after 50 training games the final test concedes at most a quarter of
     what the untrained team concedes in the same test games, for at least 4 of 5 seeds."""

@@ -1,5 +1,6 @@
 """Every compiled game loop is the simulator's shared step plus the learner's own action choice
-(and learning). Each learner's compiled test game, on either side and for both team
+(and learning). Each registered team's compiled test game (every entry of learners.LEARNERS:
+an entry without an action rule here fails), on either side and for both team
 sizes, equals the same game stepped from Python through the public per-step API
 (``Scripted.act``, ``Match.step``, ``Match.observe``) with the learner's action rule written out
 here; the reward a learning loop sees is its own side's goal difference of the step; and the
@@ -10,6 +11,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -19,10 +21,10 @@ from learners import _sweep as SW
 from learners import _world_model as WM
 from learners import _pipe as PK
 from learners import pipe as P
-from learners.cmac_model import CMACModel
-from learners.cmac_q import CMACQ
+import learners
 from orchestration.config import compose
 from soccer import Match, Opponent
+from soccer.opponents import Scripted
 from soccer import _kernels as SK
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -32,21 +34,24 @@ T = 1000
 def make(name, team_size, side, t_end=T, **over):
     cfg = compose([f"team.size={team_size}", f"learner={name}"] + [f"learner.{k}={v}" for k, v in over.items()])
     m = Match(team_size, {"t_end": t_end})
-    cls = {"cmac_model": CMACModel, "cmac_q": CMACQ, "pipe": P.PIPE}[name]
-    return cls(cfg.learner, m, side, np.random.default_rng(2), 20), m
+    return learners.make_learner(cfg.learner, m, side, np.random.default_rng(2), 20), m
 
 
 def python_game(m, side, opponent, U, choose):
     """The game stepped from Python: the scripted opponent, the learner's ``choose(obs, u)``
-    for each of its players (on the observation before the step), the step. Returns the
-    frames (t_end, frame_size) and (goals for, against)."""
+    for each of its players (on the observation before the step; a Scripted team instead acts
+    for its players itself), the step. Returns the frames (t_end, frame_size) and (goals for,
+    against)."""
     ts = m.team_size
     frames = np.zeros((m.t_end, m.frame_size))
     m.reset()
     for t in range(m.t_end):
         obs = m.observe().copy()
         opponent.act(m, 1 - side, U[t])
-        for i in range(side * ts, (side + 1) * ts):
+        if isinstance(choose, Scripted):
+            choose.act(m, side, U[t])
+            obs = None
+        for i in range(side * ts, (side + 1) * ts) if obs is not None else ():
             m.actions[i] = choose(obs[i], U[t, i])
         m.step(m.actions, U[t])
         n = m.n
@@ -75,33 +80,44 @@ def pipe_rule(lrn):
     return choose
 
 
+#: each registered team's action rule, written out from its policy (its learner after training)
+RULES = {
+    "cmac_model": lambda lrn: cmac_rule(lrn, float(lrn.lp[WM.LP_PMAX])),
+    "cmac_q": lambda lrn: cmac_rule(lrn, lrn.test_p_max()),
+    "pipe": pipe_rule,
+    "handset": lambda lrn: cmac_rule(SimpleNamespace(Q=lrn.model.Q, filters=lrn.filters), 1.0),  # greedy
+    "random": lambda lrn: lrn.team(),
+    "still": lambda lrn: lrn.team(),
+    "forward": lambda lrn: lrn.team(),
+}
+
+
+def test_every_registered_team_has_its_action_rule_here():
+    assert set(RULES) == set(learners.LEARNERS)
+
+
 @pytest.mark.parametrize("team_size", [1, 3])
 @pytest.mark.parametrize("side", [0, 1])
-@pytest.mark.parametrize("name", ["cmac_model", "cmac_q", "pipe"])
+@pytest.mark.parametrize("name", [n for n in learners.LEARNERS if n in RULES])
 def test_compiled_test_game_is_the_shared_step_plus_the_action_rule(name, side, team_size):
     lrn, m = make(name, team_size, side)
     rng = np.random.default_rng([side, team_size])
     opp = Opponent(0.5)
     for _ in range(2):
         lrn.train_game(m, opp, m.uniforms(rng))
-    if name != "pipe":
+    if not learners.entry(name).scripted and hasattr(lrn, "Q"):
         assert lrn.Q.any()
         # random Q-values (in place): every filter's cell now matters for the greedy action
         lrn.Q[...] = rng.normal(size=lrn.Q.shape)
-    if name == "cmac_model":
-        choose = cmac_rule(lrn, float(lrn.lp[WM.LP_PMAX]))
-    elif name == "cmac_q":
-        choose = cmac_rule(lrn, lrn.test_p_max())
-    else:
-        choose = pipe_rule(lrn)
+    choose = RULES[name](lrn)
     U = m.uniforms(rng)
     traj = m.trajectory()
     score = lrn.test_game(m, opp, U, traj)
     frames, want = python_game(m, side, opp, U, choose)
     assert score == want
     np.testing.assert_array_equal(traj, frames)
-    # the game did something: the ball changed hands
-    assert len(set(frames[:, 3 * m.n + 2].tolist())) >= 2
+    if name != "still":  # the game did something: the ball changed hands
+        assert len(set(frames[:, 3 * m.n + 2].tolist())) >= 2
 
 
 @pytest.mark.parametrize("side", [0, 1])

@@ -1,7 +1,8 @@
 """Typed learner settings: every bad ``learner.*`` value of every learner, a wrong type,
 a value out of range and an unknown choice, is one line naming the key and the allowed values,
 raised by the same compose + validate the farm runs before any work; the registry's derived
-lists. (Through the real entry point: tests/orchestration/test_cli.py.)"""
+lists. (Through the real entry point: tests/orchestration/test_cli.py; over the whole registry:
+tests/orchestration/test_registry.py.)"""
 
 import dataclasses
 
@@ -9,7 +10,7 @@ import pytest
 
 import learners
 from learners.base import LearnerConf
-from orchestration.config import compose, reading_learner_keys, schedule, validate
+from orchestration.config import compose, reading_learner_keys, validate
 
 UNIT = "a number in [0, 1]"
 NUMBER = "a number"
@@ -103,17 +104,20 @@ def cases():
                 yield pytest.param(learner, key, value, n.format(key=key), a, id=f"{learner}-{key}={value}")
 
 
-def test_the_matrix_covers_every_setting_of_every_learner():
-    """A new key of a learner's schema must get its bad values here (and a new learner its row)."""
+def test_the_matrix_names_settings_its_learners_have():
+    """Every key here is a setting of its learner (the hand-written ranges are an oracle for the
+    paper's learners; every setting of every registered learner, these and any new one, is
+    checked by its declared rule in tests/orchestration/test_registry.py); scripted teams have no
+    settings."""
     for name in learners.LEARNERS:
         schema = learners.learner_class(name).Conf
         assert issubclass(schema, LearnerConf)
-        keys = leaf_keys(schema)
         if learners.entry(name).scripted:
-            assert keys == set(), name
-        else:
-            assert {k for k in BAD[name] if "." not in k or k.split(".")[0] not in ("non_pessimistic", "lambda")} \
-                == keys, name
+            assert leaf_keys(schema) == set(), name
+    for name in BAD:
+        keys = leaf_keys(learners.learner_class(name).Conf)
+        assert {k for k in BAD[name] if "." not in k or k.split(".")[0] not in ("non_pessimistic", "lambda")} \
+            <= keys, name
 
 
 @pytest.mark.parametrize("learner,key,value,named,allowed", list(cases()))
@@ -173,28 +177,6 @@ def test_scripted_teams_take_a_readings_sim_keys_and_ignore_its_learner_keys(tea
         validate(cfg)
         assert learners.settings(cfg.learner) == LearnerConf(name=team)
     assert compose([f"learner={team}", "reading=sim_steal"]).sim.steal_on_touch is True
-
-
-def test_registry_derives_order_roles_and_schedules():
-    assert learners.order() == ("cmac_model", "cmac_q", "pipe", "random")
-    assert learners.scripted_teams() == ("random", "still", "forward", "handset")
-    assert learners.fact_teams() == ("still", "forward", "handset") and learners.baselines() == ("random",)
-    assert set(learners.names()) == set(learners.LEARNERS)
-    # the paper's schedules (section 4) and every protocol's values as they were per learner
-    want = {
-        "paper": {"cmac_model": (200, 10), "cmac_q": (200, 20), "pipe": (1000, 50), "random": (200, 10),
-                  "still": (200, 10), "forward": (200, 10)},
-        "quick": {"cmac_model": (50, 10), "cmac_q": (50, 10), "pipe": (250, 50), "random": (50, 10),
-                  "still": (50, 10), "forward": (50, 10)},
-        "smoke": {"cmac_model": (4, 2), "cmac_q": (4, 2), "pipe": (20, 10), "random": (4, 2),
-                  "still": (4, 2), "forward": (4, 2)},
-        "study": {"cmac_model": (60, 10), "cmac_q": (60, 10), "pipe": (300, 50), "random": (60, 10),
-                  "still": (10, 10), "forward": (10, 10)},
-    }
-    for protocol, per_learner in want.items():
-        for name, (train, every) in per_learner.items():
-            s = schedule(compose([f"protocol={protocol}", f"learner={name}"]))
-            assert (s.train_games, s.test_every) == (train, every), (protocol, name)
 
 
 def test_unknown_learner_and_missing_schedule_are_one_line():

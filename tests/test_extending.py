@@ -1,0 +1,56 @@
+"""docs/extending.md's walk-through, run: a new sim.* switch and a new learner setting are each a
+schema field (its default, allowed values and doc in one line) and a slot of the kernel's
+parameter layout; the one check and the packing need nothing else."""
+
+from dataclasses import dataclass
+
+import pytest
+
+from learners import _world_model as WM
+from learners.cmac_model import CMACModelConf
+from soccer import _kernels as K
+from soccer.config import SimConf, sim_params
+from soccer.schema import Layout, check, choice, flag, number, pack
+
+
+@dataclass
+class WindySim(SimConf):
+    wind: float = number(0.0, 0, 1, doc="ours: the ball drifts east by this per step")  # place 1
+
+
+WIND_PARAMS = Layout(K.PARAMS)
+P_WIND = WIND_PARAMS.slot("wind")  # place 2 (place 3: the kernel reading params[P_WIND])
+
+
+@dataclass
+class TracedModel(CMACModelConf):
+    trace: str = choice("off", ("off", "on"), "ours: keep a trace")  # place 1
+    eager: bool = flag(False, "ours: sweep eagerly")
+
+
+TRACED_LP = Layout(WM.LP)
+LP_TRACE = TRACED_LP.slot("trace")  # place 2 (place 3: the kernel reading lp[LP_TRACE])
+LP_EAGER = TRACED_LP.slot("eager")
+
+
+def test_a_new_sim_switch_is_a_field_and_a_slot():
+    sim = check(WindySim, {"wind": 0.25}, "sim.")
+    params = pack(WIND_PARAMS, sim)
+    assert params[P_WIND] == 0.25 and P_WIND == K.N_PARAMS
+    assert params[:K.N_PARAMS].tolist() == sim_params({}).tolist()  # every other slot as before
+    assert pack(WIND_PARAMS, check(WindySim, {}))[P_WIND] == 0.0  # its default
+    with pytest.raises(ValueError, match=r"^sim\.wind: 2\.0 is not allowed \(allowed: a number in \[0, 1\]\)$"):
+        check(WindySim, {"wind": 2}, "sim.")
+    with pytest.raises(ValueError, match=r"^sim\.wind: 'strong' is not allowed \(allowed: a number in \[0, 1\]\)$"):
+        check(WindySim, {"wind": "strong"}, "sim.")
+
+
+@pytest.mark.parametrize("team_size", [1, 3])
+def test_a_new_learner_setting_is_a_field_and_a_slot(team_size):
+    cfg = TracedModel.typed({"name": "cmac_model", "trace": "on", "eager": True})
+    lp = pack(TRACED_LP, cfg, team_size)
+    assert (lp[LP_TRACE], lp[LP_EAGER]) == (1.0, 1.0)  # a choice: its option's index; a flag: 0 / 1
+    assert lp[:WM.N_LP].tolist() == pack(WM.LP, CMACModelConf(), team_size).tolist()
+    assert lp[WM.LP_NONPESS] == float(team_size == 3)  # a per-team-size value: the team's
+    with pytest.raises(ValueError, match=r"^learner\.trace: 'maybe' is not allowed \(allowed: off \| on\)$"):
+        TracedModel.typed({"name": "cmac_model", "trace": "maybe"})
