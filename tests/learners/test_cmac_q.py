@@ -16,6 +16,7 @@ from omegaconf import OmegaConf
 from learners import _cmac_q as QK
 from learners.cmac_q import CMACQ, p_max_schedule
 from soccer import Match, Opponent
+from soccer.schema import node
 
 ROOT = Path(__file__).resolve().parents[2]
 GAMMA = 0.98
@@ -23,7 +24,7 @@ MODES = {"fast": QK.MODE_FAST, "plain": QK.MODE_PLAIN}
 
 
 def cfg(**over):
-    c = OmegaConf.structured(CMACQ.Conf)  # the paper's values (the schema's defaults)
+    c = node(CMACQ.Conf)  # the paper's values (the schema's defaults, with YAML keys: lambda)
     for k, v in over.items():
         c[k] = v
     return c
@@ -210,7 +211,7 @@ def test_players_have_their_own_traces():
 
 # ---- the learner --------------------------------------------------------------------------
 def test_config_values_and_team_size_lambda():
-    c = OmegaConf.load(CONF)
+    c = CMACQ.Conf()  # the schema's defaults: the paper's values
     assert (c.name, c.gamma, c.n_c, c.alpha_c, c.beta, c.p_max_start, c.p_max_end, c.q_init) == \
         ("cmac_q", 0.98, 10, 1.0, 0.3, 0.7, 1.0, 0.0)
     l1, _ = learner(1, t_end=50)
