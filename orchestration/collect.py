@@ -139,15 +139,18 @@ def read_results(path) -> list[dict]:
 @functools.lru_cache(maxsize=None)
 def protocol_shape(name: str) -> dict:
     """``test_games`` per phase and ``game_steps`` per game of a protocol of ``conf/protocol/``
-    (None where unknown)."""
-    conf = Path(str(importlib.resources.files("conf")))  # package data, as Hydra finds it
+    (its ``t_end``, else the simulator's default game length; None where the protocol is unknown)."""
+    conf = Path(str(importlib.resources.files("orchestration.conf")))  # package data, as Hydra finds it
     try:
         proto = yaml.safe_load((conf / "protocol" / f"{name}.yaml").read_text())
-        sim = yaml.safe_load((conf / "sim" / "default.yaml").read_text())
     except OSError:
         return {"test_games": None, "game_steps": None}
     steps = proto.get("t_end")
-    return {"test_games": proto.get("test_games"), "game_steps": int(steps if steps is not None else sim["t_end"])}
+    if steps is None:
+        from soccer.config import SimConf  # the simulator's defaults live beside it
+
+        steps = SimConf().t_end
+    return {"test_games": proto.get("test_games"), "game_steps": int(steps)}
 
 
 def phase_shape(params: dict) -> dict:

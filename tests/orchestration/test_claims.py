@@ -137,3 +137,12 @@ def test_markdown_and_csv(tmp_path, verdicts):
     head = (tmp_path / "headline.md").read_text().splitlines()
     assert head[0] == "| the paper says | team | `default` | `joint` |"
     assert len(head) == 2 + len({r["id"] for r in rows if r["headline"]})
+
+
+def test_a_results_file_without_the_phase_shape_takes_its_protocol_s():
+    """docs/paper/results.csv predates the test_games and game_steps columns: the paper
+    protocol's shape (20 test games of 5000 steps) comes from its configuration."""
+    from pathlib import Path
+
+    rows = read_results(Path(__file__).resolve().parents[2] / "docs" / "paper" / "results.csv")
+    assert {(r["test_games"], r["game_steps"]) for r in rows} == {(20, 5000)}
