@@ -24,8 +24,9 @@ import math
 import numpy as np
 from numba import njit
 
-from learners._world_model import (L_COUNT, L_MEAN_R, L_PROB, L_REWARD, LP_EPS, LP_GAMMA, LP_NONPESS, LP_QFLOOR,
-                                   LP_UMAX, LP_V_UNTRIED, LP_Z, W_BOUND, W_COUNT, W_N, build_caches, model_add)
+from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
+                                   LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, W_BOUND, W_COUNT, W_N, W_WORST,
+                                   build_caches, model_add)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -49,12 +50,10 @@ def wilson_lower(p, n, z):
 
 
 @njit(**SK.INLINE)
-def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
-    """``q_update`` from the model's derived row values (the same arithmetic, operation for
-    operation; ``model.vbuf`` is scratch for the successors' values; a result below ``q_floor``
-    in magnitude is stored as 0)."""
-    Q, V, n_ia, lst, succ, succ_n, wil, vbuf = (model.Q, model.V, model.n_ia, model.lst, model.succ,
-                                                model.succ_n, model.wil, model.vbuf)
+def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
+    """``q_update`` from the model's derived row values, straightforwardly (``model.vbuf`` is
+    scratch for the successors' values; a result below ``q_floor`` in magnitude is stored as 0)."""
+    Q, V, n_ia, lst, succ, succ_n, vbuf = model.Q, model.V, model.n_ia, model.lst, model.succ, model.succ_n, model.vbuf
     n = n_ia[k, i, a]
     if n == 0.0:
         return
@@ -78,22 +77,68 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
             worst_v = v
     c_w = lst[k, i, a, worst, L_COUNT]
     p_hat = lst[k, i, a, worst, L_PROB]
-    if wil[k, i, a, W_N] == n and wil[k, i, a, W_COUNT] == c_w:
-        p_low = wil[k, i, a, W_BOUND]
-    else:
-        p_low = wilson_lower(p_hat, n, z_alpha)
-        wil[k, i, a, W_N] = n
-        wil[k, i, a, W_COUNT] = c_w
-        wil[k, i, a, W_BOUND] = p_low
+    p_low = wilson_lower(p_hat, n, z_alpha)
     q = p_low * worst_v
     if m_n > 1:
-        d_p = p_low - p_hat
+        d_p = p_low - p_hat  # the others renormalized: P(j) - d_p C_ij / (n - C_ij*)
         rest = n - c_w
         for m in range(m_n):
             if m == worst:
                 continue
             p = lst[k, i, a, m, L_PROB] - d_p * lst[k, i, a, m, L_COUNT] / rest
             q += p * vbuf[m]
+    Q[k, i, a] = q if abs(q) >= q_floor else 0.0
+
+
+@njit(**SK.INLINE)
+def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
+    """:func:`_q_reference` on the Wilson memo and the adjusted probabilities the model keeps
+    (``model.wil``, ``lst[..., L_PADJ]``): the same arithmetic, operation for operation, each
+    bound and adjusted probability computed once per key."""
+    Q, V, n_ia, lst, succ, succ_n, wil, vbuf = (model.Q, model.V, model.n_ia, model.lst, model.succ,
+                                                model.succ_n, model.wil, model.vbuf)
+    n = n_ia[k, i, a]
+    if n == 0.0:
+        return
+    m_n = succ_n[k, i, a]
+    if not nonpess or m_n == 0:
+        q = 0.0
+        for m in range(m_n):
+            j = succ[k, i, a, m]
+            q += (lst[k, i, a, m, L_REWARD] + gamma * lst[k, i, a, m, L_COUNT] * V[k, j]) / n
+        Q[k, i, a] = q if abs(q) >= q_floor else 0.0
+        return
+    # worst existing transition m*: argmin_j R(i, a, j) + gamma V(j) (the first on ties)
+    worst = 0
+    worst_v = lst[k, i, a, 0, L_MEAN_R] + gamma * V[k, succ[k, i, a, 0]]
+    vbuf[0] = worst_v
+    for m in range(1, m_n):
+        v = lst[k, i, a, m, L_MEAN_R] + gamma * V[k, succ[k, i, a, m]]
+        vbuf[m] = v
+        if v < worst_v:
+            worst = m
+            worst_v = v
+    if wil[k, i, a, W_N] == n and wil[k, i, a, W_WORST] == worst:  # the adjusted probabilities are kept
+        p_low = wil[k, i, a, W_BOUND]
+    else:
+        c_w = lst[k, i, a, worst, L_COUNT]
+        p_hat = lst[k, i, a, worst, L_PROB]
+        if not (wil[k, i, a, W_N] == n and wil[k, i, a, W_COUNT] == c_w):
+            wil[k, i, a, W_BOUND] = wilson_lower(p_hat, n, z_alpha)
+        p_low = wil[k, i, a, W_BOUND]
+        wil[k, i, a, W_N] = n
+        wil[k, i, a, W_COUNT] = c_w
+        wil[k, i, a, W_WORST] = worst
+        d_p = p_low - p_hat
+        rest = n - c_w
+        for m in range(m_n):
+            if m != worst:
+                lst[k, i, a, m, L_PADJ] = lst[k, i, a, m, L_PROB] - d_p * lst[k, i, a, m, L_COUNT] / rest
+    q = p_low * worst_v
+    for m in range(worst):
+        q += lst[k, i, a, m, L_PADJ] * vbuf[m]
+    for m in range(worst + 1, m_n):
+        q += lst[k, i, a, m, L_PADJ] * vbuf[m]
     Q[k, i, a] = q if abs(q) >= q_floor else 0.0
 
 
@@ -107,7 +152,7 @@ def q_update(model, k, i, a):
     first); the sweep runs ``_q_update`` on the values the model keeps."""
     build_caches(model)
     lp = model.lp
-    _q_update(model, k, i, a, lp[LP_GAMMA], lp[LP_NONPESS] != 0.0, lp[LP_Z], lp[LP_QFLOOR])
+    _q_reference(model, k, i, a, lp[LP_GAMMA], lp[LP_NONPESS] != 0.0, lp[LP_Z], lp[LP_QFLOOR])
 
 
 # ---- the priority queue: an indexed binary max-heap over items k * C + c --------------------
@@ -203,18 +248,47 @@ def _refresh_v(Q, V, n_ia, k, i, tried_only):
     V[k, i] = v
 
 
-@njit(**SK.NO_NRT)
-def sweep(cells, model):
-    """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` int64 (z,),
-    on the derived row values ``model.lst`` and the Wilson memo ``model.wil`` the model keeps.
+@njit(**SK.INLINE)
+def _same_bits(x, y):
+    """Whether the floats x and y have the same bits (NaN: never; 0.0 and -0.0 differ)."""
+    return x == y and (x != 0.0 or math.copysign(1.0, x) == math.copysign(1.0, y))
 
-    Returns the number of predecessor updates made (at most U_max)."""
-    Q, V, Delta, n_ia, lp = model.Q, model.V, model.Delta, model.n_ia, model.lp
+
+@njit(**SK.INLINE)
+def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only):
+    """Q_k(i, a) for every action a, then V_k(i); every action of i becomes clean, and a change
+    of V_k(i) makes every predecessor of i unclean. ``fast``: only the actions whose bit of
+    ``clean[k, i]`` is not set (a clean row's Q-update would give the bits it has), by
+    ``_q_update``; else every action by ``_q_reference``."""
+    clean = model.clean
+    flags = clean[k, i] if fast else 0
+    if flags == ALL_CLEAN:
+        return  # V_k(i) is the maximum of the Q-values it was refreshed from
+    for a in range(model.Q.shape[2]):
+        if fast:
+            if not flags & (1 << a):
+                _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
+        else:
+            _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
+    clean[k, i] = ALL_CLEAN
+    V = model.V
+    v_old = V[k, i]
+    _refresh_v(model.Q, V, model.n_ia, k, i, tried_only)
+    if not _same_bits(V[k, i], v_old):
+        pred = model.pred
+        for m in range(model.pred_n[k, i]):
+            clean[k, pred[k, i, m]] = 0
+
+
+@njit(**SK.INLINE)
+def _sweep(cells, model, fast):
+    """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` int64 (z,);
+    ``fast``: clean rows not recomputed, memoised bounds and probabilities (the same bits)."""
+    Q, V, Delta, lp = model.Q, model.V, model.Delta, model.lp
     pred, pred_n = model.pred, model.pred_n
     heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
     z = cells.shape[0]
     C = Q.shape[1]
-    A = Q.shape[2]
     gamma = lp[LP_GAMMA]
     eps = lp[LP_EPS]
     u_max = int(lp[LP_UMAX])
@@ -224,9 +298,7 @@ def sweep(cells, model):
     q_floor = lp[LP_QFLOOR]
     for k in range(z):
         c = cells[k]
-        for a in range(A):
-            _q_update(model, k, c, a, gamma, nonpess, z_alpha, q_floor)
-        _refresh_v(Q, V, n_ia, k, c, tried_only)
+        _update_cell(model, k, c, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
         Delta[k, c] = np.inf
         heap_push(heap, hpos, hpri, hsize, k * C + c, np.inf)
     n = 0
@@ -238,9 +310,7 @@ def sweep(cells, model):
         for m in range(pred_n[k, c]):  # the predecessors of (k, c), in the order they became ones
             i = pred[k, c, m]
             v_old = V[k, i]
-            for a in range(A):
-                _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
-            _refresh_v(Q, V, n_ia, k, i, tried_only)
+            _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
             Delta[k, i] += V[k, i] - v_old
             if abs(Delta[k, i]) > eps:
                 heap_push(heap, hpos, hpri, hsize, k * C + i, abs(Delta[k, i]))
@@ -252,6 +322,25 @@ def sweep(cells, model):
 
 
 @njit(**SK.NO_NRT)
+def sweep(cells, model):
+    """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` int64 (z,),
+    on the derived row values ``model.lst``, the Wilson memo ``model.wil`` and the clean-row
+    flags ``model.clean`` the model keeps: a row whose counts and every successor's V are
+    unchanged since its Q was last computed is not recomputed (its Q-update would return the
+    bits it has).
+
+    Returns the number of predecessor updates made (at most U_max)."""
+    return _sweep(cells, model, True)
+
+
+@njit(**SK.NO_NRT)
+def sweep_reference(cells, model):
+    """:func:`sweep` recomputing every row, clean or not, by the straightforward Q-update
+    (:func:`_q_reference`; the clean-row flags kept all the same): the reference for tests."""
+    return _sweep(cells, model, False)
+
+
+@njit(**SK.NO_NRT)
 def prioritized_sweep(cells, model):
     """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` int64 (z,).
 
@@ -259,7 +348,7 @@ def prioritized_sweep(cells, model):
     then runs ``sweep`` (which the game loop calls on the values the model keeps). Returns the
     number of predecessor updates made (at most U_max)."""
     build_caches(model)
-    return sweep(cells, model)
+    return sweep_reference(cells, model)
 
 
 @njit(**SK.NO_NRT)

@@ -15,11 +15,16 @@ cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0; ``A
   appendix's Preds_k(j); ``fill`` int64 (N_FILL,): the longest predecessor and successor rows so
   far;
 * the Wilson memo ``wil`` (z, C, A, N_W) float64 of the non-pessimistic update (``W_*``);
+* the clean-row flags ``clean`` uint8 (z, C): bit a of ``clean[k, i]`` set when Q_k(i, a) is what
+  the Q-update would compute now (:data:`ALL_CLEAN`: every action), cleared by every count of
+  (k, i, a) and, for every action of i, by every change of the value of a successor of i (the
+  sweep skips clean rows: :mod:`learners._sweep`);
 * the priority queue of the sweep: an indexed binary max-heap over (k, c) pairs, ``heap`` /
   ``hpos`` int64 (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,).
 
 All of them, the parameters ``lp`` float64 (N_LP,) (``LP_*``) and the sweep's scratch ``vbuf``
-float64 (S,) are held in one :data:`Model`, the structure the kernels take.
+float64 (S,) are held in one :data:`Model`, the structure the kernels take. Code that writes Q or
+V itself (not through the sweep) must empty ``clean`` (:func:`clear_model` does).
 
 Sparse in the number of cells: a (filter, cell, action) row lists its successors in the order
 they were first seen, at most S of them, and a cell lists its predecessors likewise, at most P
@@ -39,10 +44,10 @@ from learners._cmac_action import CMAC_LP, LP_GAMMA, LP_PMAX  # noqa: F401  (the
 from soccer import _kernels as SK
 from soccer._layout import Layout
 
-#: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), and
-#: ``vbuf`` float64 (S,), the sweep's scratch.
+#: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), ``vbuf``
+#: float64 (S,), the sweep's scratch, and the clean-row flags ``clean`` uint8 (z, C).
 Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "pred", "pred_n", "fill",
-                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf"))
+                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf", "clean"))
 
 # the learner parameter vector ``lp`` (float64) of the CMAC model: the learner.* setting at
 # each index (learners.cmac_model.CMACModelConf; soccer.schema.pack builds it: a choice is its
@@ -66,27 +71,34 @@ F_ROW = 1  # fill[F_ROW]: the longest successor row
 N_FILL = 2
 
 # ``lst`` float64 (z, C, A, S, N_L) holds, for the m-th successor j = succ[k, i, a, m] in list
-# order (contiguous): C_ij(a), R_ij(a) (the model's counts and reward sums), and two values the
-# sweep reads instead of recomputing them: R_ij(a) / C_ij(a) and C_ij(a) / C_i(a), exactly as the
-# Q-update would compute them. ``wil`` float64 (z, C, A, N_W): the last Wilson bound computed for
-# (k, i, a), keyed on its inputs: (n, count of the worst transition, bound). The bound is a pure
-# function of the key, so a hit is exact and the memo never needs invalidating.
+# order (contiguous): C_ij(a), R_ij(a) (the model's counts and reward sums), two values the sweep
+# reads instead of recomputing them: R_ij(a) / C_ij(a) and C_ij(a) / C_i(a), exactly as the
+# Q-update would compute them, and the non-pessimistic update's adjusted probability of j (of the
+# last computation: valid while the memo's key is the row's). ``wil`` float64 (z, C, A, N_W): the
+# last Wilson bound computed for (k, i, a), keyed on its inputs: (n, count of the worst
+# transition, bound, position of the worst transition). The bound is a pure function of (n,
+# count), the adjusted probabilities of (n, position) (a row's counts change only with n), so a
+# hit is exact and the memo never needs invalidating (an n of 0: no memo).
 L_COUNT = 0
 L_REWARD = 1
 L_MEAN_R = 2
 L_PROB = 3
-N_L = 4
+L_PADJ = 4
+N_L = 5
 W_N = 0
 W_COUNT = 1
 W_BOUND = 2
-N_W = 3
+W_WORST = 3
+N_W = 4
+#: ``clean[k, i]`` when every action's Q of (k, i) is current (bit a: action a)
+ALL_CLEAN = (1 << SK.N_ACTIONS) - 1
 
 
 def new_model(z, C, lp, S=8, P=8):
     """A zero world model of z filters with C cells each (the last one terminal), successor
     rows of S entries, predecessor lists of P entries and the parameters
     ``lp`` float64 (N_LP,): a :data:`Model` with Q = V = 0, no counts, an empty queue (``hpos``
-    = -1). (Python: the wrapper allocates it, then grows it with :func:`grown`.)"""
+    = -1), no row clean. (Python: the wrapper allocates it, then grows it with :func:`grown`.)"""
     A = SK.N_ACTIONS
     return Model(Q=np.zeros((z, C, A)), V=np.zeros((z, C)), Delta=np.zeros((z, C)), n_ia=np.zeros((z, C, A)),
                  succ=np.zeros((z, C, A, S), np.int64), succ_n=np.zeros((z, C, A), np.int64),
@@ -94,7 +106,7 @@ def new_model(z, C, lp, S=8, P=8):
                  pred=np.zeros((z, C, P), np.int64), pred_n=np.zeros((z, C), np.int64),
                  fill=np.zeros(N_FILL, np.int64),
                  heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
-                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros(S))
+                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros(S), clean=np.zeros((z, C), np.uint8))
 
 
 @njit(**SK.INLINE)
@@ -130,8 +142,10 @@ def grown(model, players):
 
 
 def clear_model(model):
-    """Forget every count, value change and queued cell (a restart); Q and V are the caller's."""
-    for arr in (model.Delta, model.n_ia, model.succ_n, model.lst, model.wil, model.pred_n, model.fill, model.hsize):
+    """Forget every count, value change and queued cell (a restart), and mark no row clean; Q and
+    V are the caller's."""
+    for arr in (model.Delta, model.n_ia, model.succ_n, model.lst, model.wil, model.pred_n, model.fill, model.hsize,
+                model.clean):
         arr.fill(0)
     model.hpos.fill(-1)
 
@@ -188,6 +202,7 @@ def model_add(model, k, i, a, j, r):
     lst[k, i, a, pos, L_COUNT] += 1.0
     lst[k, i, a, pos, L_REWARD] += r
     model.n_ia[k, i, a] += 1.0
+    model.clean[k, i] &= ALL_CLEAN ^ (1 << a)
     _cache_row(model, k, i, a, pos)
     return pos
 
@@ -204,11 +219,13 @@ def _cache_row(model, k, i, a, pos):
 
 @njit(**SK.NO_NRT)
 def build_caches(model):
-    """The derived values of every row rebuilt from the counts, the Wilson memo emptied (what
-    ``model_add`` maintains; the sweep's reference entry points start from it)."""
+    """The derived values of every row rebuilt from the counts, the Wilson memo emptied, no row
+    clean (what ``model_add`` and the sweep maintain; the sweep's reference entry points start
+    from it)."""
     n_ia, succ_n, wil = model.n_ia, model.succ_n, model.wil
     for k in range(n_ia.shape[0]):
         for i in range(n_ia.shape[1]):
+            model.clean[k, i] = 0
             for a in range(n_ia.shape[2]):
                 wil[k, i, a, W_N] = 0.0  # no memo (n = 0 never reaches the bound)
                 for m in range(succ_n[k, i, a]):

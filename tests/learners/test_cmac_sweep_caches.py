@@ -1,7 +1,8 @@
 """The CMAC model's derived values (learners._world_model: the mean rewards and probabilities in ``lst``,
-the Wilson memo ``wil``) hold only values computed from the counts: after real training games the
-incrementally kept ones equal the ones rebuilt from the counts, and one more transition learned on
-them gives bit for bit what the reference kernels (which rebuild them first) give."""
+the Wilson memo ``wil`` and the adjusted probabilities of its key in ``lst``) hold only values
+computed from the counts: after real training games the incrementally kept ones equal the ones
+rebuilt from the counts (the memo: the values of its key), and one more transition learned on them
+gives bit for bit what the reference kernels (which rebuild them first) give."""
 
 import numpy as np
 import pytest
@@ -29,10 +30,10 @@ def trained(team_size, games=2):
 def test_kept_caches_equal_rebuilt_ones(team_size):
     lrn = trained(team_size)
     lst, wil = lrn.lst.copy(), lrn.wil.copy()
-    WM.build_caches(lrn.model._replace(lst=lst, wil=wil))
+    WM.build_caches(lrn.model._replace(lst=lst, wil=wil, clean=lrn.clean.copy()))
     used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[..., None]  # list slots in use
     assert used.sum() > 1000
-    np.testing.assert_array_equal(lrn.lst[used], lst[used])
+    np.testing.assert_array_equal(lrn.lst[used][:, :WM.L_PADJ], lst[used][:, :WM.L_PADJ])
     # every memoised Wilson bound is the bound of its key
     hit = lrn.wil[..., WM.W_N] > 0
     assert hit.any() == (team_size == 3)  # only the non-pessimistic 3-player model uses it
@@ -40,6 +41,19 @@ def test_kept_caches_equal_rebuilt_ones(team_size):
     wilson = getattr(SW.wilson_lower, "py_func", SW.wilson_lower)  # the Python function (also without JIT)
     ref = [wilson(ci / ni, ni, 1.96) for ni, ci in zip(n, c)]
     np.testing.assert_array_equal(lrn.wil[hit][:, WM.W_BOUND], ref)
+    # every memoised adjusted probability is that of its key (n, position of the worst transition)
+    checked = 0
+    for k, i, a in zip(*np.nonzero(hit)):
+        n, worst, p_low = lrn.wil[k, i, a, WM.W_N], int(lrn.wil[k, i, a, WM.W_WORST]), lrn.wil[k, i, a, WM.W_BOUND]
+        if n != lrn.n_ia[k, i, a]:
+            continue  # a stale key: not used until the row is recomputed
+        row = lrn.lst[k, i, a, :lrn.succ_n[k, i, a]]
+        d_p, rest = p_low - row[worst, WM.L_PROB], n - row[worst, WM.L_COUNT]
+        for m in range(row.shape[0]):
+            if m != worst:
+                assert row[m, WM.L_PADJ] == row[m, WM.L_PROB] - d_p * row[m, WM.L_COUNT] / rest
+                checked += 1
+    assert checked > 0 or team_size == 1
 
 
 @pytest.mark.parametrize("team_size", [1, 3])
@@ -63,5 +77,8 @@ def test_learning_on_caches_equals_reference_kernels(team_size):
         assert n_fast == n_ref
         total += n_fast
         for k in MODEL:
-            np.testing.assert_array_equal(getattr(lrn, k), getattr(ref_model, k), err_msg=k)
+            got, want = getattr(lrn, k), getattr(ref_model, k)
+            if k == "lst":  # the counts and their derived values (not the memo of the fast kernels)
+                got, want = got[..., :WM.L_PADJ], want[..., :WM.L_PADJ]
+            np.testing.assert_array_equal(got, want, err_msg=k)
     assert total > 100  # the sweeps did work

@@ -1,0 +1,132 @@
+"""The CMAC model's sweep (learners._sweep.sweep: clean rows skipped, memoised Wilson bounds and
+adjusted probabilities) against the straightforward reference (``sweep_reference``: every row
+recomputed by ``_q_reference``) on recorded streams: real training games of 1 and 3 players,
+with restarts and with the non-pessimistic update, replayed through the reference kernels, end
+bit for bit on the same Q, V, Delta (and clean-row flags) after every game. The same with
+``NUMBA_DISABLE_JIT=1`` (the Python path of the same code; slow)."""
+
+import numpy as np
+import pytest
+
+from learners import _cmac_loop as CL
+from learners import _sweep as SW
+from learners import _world_model as WM
+from learners.cmac_model import CMACModel
+from orchestration.config import compose
+from soccer import Match, Opponent
+from soccer import _kernels as SK
+
+COMPARED = ("Q", "V", "Delta", "n_ia", "succ_n", "pred_n", "clean")
+
+
+def _record_game(learner, match, game):
+    """One training game of ``learner`` stepped from Python (the steps of CL.play_game), learning
+    each transition with the fast kernels; returns the transitions learned, in order."""
+    model, work, layout, ts = learner.model, learner.work, learner.layout, learner.team_size
+    m, s = match.state, match.scratch
+    lp = model.lp
+    rule = (lp[WM.LP_PMAX], lp[WM.LP_TIES] != 0.0, lp[WM.LP_COMBINE] != 0.0)
+    bootstrap_goals, last_rule = lp[WM.LP_GOAL] != 0.0, int(lp[WM.LP_LAST])
+    cells, cells_next = work.cells, work.cells_next
+    CL.begin_team_game(m, s, game, layout, cells)
+    steps = int(SK.game_length(m))
+    first = game.side * ts
+    rows = []
+    for t in range(steps):
+        if not WM.fits(model, ts):
+            model = learner.model = WM.grown(model, ts)
+        r = CL.team_step(m, s, game, t, layout, model.Q, model.n_ia, rule, cells, cells_next, work.qv)
+        last = t == steps - 1
+        if not (last and last_rule == 2):
+            terminal = bool((r != 0.0 and not bootstrap_goals) or (last and last_rule == 1))
+            for p in range(ts):
+                a = int(s.actions[first + p])
+                rows.append((cells[p].copy(), a, float(r), cells_next[p].copy(), terminal))
+                SW.learn_transition(cells[p], a, r, cells_next[p], terminal, model)
+        cells, cells_next = cells_next, cells
+    return rows
+
+
+def _reference_replay(ref, rows):
+    """The rows learned by the reference kernels (world-model updates, then the straightforward
+    sweep); returns the model (grown as needed) and the predecessor updates made."""
+    term = ref.Q.shape[1] - 1
+    n = 0
+    for cells_t, a, r, cells_next, terminal in rows:
+        if not WM.fits(ref, 1):
+            ref = WM.grown(ref, 1)
+        for k in range(cells_t.shape[0]):
+            WM.model_add(ref, k, cells_t[k], a, term if terminal else cells_next[k], r)
+        n += SW.sweep_reference(cells_t, ref)
+    return ref, n
+
+
+def compare_on_games(team_size, games, t_end, seed, overrides=(), restart_after=(), lp=None):
+    """Train a CMAC-model learner ``games`` games of ``t_end`` steps against Opponent(0.5),
+    restarting after the games in ``restart_after``; replay every game through the reference on
+    its own model and compare after each game. Returns {"updates", "transitions", "restarts",
+    "clean_skipped"} (JSON-serialisable, for the subprocess without JIT)."""
+    cfg = compose([f"team.size={team_size}", "learner=cmac_model", *overrides])
+    match = Match(team_size, {"t_end": t_end})
+    learner = CMACModel(cfg.learner, match, 0, np.random.default_rng(seed), games)
+    for key, value in (lp or {}).items():
+        learner.lp[getattr(WM, key)] = value
+    z, C = learner.filters.z, learner.filters.max_cells + 1
+    ref = WM.new_model(z, C, learner.lp.copy())
+    ref.Q[:], ref.V[:] = learner.Q, learner.V
+    rng = np.random.default_rng(seed + 1)
+    out = {"updates": 0, "transitions": 0, "restarts": 0, "clean_skipped": 0}
+    for g in range(games):
+        game = match.game(0, Opponent(0.5), match.uniforms(rng))
+        rows = _record_game(learner, match, game)
+        ref, n = _reference_replay(ref, rows)
+        for name in COMPARED:
+            got, want = getattr(learner.model, name), getattr(ref, name)
+            if not np.array_equal(got.view(np.uint8), want.view(np.uint8)):  # bit for bit (signed zeros too)
+                raise AssertionError(f"game {g}: {name} differs from the reference's")
+        out["updates"] += int(n)
+        out["transitions"] += len(rows)
+        out["clean_skipped"] += int(np.count_nonzero(learner.model.clean == WM.ALL_CLEAN))
+        if g in restart_after:
+            learner.reset()
+            WM.clear_model(ref)
+            ref.Q[:], ref.V[:] = learner.Q, learner.V
+            out["restarts"] += 1
+    return out
+
+
+CASES = {
+    "1 player": dict(team_size=1, games=4, t_end=800, seed=0, restart_after=(1,)),
+    "1 player, non-pessimistic": dict(team_size=1, games=4, t_end=800, seed=1, restart_after=(2,),
+                                      lp={"LP_NONPESS": 1.0}),
+    "3 players, non-pessimistic": dict(team_size=3, games=3, t_end=600, seed=2, restart_after=(0,)),
+    "3 players, tried actions only, optimistic": dict(team_size=3, games=2, t_end=500, seed=3, restart_after=(0,),
+                                          overrides=("learner.v_untried=exclude", "learner.q_init=0.5")),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_sweep_equals_the_reference_on_recorded_games(case):
+    out = compare_on_games(**CASES[case])
+    assert out["updates"] > 1000 and out["restarts"] == 1
+
+
+def compare_without_jit() -> dict:
+    """Short games of 1 and 3 players (with a restart, non-pessimistic for 3) compared with the
+    reference (run in a subprocess with ``NUMBA_DISABLE_JIT=1``)."""
+    import numba
+
+    if not numba.config.DISABLE_JIT:
+        raise RuntimeError("compare_without_jit needs NUMBA_DISABLE_JIT=1")
+    return {"1": compare_on_games(1, 3, 150, 0, restart_after=(0,)),
+            "3": compare_on_games(3, 2, 100, 2, restart_after=(0,))}
+
+
+@pytest.mark.slow
+def test_sweep_equals_the_reference_without_jit():
+    from benchmarks.registry import run_in_subprocess
+
+    out = run_in_subprocess("tests.learners.test_sweep_reference:compare_without_jit", {},
+                            env={"NUMBA_DISABLE_JIT": "1"}, timeout=1800)
+    assert out["1"]["updates"] > 0 and out["3"]["updates"] > 0
+    assert out["1"]["restarts"] == out["3"]["restarts"] == 1
