@@ -46,7 +46,7 @@ def test_generated_tables_in_the_readme_and_docs_are_fresh():
     spec = importlib.util.spec_from_file_location("include", REPO / "docs" / "include.py")
     include = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(include)
-    for page in ("README.md", "docs/results.md"):
+    for page in ("README.md", "docs/results.md", "docs/fidelity.md"):
         text = (REPO / page).read_text()
         assert include.BLOCK.search(text), f"{page} has no generated block"
         assert include.stale(REPO / page) == [], f"{page}: rerun python docs/include.py {page}"
@@ -66,15 +66,12 @@ def test_the_results_summary_counts_the_published_verdicts():
 
 
 ZERO_WIDTH = re.compile(r"\[([+-]?\d+(?:\.\d+)?), \1\]")
-#: pages printed by the earlier statistics from stores that are not published (the fidelity
-#: study's and the quick grid's): rebuilt when those grids are rerun
-EARLIER = ("docs/fidelity.md", "docs/fidelity/", "docs/quick/")
 
 
 def test_no_interval_of_zero_width_is_printed():
     hits = []
     for path in tracked_text_files():
-        if not path.endswith(".md") or path.startswith(EARLIER) or path == "docs/statistics.md":
+        if not path.endswith(".md") or path == "docs/statistics.md":
             continue
         for number, line in enumerate((REPO / path).read_text().splitlines(), 1):
             if ZERO_WIDTH.search(line):
