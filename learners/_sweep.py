@@ -257,7 +257,7 @@ def _same_bits(x, y):
 @njit(**SK.INLINE)
 def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only):
     """Q_k(i, a) for every action a, then V_k(i); every action of i becomes clean, and a change
-    of V_k(i) makes every predecessor of i unclean. ``fast``: only the actions whose bit of
+    of V_k(i) makes every row it is a successor of unclean. ``fast``: only the actions whose bit of
     ``clean[k, i]`` is not set (a clean row's Q-update would give the bits it has), by
     ``_q_update``; else every action by ``_q_reference``."""
     clean = model.clean
@@ -274,10 +274,11 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
     V = model.V
     v_old = V[k, i]
     _refresh_v(model.Q, V, model.n_ia, k, i, tried_only)
-    if not _same_bits(V[k, i], v_old):
-        pred = model.pred
+    if not _same_bits(V[k, i], v_old):  # the rows it is a successor of are not clean
+        pred, pmask = model.pred, model.pmask
         for m in range(model.pred_n[k, i]):
-            clean[k, pred[k, i, m]] = 0
+            p = pred[k, i, m]
+            clean[k, p] &= ALL_CLEAN ^ pmask[k, i, p]
 
 
 @njit(**SK.INLINE)

@@ -17,8 +17,9 @@ cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0; ``A
 * the Wilson memo ``wil`` (z, C, A, N_W) float64 of the non-pessimistic update (``W_*``);
 * the clean-row flags ``clean`` uint8 (z, C): bit a of ``clean[k, i]`` set when Q_k(i, a) is what
   the Q-update would compute now (:data:`ALL_CLEAN`: every action), cleared by every count of
-  (k, i, a) and, for every action of i, by every change of the value of a successor of i (the
-  sweep skips clean rows: :mod:`learners._sweep`);
+  (k, i, a) and by every change of the value of a successor of (k, i, a) (the sweep skips clean
+  rows: :mod:`learners._sweep`), and ``pmask`` uint8 (z, C, C): bit a of ``pmask[k, j, i]`` set
+  when j is a successor of (k, i, a) (dense in the cells: C bytes a cell);
 * the priority queue of the sweep: an indexed binary max-heap over (k, c) pairs, ``heap`` /
   ``hpos`` int64 (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,).
 
@@ -45,9 +46,10 @@ from soccer import _kernels as SK
 from soccer._layout import Layout
 
 #: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), ``vbuf``
-#: float64 (S,), the sweep's scratch, and the clean-row flags ``clean`` uint8 (z, C).
+#: float64 (S,), the sweep's scratch, and the clean-row flags ``clean`` uint8 (z, C) with the
+#: predecessors' actions ``pmask`` uint8 (z, C, C).
 Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "pred", "pred_n", "fill",
-                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf", "clean"))
+                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf", "clean", "pmask"))
 
 # the learner parameter vector ``lp`` (float64) of the CMAC model: the learner.* setting at
 # each index (learners.cmac_model.CMACModelConf; soccer.schema.pack builds it: a choice is its
@@ -106,7 +108,8 @@ def new_model(z, C, lp, S=8, P=8):
                  pred=np.zeros((z, C, P), np.int64), pred_n=np.zeros((z, C), np.int64),
                  fill=np.zeros(N_FILL, np.int64),
                  heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
-                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros(S), clean=np.zeros((z, C), np.uint8))
+                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros(S), clean=np.zeros((z, C), np.uint8),
+                 pmask=np.zeros((z, C, C), np.uint8))
 
 
 @njit(**SK.INLINE)
@@ -145,7 +148,7 @@ def clear_model(model):
     """Forget every count, value change and queued cell (a restart), and mark no row clean; Q and
     V are the caller's."""
     for arr in (model.Delta, model.n_ia, model.succ_n, model.lst, model.wil, model.pred_n, model.fill, model.hsize,
-                model.clean):
+                model.clean, model.pmask):
         arr.fill(0)
     model.hpos.fill(-1)
 
@@ -164,9 +167,10 @@ def predecessors(model, k, j):
 
 
 @njit(**SK.INLINE)
-def _add_pred(model, k, i, j):
+def _add_pred(model, k, i, a, j):
     """i becomes a predecessor of j in filter k unless it is one already (appended: the list
-    keeps the order in which cells became predecessors)."""
+    keeps the order in which cells became predecessors); j a successor of (k, i, a)."""
+    model.pmask[k, j, i] |= 1 << a
     pred, pred_n = model.pred, model.pred_n
     m_n = pred_n[k, j]
     for m in range(m_n):
@@ -198,7 +202,7 @@ def model_add(model, k, i, a, j, r):
             model.fill[F_ROW] = m_n + 1
         lst[k, i, a, pos, L_COUNT] = 0.0
         lst[k, i, a, pos, L_REWARD] = 0.0
-        _add_pred(model, k, i, j)
+        _add_pred(model, k, i, a, j)
     lst[k, i, a, pos, L_COUNT] += 1.0
     lst[k, i, a, pos, L_REWARD] += r
     model.n_ia[k, i, a] += 1.0
