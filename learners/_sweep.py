@@ -12,11 +12,17 @@ keeping the Delta values. After each player action every filter's model is updat
 runs from that player's cells (:func:`learn_transition`).
 
 Speed (none of it changes a result bit, but the opt-in Q floor): the kernels run without numba's
-reference counting (``soccer._kernels.NO_NRT``), the sweep reads each successor's count, reward
-sum, mean reward and probability contiguously in list order (the world model's ``lst``), and the
-Wilson bound of the non-pessimistic update is memoised per (filter, cell, action) (``wil``).
-With ``learner.q_floor`` (:data:`~learners._world_model.LP_QFLOOR`, off by default) Q-values
-below it are stored as 0, which keeps long runs' sweeps out of the (slow) subnormal floats.
+reference counting (``soccer._kernels.NO_NRT``); the sweep reads each successor's count, reward
+sum, mean reward and probability contiguously in list order (the world model's ``lst``); it skips
+clean rows: a (filter, cell, action) whose counts and every successor's V are unchanged since
+its Q was last computed (the model's ``clean`` flags, cleared by a count of the row and by a
+change of the bits of a successor's V through ``pmask``, the actions of each predecessor) would
+get the bits it has; and the non-pessimistic update's Wilson bound and adjusted probabilities
+are memoised per row, keyed on (n, position of the worst transition) (``wil``, ``lst[...,
+L_PADJ]``). :func:`sweep_reference` is the straightforward sweep (every row, every bound and
+probability computed), kept for tests (tests/learners/test_sweep_reference.py). With
+``learner.q_floor`` (:data:`~learners._world_model.LP_QFLOOR`, off by default) Q-values below it
+are stored as 0, which keeps long runs' sweeps out of the (slow) subnormal floats.
 """
 
 import math
