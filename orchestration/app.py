@@ -9,6 +9,7 @@ opponent.pr=x,y`` the grid (any of Hydra's sweeps: ``a,b``, ``choice``, ``range`
 
 from __future__ import annotations
 
+import os
 import sys
 
 import hydra
@@ -26,6 +27,9 @@ def _app(cfg: DictConfig) -> None:
 def main() -> None:
     """The command line (``sys.argv``): checked first (bad input: one line, exit 2); a plain run
     then runs the configuration the check composed, a sweep (and Hydra's own flags) goes to Hydra."""
+    # MLflow draws a progress bar on stderr for every artifact it downloads where tqdm is installed
+    # (the optuna extra brings it): the stages' errors stay one line
+    os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
     cfg = precheck(sys.argv[1:])
     if cfg is None:
         _app()
