@@ -21,6 +21,29 @@ def fail(message: str, code: int = 2) -> None:
     sys.exit(code)
 
 
+#: ``hydra.main``'s flags as its ``--help`` lists them (flag names, argparse keywords): what the
+#: pre-check must recognise to find the overrides and ``-m``, and to leave Hydra's pages alone
+HYDRA_FLAGS = ((("-h", "--help"), {"action": "store_true"}), (("--hydra-help",), {"action": "store_true"}),
+               (("--version",), {"action": "store_true"}), (("-c", "--cfg"), {}), (("--resolve",), {"action": "store_true"}),
+               (("-p", "--package"), {}), (("-r", "--run"), {"action": "store_true"}),
+               (("-m", "--multirun"), {"action": "store_true"}), (("-sc", "--shell-completion"), {"action": "store_true"}),
+               (("-cp", "--config-path"), {}), (("-cn", "--config-name"), {}), (("-cd", "--config-dir"), {}),
+               (("--experimental-rerun",), {}), (("-i", "--info"), {"nargs": "?", "const": "all"}))
+
+
+def command_line(argv: list[str]):
+    """The command line as Hydra reads it (its overrides and flags: :data:`HYDRA_FLAGS`), by
+    argparse; flags Hydra adds later are left to Hydra."""
+    import argparse
+
+    parser = argparse.ArgumentParser(add_help=False, allow_abbrev=False)
+    parser.add_argument("overrides", nargs="*")
+    for flags, kwargs in HYDRA_FLAGS:
+        parser.add_argument(*flags, **kwargs)
+    args, _ = parser.parse_known_args(argv)
+    return args
+
+
 def precheck(argv: list[str]) -> DictConfig | None:
     """Check the command line before Hydra starts (Hydra's own errors are several lines): every
     override read by Hydra's grammar, every config group value (each value of a sweep: ``a,b``,
@@ -30,9 +53,7 @@ def precheck(argv: list[str]) -> DictConfig | None:
     launcher composes and validates each job). With Hydra's own flags (``--cfg``, ``--help``,
     ...) the configuration is validated and None returned (Hydra shows its page). One line and
     exit 2 on the first error."""
-    from hydra._internal.utils import get_args_parser
-
-    args, _ = get_args_parser().parse_known_args(argv)
+    args = command_line(argv)
     if args.help or args.hydra_help or args.info or args.shell_completion or args.config_path \
             or args.config_name or args.config_dir or args.experimental_rerun:
         return None  # Hydra's own pages and other configurations: nothing of ours to check

@@ -117,3 +117,18 @@ def test_precheck_in_process_expands_sweeps_like_hydra():
     with pytest.raises(SystemExit) as err:
         precheck(["-m", "learner=choice(random,still)", "learner.traces=fast"])  # the sweep's base has no traces
     assert err.value.code == 2
+
+
+def test_the_command_line_reads_as_hydras_parser_reads_it():
+    """The pre-check's own parser (public argparse) finds the same overrides and flags as Hydra's."""
+    from hydra._internal.utils import get_args_parser
+
+    from orchestration.cli import command_line
+
+    for argv in (["-m", "learner=a,b", "seeds=2"], ["learner=random"], ["--cfg", "job", "seeds=1"],
+                 ["--help"], ["--hydra-help"], ["-cn", "other", "x=1"], ["--info", "plugins"], ["-sc", "install=bash"],
+                 ["--multirun", "opponent.pr=0,1"], ["-c", "hydra", "--resolve", "-m", "a=1"]):
+        ours, theirs = command_line(argv), get_args_parser().parse_known_args(argv)[0]
+        for name in ("overrides", "multirun", "help", "hydra_help", "info", "shell_completion", "config_path",
+                     "config_name", "config_dir", "experimental_rerun", "cfg"):
+            assert getattr(ours, name) == getattr(theirs, name), (argv, name)
