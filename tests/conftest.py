@@ -23,3 +23,34 @@ def ray_local():
 def mlflow_uri(tmp_path):
     """A tracking URI of a fresh SQLite store in the test's temp folder."""
     return f"sqlite:///{tmp_path}/mlflow.db"
+
+
+@pytest.fixture
+def app_in_process(monkeypatch, capsys):
+    """``python launch.py *args`` run in this process: ``app_in_process(args, cwd)`` calls
+    ``orchestration.app.main`` (what launch.py runs) with ``sys.argv`` set and ``cwd`` the
+    working folder, and returns (exit status, stdout, stderr): 0 if main returned, else the
+    status it exited with. For tests whose point is what the app does, not the process boundary
+    (a real ``launch.py`` process costs its own imports, Ray and MLflow start)."""
+    from pathlib import Path
+    import sys
+
+    from orchestration import app
+
+    launch_py = str(Path(__file__).resolve().parents[1] / "launch.py")
+    # main's own default for the process, kept out of the later tests' environment
+    monkeypatch.setenv("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
+
+    def run(args, cwd):
+        monkeypatch.chdir(cwd)
+        monkeypatch.setattr(sys, "argv", [launch_py, *args])
+        capsys.readouterr()
+        try:
+            app.main()
+            code = 0
+        except SystemExit as exc:
+            code = exc.code
+        out = capsys.readouterr()
+        return code, out.out, out.err
+
+    return run

@@ -1,5 +1,7 @@
 """The command line: the sweep's closing summary table (orchestration.cli.print_summary); bad
-input through the real entry point (one line, exit 2, no MLflow store); Hydra's sweep grammar."""
+input through the app's entry point (one line, exit 2, no MLflow store: a few in a real
+``launch.py`` process, the rest in this one through the same ``orchestration.app.main``); Hydra's
+sweep grammar running every job through the farm."""
 
 import os
 import subprocess
@@ -47,7 +49,7 @@ def launch(args, cwd, timeout=300):
                           text=True, timeout=timeout, env=dict(os.environ, PYTHONUNBUFFERED="1"))
 
 
-@pytest.mark.parametrize("args,key,allowed", [
+BAD_INPUT = [
     # values that only the workers would otherwise reject (exit 1, a store written) or that would run
     # without complaint
     (["learner=cmac_q", "learner.traces=slow"], "learner.traces", "fast | plain"),
@@ -70,14 +72,32 @@ def launch(args, cwd, timeout=300):
     (["-m", "learner=random,cmac_q", "learner.gamma=0.9"], "learner.gamma", "name)"),  # random has none
     (["-m", "opponent.pr=choice(0,abc)"], "opponent.pr", "a number"),
     (["-m", "opponent.pr=range(0,3)"], "opponent.pr", "a number in [0, 1]"),  # 0, 1, 2
-])
+]
+#: one of each way a bad command line ends, in a real process: the pre-check's composition (a
+#: multi-line Hydra error made one line), the run's validation, the farm launcher inside Hydra's multirun
+IN_A_PROCESS = {("learner.u_max=abc",), ("learner=cmac_q", "learner.traces=slow"),
+                ("-m", "learner=cmac_model,cmac_q", "learner.gamma=2")}
+
+
+def check_bad_input(code, err, tmp_path, store, key, allowed):
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    assert code == 2 and len(lines) == 1, err
+    assert lines[0].startswith(f"error: {key}: ") and f"(allowed: {allowed}" in lines[0], lines[0]
+    assert not store.exists() and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args,key,allowed", [case for case in BAD_INPUT if tuple(case[0]) in IN_A_PROCESS])
 def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path, args, key, allowed):
     store = tmp_path / "m.db"
     res = launch([*args, "protocol=smoke", f"mlflow.tracking_uri=sqlite:///{store}"], tmp_path)
-    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
-    assert res.returncode == 2 and len(lines) == 1, res.stderr
-    assert lines[0].startswith(f"error: {key}: ") and f"(allowed: {allowed}" in lines[0], lines[0]
-    assert not store.exists() and list(tmp_path.iterdir()) == []
+    check_bad_input(res.returncode, res.stderr, tmp_path, store, key, allowed)
+
+
+@pytest.mark.parametrize("args,key,allowed", [case for case in BAD_INPUT if tuple(case[0]) not in IN_A_PROCESS])
+def test_bad_input_in_process_is_one_line_exit_2_and_nothing_written(tmp_path, app_in_process, args, key, allowed):
+    store = tmp_path / "m.db"
+    code, _, err = app_in_process([*args, "protocol=smoke", f"mlflow.tracking_uri=sqlite:///{store}"], tmp_path)
+    check_bad_input(code, err, tmp_path, store, key, allowed)
 
 
 def finished_trials(uri: str) -> list[tuple[str, float, str]]:
@@ -89,18 +109,26 @@ def finished_trials(uri: str) -> list[tuple[str, float, str]]:
     return sorted((r.data.tags["learner"], float(r.data.tags["opponent_pr"]), r.data.tags["reading"]) for r in found)
 
 
-@pytest.mark.parametrize("sweep,want", [
+@pytest.mark.parametrize("sweep,want,in_process", [
     (["learner=glob([r*,s*])", "opponent.pr=range(0,1.01,0.5)"],
-     [(ln, pr, "default") for ln in ("random", "still") for pr in (0.0, 0.5, 1.0)]),
+     [(ln, pr, "default") for ln in ("random", "still") for pr in (0.0, 0.5, 1.0)], False),
     # a scripted team takes a reading's sim.* keys and ignores its learner.* keys (paper_fit: n_c)
     (["learner=choice(forward,random)", "opponent.pr=choice(0,1)", "reading=paper_fit"],
-     [(ln, pr, "paper_fit") for ln in ("forward", "random") for pr in (0.0, 1.0)]),
+     [(ln, pr, "paper_fit") for ln in ("forward", "random") for pr in (0.0, 1.0)], True),
 ])
-def test_hydras_sweep_grammar_runs_every_job(tmp_path, sweep, want):
+def test_hydras_sweep_grammar_runs_every_job(tmp_path, request, sweep, want, in_process):
+    """One sweep in a real ``launch.py`` process (its own Ray and MLflow), one through the same
+    entry point in this process on the session's Ray."""
     uri = f"sqlite:///{tmp_path}/m.db"
-    res = launch(["-m", *sweep, "protocol=smoke", "seeds=1", "protocol.t_end=100", "ray.num_cpus=1",
-                  f"mlflow.tracking_uri={uri}", "mlflow.experiment=sweep"], tmp_path)
-    assert res.returncode == 0, res.stderr
+    args = ["-m", *sweep, "protocol=smoke", "seeds=1", "protocol.t_end=100", "ray.num_cpus=1",
+            f"mlflow.tracking_uri={uri}", "mlflow.experiment=sweep"]
+    if in_process:
+        request.getfixturevalue("ray_local")
+        code, _, err = request.getfixturevalue("app_in_process")(args, tmp_path)
+    else:
+        res = launch(args, tmp_path)
+        code, err = res.returncode, res.stderr
+    assert code == 0, err
     assert finished_trials(uri) == want
 
 
