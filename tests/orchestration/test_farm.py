@@ -293,7 +293,7 @@ def launch(args, cwd, timeout=180, **popen):
                           capture_output=True, text=True, timeout=timeout, **popen)
 
 
-@pytest.mark.parametrize("args,key", [
+BAD_INPUT = [
     (["learner=nope"], "learner"),
     (["opponent.pr=-0.5"], "opponent.pr"),
     (["opponent.pr=1.5"], "opponent.pr"),
@@ -305,14 +305,30 @@ def launch(args, cwd, timeout=180, **popen):
     (["-m", "opponent.pr=0,2"], "opponent.pr"),
     (["mlflow.flush_s=0"], "mlflow.flush_s"),
     (["ray.poll_s=-1"], "ray.poll_s"),
-])
-def test_bad_input_one_line_nothing_written(tmp_path, args, key):
-    res = launch([*args, "protocol=smoke"], tmp_path)
-    assert res.returncode != 0
-    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1, res.stderr
+]
+#: in a real launch.py process: the pre-check, the farm's Ray address (this process's Ray, once
+#: started, is reused and its address never checked), the launcher inside Hydra's multirun
+IN_A_PROCESS = {("learner=nope",), ("ray.address=127.0.0.1:1",), ("-m", "opponent.pr=0,2")}
+
+
+def check_bad_input(code, err, tmp_path, key):
+    assert code != 0
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1, err
     assert key in lines[0] and "error" in lines[0]
     assert list(tmp_path.iterdir()) == []  # no MLflow store, no result files
+
+
+@pytest.mark.parametrize("args,key", [case for case in BAD_INPUT if tuple(case[0]) in IN_A_PROCESS])
+def test_bad_input_one_line_nothing_written(tmp_path, args, key):
+    res = launch([*args, "protocol=smoke"], tmp_path)
+    check_bad_input(res.returncode, res.stderr, tmp_path, key)
+
+
+@pytest.mark.parametrize("args,key", [case for case in BAD_INPUT if tuple(case[0]) not in IN_A_PROCESS])
+def test_bad_input_in_process_one_line_nothing_written(tmp_path, app_in_process, args, key):
+    code, _, err = app_in_process([*args, "protocol=smoke"], tmp_path)
+    check_bad_input(code, err, tmp_path, key)
 
 
 @pytest.mark.slow
