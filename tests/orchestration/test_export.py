@@ -123,17 +123,22 @@ def test_export_through_launch_py(smoke_store):
 
 
 @pytest.mark.parametrize("case", ["no_store", "no_experiment", "path_is_folder"])
-def test_bad_input_is_one_line_and_writes_nothing(tmp_path, smoke_store, case):
+def test_bad_input_is_one_line_and_writes_nothing(tmp_path, smoke_store, app_in_process, case):
+    """``no_store`` in a real launch.py process, the others through the same entry point here."""
     _, uri = smoke_store
     args = {"no_store": [f"mlflow.tracking_uri=sqlite:///{tmp_path}/none.db"],
             "no_experiment": [f"mlflow.tracking_uri={uri}", "mlflow.experiment=nothing_here"],
             "path_is_folder": [f"mlflow.tracking_uri={uri}", "mlflow.experiment=grid", f"export.path={tmp_path}"]}[case]
     before = sorted(p.name for p in tmp_path.iterdir())
-    res = subprocess.run([sys.executable, str(REPO / "launch.py"), "stage=export", *args], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=300)
-    assert res.returncode == 2
-    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1, res.stderr
+    if case == "no_store":
+        res = subprocess.run([sys.executable, str(REPO / "launch.py"), "stage=export", *args], cwd=tmp_path,
+                             capture_output=True, text=True, timeout=300)
+        code, err = res.returncode, res.stderr
+    else:
+        code, _, err = app_in_process(["stage=export", *args], tmp_path)
+    assert code == 2
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1, err
     assert {"no_store": "mlflow.tracking_uri", "no_experiment": "mlflow.experiment",
             "path_is_folder": "export.path"}[case] in lines[0]
     assert sorted(p.name for p in tmp_path.iterdir()) == before

@@ -129,15 +129,20 @@ def launch(args, cwd):
                           timeout=120)
 
 
-def test_replay_bad_run_id_and_missing_policy(smoke_store, tmp_path):
+def test_replay_bad_run_id_and_missing_policy(smoke_store, tmp_path, app_in_process):
+    """The bad run id in a real launch.py process, the missing policy through the same entry point here."""
     folder, uri, ids = smoke_store
     client = MlflowClient(uri)
     bare = client.create_run(client.get_experiment_by_name("r").experiment_id, tags={"kind": "trial"})
     client.set_terminated(bare.info.run_id, "FINISHED")
     for run_id, needle in (("deadbeef", "is not a run"), (bare.info.run_id, "has no policy_final.npz")):
-        res = launch(["stage=replay", f"mlflow.tracking_uri={uri}", f"replay.run_id={run_id}",
-                      f"replay.dir={tmp_path}/out"], tmp_path)
-        assert res.returncode != 0
-        lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
-        assert len(lines) == 1 and needle in lines[0] and "replay.run_id" in lines[0], res.stderr
+        args = ["stage=replay", f"mlflow.tracking_uri={uri}", f"replay.run_id={run_id}", f"replay.dir={tmp_path}/out"]
+        if run_id == "deadbeef":
+            res = launch(args, tmp_path)
+            code, err = res.returncode, res.stderr
+        else:
+            code, _, err = app_in_process(args, tmp_path)
+        assert code != 0
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert len(lines) == 1 and needle in lines[0] and "replay.run_id" in lines[0], err
         assert not (tmp_path / "out").exists()

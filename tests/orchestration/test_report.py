@@ -188,18 +188,24 @@ def test_report_stage_logs_artifacts(mlflow_uri, tmp_path):
 
 
 @pytest.mark.parametrize("setup", ["no_store", "empty_experiment", "no_experiment"])
-def test_empty_gives_clear_message(tmp_path, setup):
+def test_empty_gives_clear_message(tmp_path, app_in_process, setup):
+    """``no_store`` in a real launch.py process, the others through the same entry point here."""
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     if setup != "no_store":
         c = MlflowClient(uri)
         if setup == "empty_experiment":
             c.create_experiment("soccer")
     before = sorted(p.name for p in tmp_path.iterdir())
-    res = subprocess.run([sys.executable, str(REPO / "launch.py"), "stage=report", f"mlflow.tracking_uri={uri}",
-                          f"report.dir={tmp_path}/rep"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
-    assert res.returncode != 0
-    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "mlflow" in lines[0], res.stderr
+    args = ["stage=report", f"mlflow.tracking_uri={uri}", f"report.dir={tmp_path}/rep"]
+    if setup == "no_store":
+        res = subprocess.run([sys.executable, str(REPO / "launch.py"), *args], cwd=tmp_path, capture_output=True,
+                             text=True, timeout=120)
+        code, err = res.returncode, res.stderr
+    else:
+        code, _, err = app_in_process(args, tmp_path)
+    assert code != 0
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "mlflow" in lines[0], err
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 

@@ -67,12 +67,17 @@ def test_a_results_file_inside_the_report_folder_is_kept(smoke_grid):
     assert (out / "claims.md").exists()
 
 
-def test_a_bad_results_file_is_one_line_and_writes_nothing(tmp_path):
+def test_a_bad_results_file_is_one_line_and_writes_nothing(tmp_path, app_in_process):
+    """The missing file in a real launch.py process, the bad one through the same entry point here."""
     (tmp_path / "bad.csv").write_text("learner,seed\ncmac_model,0\n")
     for path, says in ((tmp_path / "none.csv", "is not a file"), (tmp_path / "bad.csv", "lacks the column(s)")):
-        res = subprocess.run([sys.executable, str(REPO / "launch.py"), "stage=report", f"report.results={path}",
-                              f"report.dir={tmp_path}/rep"], cwd=tmp_path, capture_output=True, text=True,
-                             timeout=120)
-        lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
-        assert res.returncode == 2 and len(lines) == 1 and "report.results" in lines[0] and says in lines[0]
+        args = ["stage=report", f"report.results={path}", f"report.dir={tmp_path}/rep"]
+        if path.name == "none.csv":
+            res = subprocess.run([sys.executable, str(REPO / "launch.py"), *args], cwd=tmp_path, capture_output=True,
+                                 text=True, timeout=120)
+            code, err = res.returncode, res.stderr
+        else:
+            code, _, err = app_in_process(args, tmp_path)
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert code == 2 and len(lines) == 1 and "report.results" in lines[0] and says in lines[0], err
         assert not (tmp_path / "rep").exists()
