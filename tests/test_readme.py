@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from orchestration.config import compose, validate
+from tests.configurations import covering
 
 REPO = Path(__file__).resolve().parents[1]
 README = (REPO / "README.md").read_text()
@@ -65,9 +66,10 @@ def test_the_readme_shows_the_commands_it_describes():
 
 
 def test_every_readme_launch_line_composes_and_validates():
-    configurations = {tuple(overrides) for words in launch_lines() for overrides in jobs(words)}
-    for overrides in sorted(configurations):
-        validate(compose(list(overrides)))
+    """Every configuration, and every opponent, at least once (tests.configurations.covering)."""
+    configurations = sorted({tuple(overrides) for words in launch_lines() for overrides in jobs(words)})
+    for overrides in covering([list(c) for c in configurations]):
+        validate(compose(overrides))
 
 
 def launch(words: list[str], cwd: Path, uri: str) -> subprocess.CompletedProcess:

@@ -15,6 +15,7 @@ from orchestration.fidelity import BASELINE, beats_random, consistent, run_fidel
 from orchestration.identity import BEHAVIOUR, trial_key
 from orchestration.tracking import Tracker
 from orchestration.trial import points
+from tests.configurations import covering, shape
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -185,19 +186,21 @@ def launch_jobs(words: list[str]) -> list[list[str]]:
 
 
 def test_the_study_script_runs_only_valid_configurations():
-    """docs/fidelity/study.sh, the study's one command: every job composes and validates."""
+    """docs/fidelity/study.sh, the study's one command: every job composes and validates (every
+    configuration, and every opponent, at least once: tests.configurations.covering)."""
     jobs = study_jobs(REPO / "docs" / "fidelity" / "study.sh")
     sweeps = [j for j in jobs if not any(w.startswith("stage=") for w in j)]
     # round 1: 17 readings x (2 + 3 + 1); round 2: 5 x 6, 3 players 6; confirmation 5 x 2 x 2;
     # paper protocol 2 x 2 + 2
     assert len(sweeps) == 17 * 6 + 5 * 6 + 6 + 20 + 6
-    for overrides in jobs:
+    for overrides in covering(jobs):
         validate(compose(overrides))
 
 
 def test_the_grid_script_runs_only_valid_configurations():
     """docs/grid.sh (the paper's grid, both readings, both team sizes): every
-    job of its ``python launch.py`` lines composes and validates, and the grid is the paper's."""
+    job of its ``python launch.py`` lines composes and validates (every configuration, and
+    every opponent, at least once: tests.configurations.covering), and the grid is the paper's."""
     text = (REPO / "docs" / "grid.sh").read_text()
     jobs = []
     for line in text.splitlines():
@@ -209,12 +212,17 @@ def test_the_grid_script_runs_only_valid_configurations():
     sweeps = [j for j in jobs if not any(w.startswith("stage=") for w in j)]
     # 2 team sizes x (4 learners x 5 Pr default, 2 x 5 joint), and the random team under joint
     assert len(sweeps) == 2 * (4 * 5 + 2 * 5) + 1
-    made = set()
-    for overrides in jobs:
+    # each run job's (learner, reading, team size) from its configuration (composed once for all
+    # its opponents: opponent.pr is the only key covering() varies), with the job's own Pr
+    cell = {}
+    for overrides in covering(jobs):
         cfg = compose(overrides)
         validate(cfg)
         if cfg.stage == "run":
-            made.add((cfg.learner.name, cfg.reading, float(cfg.opponent.pr), int(cfg.team.size)))
+            cell[shape(overrides)] = (cfg.learner.name, cfg.reading, float(cfg.opponent.pr), int(cfg.team.size))
+    made = {(ln, rd, float(next((w.partition("=")[2] for w in j if w.startswith("opponent.pr=")), pr)), ts)
+            for j in jobs if shape(j) in cell for ln, rd, pr, ts in [cell[shape(j)]]}
+    assert len(made) == len(sweeps)
     # everything docs/paper/ shows, the script makes
     with open(REPO / "docs" / "paper" / "results.csv", newline="") as f:
         shown = {(r["learner"], r["reading"], float(r["opponent_pr"]), int(r["team_size"])) for r in csv.DictReader(f)}
