@@ -118,7 +118,7 @@ def finished_trials(uri: str) -> list[tuple[str, float, str]]:
 ])
 def test_hydras_sweep_grammar_runs_every_job(tmp_path, request, sweep, want, in_process):
     """One sweep in a real ``launch.py`` process (its own Ray and MLflow), one through the same
-    entry point in this process on the session's Ray."""
+    entry point in this process on the test run's shared Ray (ray_local)."""
     uri = f"sqlite:///{tmp_path}/m.db"
     args = ["-m", *sweep, "protocol=smoke", "seeds=1", "protocol.t_end=100", "ray.num_cpus=1",
             f"mlflow.tracking_uri={uri}", "mlflow.experiment=sweep"]
