@@ -56,22 +56,22 @@ def wilson_lower(p, n, z):
 
 
 @njit(**SK.INLINE)
-def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
-    """``q_update`` from the model's derived row values, straightforwardly (``model.vbuf`` is
-    scratch for the successors' values; a result below ``q_floor`` in magnitude is stored as 0)."""
-    Q, V, n_ia, lst, succ, succ_n, vbuf = model.Q, model.V, model.n_ia, model.lst, model.succ, model.succ_n, model.vbuf
-    n = n_ia[k, i, a]
-    if n == 0.0:
-        return
-    m_n = succ_n[k, i, a]
-    if not nonpess or m_n == 0:
-        q = 0.0
-        for m in range(m_n):
-            j = succ[k, i, a, m]
-            q += (lst[k, i, a, m, L_REWARD] + gamma * lst[k, i, a, m, L_COUNT] * V[k, j]) / n
-        Q[k, i, a] = q if abs(q) >= q_floor else 0.0
-        return
-    # worst existing transition m*: argmin_j R(i, a, j) + gamma V(j) (the first on ties)
+def _plain_q(model, k, i, a, gamma, n, m_n):
+    """The Bellman backup of row (k, i, a) on its estimated probabilities:
+    sum_j (R_k(i, a, j) + gamma C_ij V_k(j)) / n, successors in their row order."""
+    V, lst, succ = model.V, model.lst, model.succ
+    q = 0.0
+    for m in range(m_n):
+        j = succ[k, i, a, m]
+        q += (lst[k, i, a, m, L_REWARD] + gamma * lst[k, i, a, m, L_COUNT] * V[k, j]) / n
+    return q
+
+
+@njit(**SK.INLINE)
+def _worst_transition(model, k, i, a, gamma, m_n):
+    """The worst existing transition m* of row (k, i, a): argmin_j R(i, a, j) + gamma V(j) (the
+    first on ties), as (m*, its value); every successor's value into ``model.vbuf``."""
+    V, lst, succ, vbuf = model.V, model.lst, model.succ, model.vbuf
     worst = 0
     worst_v = lst[k, i, a, 0, L_MEAN_R] + gamma * V[k, succ[k, i, a, 0]]
     vbuf[0] = worst_v
@@ -81,6 +81,23 @@ def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         if v < worst_v:
             worst = m
             worst_v = v
+    return worst, worst_v
+
+
+@njit(**SK.INLINE)
+def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
+    """``q_update`` from the model's derived row values, straightforwardly (``model.vbuf`` is
+    scratch for the successors' values; a result below ``q_floor`` in magnitude is stored as 0)."""
+    Q, n_ia, lst, succ_n, vbuf = model.Q, model.n_ia, model.lst, model.succ_n, model.vbuf
+    n = n_ia[k, i, a]
+    if n == 0.0:
+        return
+    m_n = succ_n[k, i, a]
+    if not nonpess or m_n == 0:
+        q = _plain_q(model, k, i, a, gamma, n, m_n)
+        Q[k, i, a] = q if abs(q) >= q_floor else 0.0
+        return
+    worst, worst_v = _worst_transition(model, k, i, a, gamma, m_n)
     c_w = lst[k, i, a, worst, L_COUNT]
     p_hat = lst[k, i, a, worst, L_PROB]
     p_low = wilson_lower(p_hat, n, z_alpha)
@@ -101,29 +118,16 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
     """:func:`_q_reference` on the Wilson memo and the adjusted probabilities the model keeps
     (``model.wil``, ``lst[..., L_PADJ]``): the same arithmetic, operation for operation, each
     bound and adjusted probability computed once per key."""
-    Q, V, n_ia, lst, succ, succ_n, wil, vbuf = (model.Q, model.V, model.n_ia, model.lst, model.succ,
-                                                model.succ_n, model.wil, model.vbuf)
+    Q, n_ia, lst, succ_n, wil, vbuf = model.Q, model.n_ia, model.lst, model.succ_n, model.wil, model.vbuf
     n = n_ia[k, i, a]
     if n == 0.0:
         return
     m_n = succ_n[k, i, a]
     if not nonpess or m_n == 0:
-        q = 0.0
-        for m in range(m_n):
-            j = succ[k, i, a, m]
-            q += (lst[k, i, a, m, L_REWARD] + gamma * lst[k, i, a, m, L_COUNT] * V[k, j]) / n
+        q = _plain_q(model, k, i, a, gamma, n, m_n)
         Q[k, i, a] = q if abs(q) >= q_floor else 0.0
         return
-    # worst existing transition m*: argmin_j R(i, a, j) + gamma V(j) (the first on ties)
-    worst = 0
-    worst_v = lst[k, i, a, 0, L_MEAN_R] + gamma * V[k, succ[k, i, a, 0]]
-    vbuf[0] = worst_v
-    for m in range(1, m_n):
-        v = lst[k, i, a, m, L_MEAN_R] + gamma * V[k, succ[k, i, a, m]]
-        vbuf[m] = v
-        if v < worst_v:
-            worst = m
-            worst_v = v
+    worst, worst_v = _worst_transition(model, k, i, a, gamma, m_n)
     if wil[k, i, a, W_N] == n and wil[k, i, a, W_WORST] == worst:  # the adjusted probabilities are kept
         p_low = wil[k, i, a, W_BOUND]
     else:
