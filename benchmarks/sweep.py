@@ -98,13 +98,9 @@ def record(t_end: int | None, warmup_games: int, seed: int) -> dict:
     simulator's); ``seed``: the learner's generator is seeded with it, the games' with seed + 1."""
     import numpy as np
 
-    from learners import _cmac_loop as CL
-    from learners import _sweep as SW
-    from learners import _world_model as WM
     from learners.cmac_model import CMACModel
     from orchestration.config import compose
     from soccer import Match, Opponent
-    from soccer import _kernels as SK
 
     lcfg = compose([f"team.size={TEAM_SIZE}", "learner=cmac_model"]).learner
     match = Match(TEAM_SIZE, {"t_end": t_end} if t_end else None)
@@ -116,9 +112,28 @@ def record(t_end: int | None, warmup_games: int, seed: int) -> dict:
         learner.train_game(match, opp, match.uniforms(rng))
     snapshot = _copy(learner.model)
 
-    # one training game, the steps of CL.play_game (learn=True) one at a time, recording
-    model, work, layout, ts = learner.model, learner.work, learner.layout, TEAM_SIZE
-    game = match.game(0, opp, match.uniforms(rng))
+    # one training game, step by step, recording
+    rows, updates = record_game(learner, match, match.game(0, opp, match.uniforms(rng)))
+    model = learner.model
+    stream = (np.array([x[0] for x in rows], np.int64), np.array([x[1] for x in rows], np.int64),
+              np.array([x[2] for x in rows], np.float64), np.array([x[3] for x in rows], np.int64),
+              np.array([x[4] for x in rows], np.bool_))
+    return {"snapshot": snapshot, "stream": stream, "final": model, "updates": updates}
+
+
+def record_game(learner, match, game) -> tuple[list, int]:
+    """One training game of a CMAC model ``learner`` stepped from Python (the steps of
+    ``learners._cmac_loop.play_game`` with learning), each transition learned by
+    ``learners._sweep.learn_transition`` as the compiled loop does. Returns the transitions in
+    order, (cells int64 (z,), action, reward, next cells int64 (z,), terminal) per learning player
+    and step, and the predecessor updates made; ``learner.model`` ends as the loop leaves it
+    (grown as needed)."""
+    from learners import _cmac_loop as CL
+    from learners import _sweep as SW
+    from learners import _world_model as WM
+    from soccer import _kernels as SK
+
+    model, work, layout, ts = learner.model, learner.work, learner.layout, learner.team_size
     m, s = match.state, match.scratch
     lp = model.lp
     rule = (lp[WM.LP_PMAX], lp[WM.LP_TIES] != 0.0, lp[WM.LP_COMBINE] != 0.0)
@@ -126,25 +141,22 @@ def record(t_end: int | None, warmup_games: int, seed: int) -> dict:
     cells, cells_next = work.cells, work.cells_next
     CL.begin_team_game(m, s, game, layout, cells)
     steps = int(SK.game_length(m))
-    rows = []
-    updates = 0
+    first = game.side * ts
+    rows, updates = [], 0
     for t in range(steps):
         if not WM.fits(model, ts):
-            model = WM.grown(model, ts)
+            model = learner.model = WM.grown(model, ts)
         r = CL.team_step(m, s, game, t, layout, model.Q, model.n_ia, rule, cells, cells_next, work.qv)
         last = t == steps - 1
         if not (last and last_rule == 2):
             terminal = bool((r != 0.0 and not bootstrap_goals) or (last and last_rule == 1))
             for p in range(ts):
-                a = int(s.actions[p])
+                a = int(s.actions[first + p])
                 rows.append((cells[p].copy(), a, float(r), cells_next[p].copy(), terminal))
                 updates += SW.learn_transition(cells[p], a, r, cells_next[p], terminal, model)
         cells, cells_next = cells_next, cells
     learner.model = model
-    stream = (np.array([x[0] for x in rows], np.int64), np.array([x[1] for x in rows], np.int64),
-              np.array([x[2] for x in rows], np.float64), np.array([x[3] for x in rows], np.int64),
-              np.array([x[4] for x in rows], np.bool_))
-    return {"snapshot": snapshot, "stream": stream, "final": model, "updates": updates}
+    return rows, updates
 
 
 def replay(workload: dict):

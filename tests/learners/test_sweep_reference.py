@@ -8,43 +8,14 @@ bit for bit on the same Q, V, Delta (and clean-row flags) after every game. The 
 import numpy as np
 import pytest
 
-from learners import _cmac_loop as CL
+from benchmarks.sweep import record_game
 from learners import _sweep as SW
 from learners import _world_model as WM
 from learners.cmac_model import CMACModel
 from orchestration.config import compose
 from soccer import Match, Opponent
-from soccer import _kernels as SK
 
 COMPARED = ("Q", "V", "Delta", "n_ia", "succ_n", "pred_n", "clean")
-
-
-def _record_game(learner, match, game):
-    """One training game of ``learner`` stepped from Python (the steps of CL.play_game), learning
-    each transition with the fast kernels; returns the transitions learned, in order."""
-    model, work, layout, ts = learner.model, learner.work, learner.layout, learner.team_size
-    m, s = match.state, match.scratch
-    lp = model.lp
-    rule = (lp[WM.LP_PMAX], lp[WM.LP_TIES] != 0.0, lp[WM.LP_COMBINE] != 0.0)
-    bootstrap_goals, last_rule = lp[WM.LP_GOAL] != 0.0, int(lp[WM.LP_LAST])
-    cells, cells_next = work.cells, work.cells_next
-    CL.begin_team_game(m, s, game, layout, cells)
-    steps = int(SK.game_length(m))
-    first = game.side * ts
-    rows = []
-    for t in range(steps):
-        if not WM.fits(model, ts):
-            model = learner.model = WM.grown(model, ts)
-        r = CL.team_step(m, s, game, t, layout, model.Q, model.n_ia, rule, cells, cells_next, work.qv)
-        last = t == steps - 1
-        if not (last and last_rule == 2):
-            terminal = bool((r != 0.0 and not bootstrap_goals) or (last and last_rule == 1))
-            for p in range(ts):
-                a = int(s.actions[first + p])
-                rows.append((cells[p].copy(), a, float(r), cells_next[p].copy(), terminal))
-                SW.learn_transition(cells[p], a, r, cells_next[p], terminal, model)
-        cells, cells_next = cells_next, cells
-    return rows
 
 
 def _reference_replay(ref, rows):
@@ -78,7 +49,7 @@ def compare_on_games(team_size, games, t_end, seed, overrides=(), restart_after=
     out = {"updates": 0, "transitions": 0, "restarts": 0, "clean_skipped": 0}
     for g in range(games):
         game = match.game(0, Opponent(0.5), match.uniforms(rng))
-        rows = _record_game(learner, match, game)
+        rows, _ = record_game(learner, match, game)
         ref, n = _reference_replay(ref, rows)
         for name in COMPARED:
             got, want = getattr(learner.model, name), getattr(ref, name)
