@@ -29,6 +29,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from orchestration import statistics as stats
+from orchestration import tables
 from orchestration.collect import PAPER_PRS, Cell, cells, method
 from orchestration.tables import greedy_note
 
@@ -80,11 +81,10 @@ def final_points(cell: Cell) -> np.ndarray:
 
 
 def points_text(cell: Cell) -> str:
-    """"1.90 [1.60, 1.98] (18W 2T 0L)": mean final points [95% Wilson], the seeds' outcomes."""
+    """"1.90 [1.53, 1.98] (19W 0T 1L)": the tables' mean final points [95% Wilson] and the
+    seeds' outcomes."""
     p = final_points(cell)
-    mean, lo, hi = stats.bounded_mean_interval(p, 0, 2)
-    w, t, l = int((p == 2).sum()), int((p == 1).sum()), int((p == 0).sum())
-    return f"{mean:.2f} [{lo:.2f}, {hi:.2f}] ({w}W {t}T {l}L)"
+    return f"{tables.points_text(cell)} ({int((p == 2).sum())}W {int((p == 1).sum())}T {int((p == 0).sum())}L)"
 
 
 def share_text(k: int, n: int) -> str:
@@ -137,21 +137,21 @@ def _per_cell(learner: str, prs, team_size: int, test: Callable[[Cell], str]) ->
 
 def wins_on_average(learner: str, prs, team_size: int) -> Rule:
     def test(cell):
-        _, lo, hi = stats.bounded_mean_interval(final_points(cell), 0, 2)
+        _, lo, hi = tables.points_interval(cell)
         return _decide(lo, hi, 1)
     return _per_cell(learner, prs, team_size, test)
 
 
 def loses_on_average(learner: str, prs, team_size: int) -> Rule:
     def test(cell):
-        _, lo, hi = stats.bounded_mean_interval(final_points(cell), 0, 2)
+        _, lo, hi = tables.points_interval(cell)
         return "yes" if hi < 1 else ("no" if lo > 1 else "not shown")
     return _per_cell(learner, prs, team_size, test)
 
 
 def about_even(learner: str, prs, team_size: int) -> Rule:
     def test(cell):
-        _, lo, hi = stats.bounded_mean_interval(final_points(cell), 0, 2)
+        _, lo, hi = tables.points_interval(cell)
         if 1 - EVEN_MARGIN <= lo and hi <= 1 + EVEN_MARGIN:
             return "yes"
         return "no" if lo > 1 or hi < 1 else "not shown"
@@ -569,20 +569,25 @@ def judge(rows: list[dict], readings: list[str], seed: int = 0, n_boot: int = 10
     return out
 
 
-def markdown(rows: list[dict], headline_only: bool = False) -> str:
-    """The claims as a markdown table: a row per claim, a verdict column per reading (the
-    numbers under the verdict)."""
+def pivot(rows: list[dict], headline_only: bool = False) -> tuple[list[str], list[tuple[dict, dict]]]:
+    """The claims' rows (one per claim and reading) as a table: the readings in order of
+    appearance, and per claim (its first row, {reading: row})."""
     readings = list(dict.fromkeys(r["reading"] for r in rows))
     by_id: dict[str, dict[str, dict]] = {}
     for r in rows:
-        if headline_only and not r["headline"]:
-            continue
-        by_id.setdefault(r["id"], {})[r["reading"]] = r
+        if r["headline"] or not headline_only:
+            by_id.setdefault(r["id"], {})[r["reading"]] = r
+    return readings, [(next(iter(per.values())), per) for per in by_id.values()]
+
+
+def markdown(rows: list[dict]) -> str:
+    """The claims as a markdown table: a row per claim, a verdict column per reading (the
+    numbers under the verdict)."""
+    readings, table = pivot(rows)
     cols = ["claim (paper, section)", "team", "judged by", *readings]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for cid, per in by_id.items():
-        first = next(iter(per.values()))
-        cells_ = [f"“{first['claim']}” ({first['section']}; {cid})", str(first["team_size"]), first["rule"]]
+    for first, per in table:
+        cells_ = [f"“{first['claim']}” ({first['section']}; {first['id']})", str(first["team_size"]), first["rule"]]
         for reading in readings:
             r = per.get(reading)
             cells_.append("—" if r is None else f"**{r['verdict']}**: {r['numbers']}")
@@ -592,15 +597,10 @@ def markdown(rows: list[dict], headline_only: bool = False) -> str:
 
 def headline_markdown(rows: list[dict]) -> str:
     """The headline claims, one short line each: the claim and each reading's verdict."""
-    readings = list(dict.fromkeys(r["reading"] for r in rows))
-    by_id: dict[str, dict[str, dict]] = {}
-    for r in rows:
-        if r["headline"]:
-            by_id.setdefault(r["id"], {})[r["reading"]] = r
+    readings, table = pivot(rows, headline_only=True)
     lines = ["| the paper says | team | " + " | ".join(f"`{x}`" for x in readings) + " |",
              "|---|---|" + "---|" * len(readings)]
-    for per in by_id.values():
-        first = next(iter(per.values()))
+    for first, per in table:
         lines.append(f"| “{first['claim']}” ({first['section']}) | {first['team_size']} | "
                      + " | ".join(per[x]["verdict"] if x in per else "—" for x in readings) + " |")
     return "\n".join(lines) + "\n"

@@ -198,14 +198,10 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path, sour
 
 
 def _claims_html(crows: list[dict], numbers: bool = False) -> str:
-    readings = list(dict.fromkeys(r["reading"] for r in crows))
-    by_id: dict[str, dict[str, dict]] = {}
-    for r in crows:
-        by_id.setdefault(r["id"], {})[r["reading"]] = r
+    readings, pivoted = claims_.pivot(crows)
     table = []
-    for cid, per in by_id.items():
-        first = next(iter(per.values()))
-        row = {"claim": f"“{first['claim']}” ({first['section']}; {cid})", "team": first["team_size"],
+    for first, per in pivoted:
+        row = {"claim": f"“{first['claim']}” ({first['section']}; {first['id']})", "team": first["team_size"],
                "judged by": first["rule"]}
         for x in readings:
             r = per.get(x)
