@@ -100,6 +100,8 @@ def _int_or_none(value):
 RESULT_COLUMNS = ("learner", "reading", "opponent_pr", "team_size", "seed", "training_games", "goals_for",
                   "goals_against", "points", "restarts", "protocol", "behaviour", "trial_key", "run_id",
                   "test_games", "game_steps")
+#: the columns a results file must have (the phase's shape may come from its protocol instead)
+REQUIRED_COLUMNS = RESULT_COLUMNS[:-2]
 
 
 def read_results(path) -> list[dict]:
@@ -115,7 +117,7 @@ def read_results(path) -> list[dict]:
         raise ValueError(f"report.results: {str(path)!r} is not a file (allowed: a CSV written by stage=export)")
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
-        need = [c for c in RESULT_COLUMNS[:14] if c not in (reader.fieldnames or [])]
+        need = [c for c in REQUIRED_COLUMNS if c not in (reader.fieldnames or [])]
         if need:
             raise ValueError(f"report.results: {str(path)!r} lacks the column(s) {', '.join(need)} "
                              f"(allowed: a CSV written by stage=export)")
