@@ -18,17 +18,30 @@ from soccer import Match, Opponent
 COMPARED = ("Q", "V", "Delta", "n_ia", "succ_n", "pred_n", "clean")
 
 
-def _reference_replay(ref, rows):
+def _reference_replay(ref, rows, paths):
     """The rows learned by the reference kernels (world-model updates, then the straightforward
-    sweep); returns the model (grown as needed) and the predecessor updates made."""
+    sweep); returns the model (grown as needed) and the predecessor updates made. Counts in
+    ``paths`` the sweeps whose active cells have U_max predecessors or more or a predecessor of
+    infinite Delta ("whole": the sweep runs as the reference does; "infinite": the latter), those
+    that queued a predecessor ("queued": the sweep rebuilds the reference's queue) and of those
+    the ones that U_max stopped ("capped"): the other ways of ``sweep``."""
     term = ref.Q.shape[1] - 1
+    u_max = ref.lp[WM.LP_UMAX]
     n = 0
     for cells_t, a, r, cells_next, terminal in rows:
         if not WM.fits(ref, 1):
             ref = WM.grown(ref, 1)
         for k in range(cells_t.shape[0]):
             WM.model_add(ref, k, cells_t[k], a, term if terminal else cells_next[k], r)
-        n += SW.sweep_reference(cells_t, ref)
+        first = sum(int(ref.pred_n[k, c]) for k, c in enumerate(cells_t))
+        infinite = any(np.isinf(ref.Delta[k, WM.predecessors(ref, k, c)]).any() for k, c in enumerate(cells_t))
+        made = SW.sweep_reference(cells_t, ref)
+        whole = first >= u_max or infinite
+        paths["whole"] += whole
+        paths["infinite"] += infinite
+        paths["queued"] += not whole and made > first
+        paths["capped"] += not whole and made == u_max
+        n += made
     return ref, n
 
 
@@ -46,11 +59,12 @@ def compare_on_games(team_size, games, t_end, seed, overrides=(), restart_after=
     ref = WM.new_model(z, C, learner.lp.copy())
     ref.Q[:], ref.V[:] = learner.Q, learner.V
     rng = np.random.default_rng(seed + 1)
-    out = {"updates": 0, "transitions": 0, "restarts": 0, "clean_skipped": 0}
+    out = {"updates": 0, "transitions": 0, "restarts": 0, "clean_skipped": 0, "whole": 0,
+           "infinite": 0, "queued": 0, "capped": 0}
     for g in range(games):
         game = match.game(0, Opponent(0.5), match.uniforms(rng))
         rows, _ = record_game(learner, match, game)
-        ref, n = _reference_replay(ref, rows)
+        ref, n = _reference_replay(ref, rows, out)
         for name in COMPARED:
             got, want = getattr(learner.model, name), getattr(ref, name)
             if not np.array_equal(got.view(np.uint8), want.view(np.uint8)):  # bit for bit (signed zeros too)
@@ -73,13 +87,24 @@ CASES = {
     "3 players, non-pessimistic": dict(team_size=3, games=3, t_end=600, seed=2, restart_after=(0,)),
     "3 players, tried actions only, optimistic": dict(team_size=3, games=2, t_end=500, seed=3, restart_after=(0,),
                                           overrides=("learner.v_untried=exclude", "learner.q_init=0.5")),
+    # the sweep's other two ways: predecessors queued (a small epsilon), and active cells with
+    # U_max predecessors or more (a small U_max, which then also stops the sweeps)
+    "3 players, predecessors queued": dict(team_size=3, games=2, t_end=400, seed=4, restart_after=(0,),
+                                           overrides=("learner.q_init=0.5",), lp={"LP_EPS": 1e-9}),
+    "1 player, U_max reached": dict(team_size=1, games=2, t_end=800, seed=5, restart_after=(0,),
+                                    overrides=("learner.q_init=0.5",), lp={"LP_UMAX": 80.0}),
 }
+#: the ways each case must take (the default: the active cells' predecessors, nothing queued)
+PATHS = {"3 players, predecessors queued": ("queued",),
+         "1 player, U_max reached": ("whole", "infinite", "queued", "capped")}
 
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_sweep_equals_the_reference_on_recorded_games(case):
     out = compare_on_games(**CASES[case])
     assert out["updates"] > 1000 and out["restarts"] == 1
+    for path in PATHS.get(case, ()):
+        assert out[path] > 0, (path, out)
 
 
 def compare_without_jit() -> dict:
@@ -90,7 +115,9 @@ def compare_without_jit() -> dict:
     if not numba.config.DISABLE_JIT:
         raise RuntimeError("compare_without_jit needs NUMBA_DISABLE_JIT=1")
     return {"1": compare_on_games(1, 3, 150, 0, restart_after=(0,)),
-            "3": compare_on_games(3, 2, 100, 2, restart_after=(0,))}
+            "3": compare_on_games(3, 2, 100, 2, restart_after=(0,)),
+            "1, U_max": compare_on_games(1, 2, 150, 5, restart_after=(0,), overrides=("learner.q_init=0.5",),
+                                         lp={"LP_UMAX": 60.0})}
 
 
 @pytest.mark.slow
@@ -100,4 +127,5 @@ def test_sweep_equals_the_reference_without_jit():
     out = run_in_subprocess("tests.learners.test_sweep_reference:compare_without_jit", {},
                             env={"NUMBA_DISABLE_JIT": "1"}, timeout=1800)
     assert out["1"]["updates"] > 0 and out["3"]["updates"] > 0
-    assert out["1"]["restarts"] == out["3"]["restarts"] == 1
+    assert out["1"]["restarts"] == out["3"]["restarts"] == out["1, U_max"]["restarts"] == 1
+    assert all(out["1, U_max"][path] > 0 for path in PATHS["1 player, U_max reached"])
