@@ -294,27 +294,30 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
 
 
 @njit(**SK.INLINE)
-def _update_predecessors(model, k, c, fast, gamma, eps, nonpess, z_alpha, q_floor, tried_only, n, u_max, queue):
+def _update_predecessor(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only):
+    """One predecessor update of the appendix's inner loop: (k, i) updated and its value change
+    added to Delta_k(i); returns |Delta_k(i)|, its priority."""
+    V, Delta = model.V, model.Delta
+    v_old = V[k, i]
+    _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
+    Delta[k, i] += V[k, i] - v_old
+    return abs(Delta[k, i])
+
+
+@njit(**SK.INLINE)
+def _update_predecessors(model, k, c, fast, gamma, eps, nonpess, z_alpha, q_floor, tried_only, n, u_max):
     """The appendix's inner loop for the popped pair (k, c): every predecessor i of (k, c), in
-    the order they became ones, updated and its value change added to Delta_k(i); with ``queue``
-    those whose |Delta_k(i)| exceeds epsilon are queued at that priority, else recorded in
-    ``model.pushed`` (for :func:`_replay_queue`). Stops once ``n`` reaches U_max; returns ``n``
-    plus the updates made."""
-    V, Delta, pred, pred_n = model.V, model.Delta, model.pred, model.pred_n
+    the order they became ones, updated, and queued at |Delta_k(i)| if that exceeds epsilon.
+    Stops once ``n`` reaches U_max; returns ``n`` plus the updates made."""
+    pred, pred_n, Delta = model.pred, model.pred_n, model.Delta
     heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
-    C = V.shape[1]
+    C = Delta.shape[1]
     Delta[k, c] = 0.0
     for m in range(pred_n[k, c]):
         i = pred[k, c, m]
-        v_old = V[k, i]
-        _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
-        Delta[k, i] += V[k, i] - v_old
-        if abs(Delta[k, i]) > eps:
-            if queue:
-                heap_push(heap, hpos, hpri, hsize, k * C + i, abs(Delta[k, i]))
-            else:
-                model.pushed[model.pushed_at[k + 1]] = k * C + i
-                model.pushed_at[k + 1] += 1
+        pri = _update_predecessor(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
+        if pri > eps:
+            heap_push(heap, hpos, hpri, hsize, k * C + i, pri)
         n += 1
         if n >= u_max:
             break
@@ -331,7 +334,7 @@ def _drain(model, n, fast, gamma, eps, u_max, nonpess, z_alpha, q_floor, tried_o
         item = heap_pop(heap, hpos, hpri, hsize)
         k = item // C
         n = _update_predecessors(model, k, item - k * C, fast, gamma, eps, nonpess, z_alpha, q_floor, tried_only, n,
-                                 u_max, True)
+                                 u_max)
     heap_clear(heap, hpos, hsize)
     return n
 
@@ -354,20 +357,37 @@ def _sweep(cells, model, fast):
 
 
 @njit(**SK.INLINE)
-def _replay_queue(cells, model):
+def _queued_after_first_pops(cells, model, eps):
+    """Whether the sweep's first z pops (the active cells) queued a predecessor: one whose
+    |Delta| exceeds epsilon after its update (each predecessor of a filter's active cell is
+    updated once in those pops, so its Delta now is the one the sweep compared)."""
+    pred, pred_n, Delta = model.pred, model.pred_n, model.Delta
+    for k in range(cells.shape[0]):
+        c = cells[k]
+        for m in range(pred_n[k, c]):
+            if abs(Delta[k, pred[k, c, m]]) > eps:
+                return True
+    return False
+
+
+@njit(**SK.INLINE)
+def _replay_queue(cells, model, eps):
     """The queue as :func:`_sweep` leaves it after its first z pops (the active cells, queued at
-    priority infinity, each popped before any finite priority), rebuilt from what
-    :func:`_sweep_by_filter` recorded: the same pushes and pops in the same order, so the later
-    pops (and their order among equal priorities) are :func:`_sweep`'s."""
-    Delta, heap, hpos, hpri, hsize = model.Delta, model.heap, model.hpos, model.hpri, model.hsize
+    priority infinity, each popped before any finite priority): the same pushes and pops in the
+    same order (:func:`_queued_after_first_pops`), so the later pops, and their order among
+    equal priorities, are :func:`_sweep`'s."""
+    pred, pred_n, Delta = model.pred, model.pred_n, model.Delta
+    heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
     C = model.Q.shape[1]
     for k in range(cells.shape[0]):
         heap_push(heap, hpos, hpri, hsize, k * C + cells[k], np.inf)
     for _ in range(cells.shape[0]):
         k = heap_pop(heap, hpos, hpri, hsize) // C
-        for m in range(model.pushed_at[k], model.pushed_at[k + 1]):
-            item = model.pushed[m]
-            heap_push(heap, hpos, hpri, hsize, item, abs(Delta[k, item - k * C]))
+        c = cells[k]
+        for m in range(pred_n[k, c]):
+            i = pred[k, c, m]
+            if abs(Delta[k, i]) > eps:
+                heap_push(heap, hpos, hpri, hsize, k * C + i, abs(Delta[k, i]))
 
 
 @njit(**SK.INLINE)
@@ -379,16 +399,16 @@ def _sweep_by_filter(cells, model):
     filters. The sweep's first z pops are the active cells (priority infinity) if no predecessor
     of theirs has an infinite Delta (an active cell a sweep stopped by U_max left unpopped keeps
     it, and would be queued at infinity too); if moreover they have fewer than U_max
-    predecessors, those pops update the same cells whatever their order, so each filter's
-    active cell and then its predecessors are updated at once, the pairs each would queue
-    recorded; the queue is then rebuilt as the sweep has it (:func:`_replay_queue`: only when a
-    pair was queued, rare) and drained as the sweep drains it. Else the sweep runs as it is."""
-    Q, Delta, lp, pred_n = model.Q, model.Delta, model.lp, model.pred_n
+    predecessors, those pops update the same cells whatever their order. So each filter's
+    active cell and then its predecessors are updated at once, two filters side by side (their
+    updates independent, the processor overlaps them); the queue is then rebuilt as the sweep
+    has it (:func:`_replay_queue`: only when a predecessor was queued, rare) and drained as the
+    sweep drains it. Else the sweep runs as it is."""
+    Q, Delta, lp, pred, pred_n = model.Q, model.Delta, model.lp, model.pred, model.pred_n
     z = cells.shape[0]
     C = Q.shape[1]
     gamma, eps, u_max = lp[LP_GAMMA], lp[LP_EPS], int(lp[LP_UMAX])
     nonpess, z_alpha, q_floor, tried_only = lp[LP_NONPESS] != 0.0, lp[LP_Z], lp[LP_QFLOOR], lp[LP_V_UNTRIED] != 0.0
-    pred = model.pred
     first = 0
     for k in range(z):
         c = cells[k]
@@ -398,17 +418,27 @@ def _sweep_by_filter(cells, model):
                 return _sweep(cells, model, True)
     if first >= u_max:
         return _sweep(cells, model, True)
-    pushed_at = model.pushed_at
-    pushed_at[0] = 0
-    for k in range(z):
-        c = cells[k]
-        pushed_at[k + 1] = pushed_at[k]
+    for k in range(0, z, 2):
+        k2 = k + 1 if k + 1 < z else k  # an odd last filter runs alone
+        c, c2 = cells[k], cells[k2]
         _update_cell(model, k, c, True, gamma, nonpess, z_alpha, q_floor, tried_only)
+        Delta[k, c] = 0.0  # popped
         model.hpri[k * C + c] = np.inf  # as the sweep's queue leaves it
-        _update_predecessors(model, k, c, True, gamma, eps, nonpess, z_alpha, q_floor, tried_only, 0, u_max, False)
-    if pushed_at[z] == 0:
+        n1 = pred_n[k, c]
+        n2 = 0
+        if k2 != k:
+            _update_cell(model, k2, c2, True, gamma, nonpess, z_alpha, q_floor, tried_only)
+            Delta[k2, c2] = 0.0
+            model.hpri[k2 * C + c2] = np.inf
+            n2 = pred_n[k2, c2]
+        for m in range(max(n1, n2)):
+            if m < n1:
+                _update_predecessor(model, k, pred[k, c, m], True, gamma, nonpess, z_alpha, q_floor, tried_only)
+            if m < n2:
+                _update_predecessor(model, k2, pred[k2, c2, m], True, gamma, nonpess, z_alpha, q_floor, tried_only)
+    if not _queued_after_first_pops(cells, model, eps):
         return first  # the queue the sweep would leave: empty
-    _replay_queue(cells, model)
+    _replay_queue(cells, model, eps)
     return _drain(model, first, True, gamma, eps, u_max, nonpess, z_alpha, q_floor, tried_only)
 
 

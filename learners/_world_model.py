@@ -21,9 +21,7 @@ cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0; ``A
   rows: :mod:`learners._sweep`), and ``pmask`` uint8 (z, C, C): bit a of ``pmask[k, j, i]`` set
   when j is a successor of (k, i, a) (dense in the cells: C bytes a cell);
 * the priority queue of the sweep: an indexed binary max-heap over (k, c) pairs, ``heap`` /
-  ``hpos`` int64 (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,), and the sweep's
-  record of the pairs queued while it works filter by filter, ``pushed`` int64 (z * C,) with each
-  filter's first entry ``pushed_at`` int64 (z + 1,) (:func:`learners._sweep.sweep`).
+  ``hpos`` int64 (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,).
 
 All of them, the parameters ``lp`` float64 (N_LP,) (``LP_*``) and the sweep's scratch ``vbuf``
 float64 (S,) are held in one :data:`Model`, the structure the kernels take. Code that writes Q or
@@ -51,8 +49,7 @@ from soccer._layout import Layout
 #: float64 (S,), the sweep's scratch, and the clean-row flags ``clean`` uint8 (z, C) with the
 #: predecessors' actions ``pmask`` uint8 (z, C, C).
 Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "pred", "pred_n", "fill",
-                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf", "clean", "pmask", "pushed",
-                             "pushed_at"))
+                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf", "clean", "pmask"))
 
 # the learner parameter vector ``lp`` (float64) of the CMAC model: the learner.* setting at
 # each index (learners.cmac_model.CMACModelConf; soccer.schema.pack builds it: a choice is its
@@ -112,8 +109,7 @@ def new_model(z, C, lp, S=8, P=8):
                  fill=np.zeros(N_FILL, np.int64),
                  heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
                  hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros(S), clean=np.zeros((z, C), np.uint8),
-                 pmask=np.zeros((z, C, C), np.uint8), pushed=np.zeros(z * C, np.int64),
-                 pushed_at=np.zeros(z + 1, np.int64))
+                 pmask=np.zeros((z, C, C), np.uint8))
 
 
 @njit(**SK.INLINE)
