@@ -19,9 +19,7 @@ its Q was last computed (the model's ``clean`` flags, cleared by a count of the 
 change of the bits of a successor's V through ``pmask``, the actions of each predecessor) would
 get the bits it has; and the non-pessimistic update's Wilson bound and adjusted probabilities
 are memoised per row, keyed on (n, position of the worst transition) (``wil``, ``lst[...,
-L_PADJ]``); and it works filter by filter where the order of the work cannot change a bit
-(:func:`_sweep_by_filter`: the active cells and their predecessors, then the queue as the
-appendix's sweep would have it). :func:`sweep_reference` is the straightforward sweep (every row, every bound and
+L_PADJ]``). :func:`sweep_reference` is the straightforward sweep (every row, every bound and
 probability computed), kept for tests (tests/learners/test_sweep_reference.py). With
 ``learner.q_floor`` (:data:`~learners._world_model.LP_QFLOOR`, off by default) Q-values below it
 are stored as 0, which keeps long runs' sweeps out of the (slow) subnormal floats.
@@ -294,152 +292,44 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
 
 
 @njit(**SK.INLINE)
-def _update_predecessor(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only):
-    """One predecessor update of the appendix's inner loop: (k, i) updated and its value change
-    added to Delta_k(i); returns |Delta_k(i)|, its priority."""
-    V, Delta = model.V, model.Delta
-    v_old = V[k, i]
-    _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
-    Delta[k, i] += V[k, i] - v_old
-    return abs(Delta[k, i])
-
-
-@njit(**SK.INLINE)
-def _update_predecessors(model, k, c, fast, gamma, eps, nonpess, z_alpha, q_floor, tried_only, n, u_max):
-    """The appendix's inner loop for the popped pair (k, c): every predecessor i of (k, c), in
-    the order they became ones, updated, and queued at |Delta_k(i)| if that exceeds epsilon.
-    Stops once ``n`` reaches U_max; returns ``n`` plus the updates made."""
-    pred, pred_n, Delta = model.pred, model.pred_n, model.Delta
-    heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
-    C = Delta.shape[1]
-    Delta[k, c] = 0.0
-    for m in range(pred_n[k, c]):
-        i = pred[k, c, m]
-        pri = _update_predecessor(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
-        if pri > eps:
-            heap_push(heap, hpos, hpri, hsize, k * C + i, pri)
-        n += 1
-        if n >= u_max:
-            break
-    return n
-
-
-@njit(**SK.INLINE)
-def _drain(model, n, fast, gamma, eps, u_max, nonpess, z_alpha, q_floor, tried_only):
-    """Pop the pair of largest |Delta| and update its predecessors until U_max updates (``n``
-    made so far) or an empty queue; then empty the queue. Returns the updates made in all."""
-    heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
-    C = model.Q.shape[1]
-    while n < u_max and hsize[0] > 0:
-        item = heap_pop(heap, hpos, hpri, hsize)
-        k = item // C
-        n = _update_predecessors(model, k, item - k * C, fast, gamma, eps, nonpess, z_alpha, q_floor, tried_only, n,
-                                 u_max)
-    heap_clear(heap, hpos, hsize)
-    return n
-
-
-@njit(**SK.INLINE)
 def _sweep(cells, model, fast):
     """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` int64 (z,);
     ``fast``: clean rows not recomputed, memoised bounds and probabilities (the same bits)."""
-    Q, Delta, lp = model.Q, model.Delta, model.lp
+    Q, V, Delta, lp = model.Q, model.V, model.Delta, model.lp
+    pred, pred_n = model.pred, model.pred_n
     heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
+    z = cells.shape[0]
     C = Q.shape[1]
-    gamma, eps, u_max = lp[LP_GAMMA], lp[LP_EPS], int(lp[LP_UMAX])
-    nonpess, z_alpha, q_floor, tried_only = lp[LP_NONPESS] != 0.0, lp[LP_Z], lp[LP_QFLOOR], lp[LP_V_UNTRIED] != 0.0
-    for k in range(cells.shape[0]):
+    gamma = lp[LP_GAMMA]
+    eps = lp[LP_EPS]
+    u_max = int(lp[LP_UMAX])
+    nonpess = lp[LP_NONPESS] != 0.0
+    z_alpha = lp[LP_Z]
+    tried_only = lp[LP_V_UNTRIED] != 0.0
+    q_floor = lp[LP_QFLOOR]
+    for k in range(z):
         c = cells[k]
         _update_cell(model, k, c, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
         Delta[k, c] = np.inf
         heap_push(heap, hpos, hpri, hsize, k * C + c, np.inf)
-    return _drain(model, 0, fast, gamma, eps, u_max, nonpess, z_alpha, q_floor, tried_only)
-
-
-@njit(**SK.INLINE)
-def _queued_after_first_pops(cells, model, eps):
-    """Whether the sweep's first z pops (the active cells) queued a predecessor: one whose
-    |Delta| exceeds epsilon after its update (each predecessor of a filter's active cell is
-    updated once in those pops, so its Delta now is the one the sweep compared)."""
-    pred, pred_n, Delta = model.pred, model.pred_n, model.Delta
-    for k in range(cells.shape[0]):
-        c = cells[k]
-        for m in range(pred_n[k, c]):
-            if abs(Delta[k, pred[k, c, m]]) > eps:
-                return True
-    return False
-
-
-@njit(**SK.INLINE)
-def _replay_queue(cells, model, eps):
-    """The queue as :func:`_sweep` leaves it after its first z pops (the active cells, queued at
-    priority infinity, each popped before any finite priority): the same pushes and pops in the
-    same order (:func:`_queued_after_first_pops`), so the later pops, and their order among
-    equal priorities, are :func:`_sweep`'s."""
-    pred, pred_n, Delta = model.pred, model.pred_n, model.Delta
-    heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
-    C = model.Q.shape[1]
-    for k in range(cells.shape[0]):
-        heap_push(heap, hpos, hpri, hsize, k * C + cells[k], np.inf)
-    for _ in range(cells.shape[0]):
-        k = heap_pop(heap, hpos, hpri, hsize) // C
-        c = cells[k]
-        for m in range(pred_n[k, c]):
+    n = 0
+    while n < u_max and hsize[0] > 0:
+        item = heap_pop(heap, hpos, hpri, hsize)
+        k = item // C
+        c = item - k * C
+        Delta[k, c] = 0.0
+        for m in range(pred_n[k, c]):  # the predecessors of (k, c), in the order they became ones
             i = pred[k, c, m]
+            v_old = V[k, i]
+            _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
+            Delta[k, i] += V[k, i] - v_old
             if abs(Delta[k, i]) > eps:
                 heap_push(heap, hpos, hpri, hsize, k * C + i, abs(Delta[k, i]))
-
-
-@njit(**SK.INLINE)
-def _sweep_by_filter(cells, model):
-    """:func:`_sweep` (``fast``), filter by filter, where that is the same computation.
-
-    The filters' models are independent: the pairs of one filter are updated from its own
-    arrays only, so only the queue (one for all filters) and U_max order the work of different
-    filters. The sweep's first z pops are the active cells (priority infinity) if no predecessor
-    of theirs has an infinite Delta (an active cell a sweep stopped by U_max left unpopped keeps
-    it, and would be queued at infinity too); if moreover they have fewer than U_max
-    predecessors, those pops update the same cells whatever their order. So each filter's
-    active cell and then its predecessors are updated at once, two filters side by side (their
-    updates independent, the processor overlaps them); the queue is then rebuilt as the sweep
-    has it (:func:`_replay_queue`: only when a predecessor was queued, rare) and drained as the
-    sweep drains it. Else the sweep runs as it is."""
-    Q, Delta, lp, pred, pred_n = model.Q, model.Delta, model.lp, model.pred, model.pred_n
-    z = cells.shape[0]
-    C = Q.shape[1]
-    gamma, eps, u_max = lp[LP_GAMMA], lp[LP_EPS], int(lp[LP_UMAX])
-    nonpess, z_alpha, q_floor, tried_only = lp[LP_NONPESS] != 0.0, lp[LP_Z], lp[LP_QFLOOR], lp[LP_V_UNTRIED] != 0.0
-    first = 0
-    for k in range(z):
-        c = cells[k]
-        first += pred_n[k, c]
-        for m in range(pred_n[k, c]):
-            if math.isinf(Delta[k, pred[k, c, m]]):  # it would be queued at infinity, among the active cells
-                return _sweep(cells, model, True)
-    if first >= u_max:
-        return _sweep(cells, model, True)
-    for k in range(0, z, 2):
-        k2 = k + 1 if k + 1 < z else k  # an odd last filter runs alone
-        c, c2 = cells[k], cells[k2]
-        _update_cell(model, k, c, True, gamma, nonpess, z_alpha, q_floor, tried_only)
-        Delta[k, c] = 0.0  # popped
-        model.hpri[k * C + c] = np.inf  # as the sweep's queue leaves it
-        n1 = pred_n[k, c]
-        n2 = 0
-        if k2 != k:
-            _update_cell(model, k2, c2, True, gamma, nonpess, z_alpha, q_floor, tried_only)
-            Delta[k2, c2] = 0.0
-            model.hpri[k2 * C + c2] = np.inf
-            n2 = pred_n[k2, c2]
-        for m in range(max(n1, n2)):
-            if m < n1:
-                _update_predecessor(model, k, pred[k, c, m], True, gamma, nonpess, z_alpha, q_floor, tried_only)
-            if m < n2:
-                _update_predecessor(model, k2, pred[k2, c2, m], True, gamma, nonpess, z_alpha, q_floor, tried_only)
-    if not _queued_after_first_pops(cells, model, eps):
-        return first  # the queue the sweep would leave: empty
-    _replay_queue(cells, model, eps)
-    return _drain(model, first, True, gamma, eps, u_max, nonpess, z_alpha, q_floor, tried_only)
+            n += 1
+            if n >= u_max:
+                break
+    heap_clear(heap, hpos, hsize)
+    return n
 
 
 @njit(**SK.NO_NRT)
@@ -451,7 +341,7 @@ def sweep(cells, model):
     bits it has).
 
     Returns the number of predecessor updates made (at most U_max)."""
-    return _sweep_by_filter(cells, model)
+    return _sweep(cells, model, True)
 
 
 @njit(**SK.NO_NRT)

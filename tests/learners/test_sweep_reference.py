@@ -21,10 +21,11 @@ COMPARED = ("Q", "V", "Delta", "n_ia", "succ_n", "pred_n", "clean")
 def _reference_replay(ref, rows, paths):
     """The rows learned by the reference kernels (world-model updates, then the straightforward
     sweep); returns the model (grown as needed) and the predecessor updates made. Counts in
-    ``paths`` the sweeps whose active cells have U_max predecessors or more or a predecessor of
-    infinite Delta ("whole": the sweep runs as the reference does; "infinite": the latter), those
-    that queued a predecessor ("queued": the sweep rebuilds the reference's queue) and of those
-    the ones that U_max stopped ("capped"): the other ways of ``sweep``."""
+    ``paths`` the sweeps in which the order of the queue matters beyond the active cells (which
+    are queued at infinity, one a filter, and whose filters' models are independent): those whose
+    active cells have U_max predecessors or more, or a predecessor of infinite Delta ("whole";
+    "infinite": the latter, left by an active cell a sweep stopped by U_max did not pop), those
+    that queued a predecessor ("queued") and of those the ones that U_max stopped ("capped")."""
     term = ref.Q.shape[1] - 1
     u_max = ref.lp[WM.LP_UMAX]
     n = 0
@@ -87,14 +88,14 @@ CASES = {
     "3 players, non-pessimistic": dict(team_size=3, games=3, t_end=600, seed=2, restart_after=(0,)),
     "3 players, tried actions only, optimistic": dict(team_size=3, games=2, t_end=500, seed=3, restart_after=(0,),
                                           overrides=("learner.v_untried=exclude", "learner.q_init=0.5")),
-    # the sweep's other two ways: predecessors queued (a small epsilon), and active cells with
-    # U_max predecessors or more (a small U_max, which then also stops the sweeps)
+    # sweeps whose queue orders the work: predecessors queued (a small epsilon), and sweeps
+    # that U_max stops (a small U_max), leaving infinite Deltas behind
     "3 players, predecessors queued": dict(team_size=3, games=2, t_end=400, seed=4, restart_after=(0,),
                                            overrides=("learner.q_init=0.5",), lp={"LP_EPS": 1e-9}),
     "1 player, U_max reached": dict(team_size=1, games=2, t_end=800, seed=5, restart_after=(0,),
                                     overrides=("learner.q_init=0.5",), lp={"LP_UMAX": 80.0}),
 }
-#: the ways each case must take (the default: the active cells' predecessors, nothing queued)
+#: the kinds of sweep each case must have had (the default: the active cells' predecessors, nothing queued)
 PATHS = {"3 players, predecessors queued": ("queued",),
          "1 player, U_max reached": ("whole", "infinite", "queued", "capped")}
 
