@@ -7,6 +7,18 @@ import pytest
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """On pytest-xdist's workers (``-n``, ``--dist loadgroup``): every test of a module on one
+    worker, so a module's fixtures (a recorded game, a store with a grid in it) are made once,
+    and every test of the shared Ray on one worker, so one Ray is started. ``tryfirst``: xdist
+    reads the groups in its own hook of this name."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            group = "ray" if "ray_local" in item.fixturenames else item.nodeid.split("::")[0]
+            item.add_marker(pytest.mark.xdist_group(group))
+
+
 @pytest.fixture(scope="session")
 def ray_local():
     """A real local Ray on 2 CPUs, shared by the whole session (~5 s to start)."""

@@ -10,6 +10,8 @@ import pytest
 
 from benchmarks.registry import REGISTRY, Registry, at_least, at_most, discover, run_in_subprocess
 
+pytestmark = pytest.mark.xdist_group("benchmarks-quick-run")  # the modules reading quick_run (conftest.py)
+
 ROOT = Path(__file__).resolve().parents[2]
 
 REQUIRED = [
@@ -74,13 +76,10 @@ def test_subprocess_failure_is_reported():
         run_in_subprocess("benchmarks.registry:no_such_function")
 
 
-def test_cli_quick_writes_every_key(tmp_path):
-    out = tmp_path / "bench.json"
-    proc = subprocess.run([sys.executable, "-m", "benchmarks", "--quick", "--json", str(out)],
-                          cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "sim.1v1.env_steps_per_s" in proc.stdout  # the table
-    data = json.loads(out.read_text())
+def test_cli_quick_writes_every_key(quick_run):
+    assert quick_run.returncode == 0, quick_run.stderr[-3000:]
+    assert "sim.1v1.env_steps_per_s" in quick_run.stdout  # the table
+    data = quick_run.data
     assert data["machine.cpus"] >= 1 and data["machine.numba"] and data["machine.python"]
     assert data["run.quick"] is True
     for key in REQUIRED:

@@ -12,19 +12,25 @@ from benchmarks import farm as F
 from benchmarks.registry import run_in_subprocess
 
 
-def test_tree_cpu_counts_live_children():
+def tree_cpu_with_a_spinning_child() -> dict:
+    """This process's tree CPU (``F._tree_cpu_s``) once a child has spun 0.3 s of CPU (run in a
+    fresh process: no Ray of the test session among its children)."""
     spin = "import time\nt = time.process_time()\nwhile time.process_time() - t < 0.3: pass\ntime.sleep(30)"
     child = subprocess.Popen([sys.executable, "-c", spin])
     try:
         deadline = time.time() + 20
         while F._tree_cpu_s(os.getpid())["system"] < 0.25 and time.time() < deadline:
             time.sleep(0.05)
-        cpu = F._tree_cpu_s(os.getpid())
-        assert cpu["system"] >= 0.25  # the child (not a Ray worker) is counted, once
-        assert cpu["driver"] > 0 and cpu["workers"] == 0
+        return F._tree_cpu_s(os.getpid())
     finally:
         child.kill()
         child.wait()
+
+
+def test_tree_cpu_counts_live_children():
+    cpu = run_in_subprocess("tests.benchmarks.test_farm_benchmark:tree_cpu_with_a_spinning_child")
+    assert cpu["system"] >= 0.25  # the child (not a Ray worker) is counted, once
+    assert cpu["driver"] > 0 and cpu["workers"] == 0
 
 
 def test_plain_worker_runs_the_grid():

@@ -9,24 +9,31 @@ import pytest
 from benchmarks import farm
 from benchmarks import grid as G
 from orchestration.config import compose, schedule, validate
+from tests.configurations import covering
+
+pytestmark = pytest.mark.xdist_group("benchmarks-quick-run")  # the modules reading quick_run (conftest.py)
 
 
 def test_the_warm_up_and_paper_trials_compose_for_every_learner():
-    """What a full run composes beyond --quick: every cell on the paper's protocol."""
+    """What a full run composes beyond --quick: every cell on the paper's protocol (each
+    learner and team size, every opponent at least once: tests/configurations.py)."""
     for ln in G.LEARNERS:
         for ts in G.TEAM_SIZES:
             cfg = compose(G.warm_overrides(ln, ts))
             validate(cfg)
             assert (schedule(cfg).train_games, schedule(cfg).test_every) == (1, 1)
-            for pr in G.PRS:
-                cfg = compose(G._overrides(ln, ts, pr, False))
-                validate(cfg)
-                assert cfg.protocol.name == "paper" and cfg.opponent.pr == pr
+    cells = [G._overrides(ln, ts, pr, False) for ln in G.LEARNERS for ts in G.TEAM_SIZES for pr in G.PRS]
+    for job in covering(cells):
+        cfg = compose(job)
+        validate(cfg)
+        assert cfg.protocol.name == "paper" and f"opponent.pr={cfg.opponent.pr}" in job
 
 
-def test_quick_grid_measures_every_cell_and_adds_them_up(monkeypatch):
-    monkeypatch.setattr(farm, "MEASURED", {})  # no farm benchmark in this run: the README's figures
-    out = G.grid(quick=True)
+def test_quick_grid_measures_every_cell_and_adds_them_up(quick_run):
+    """The grid's figures in ``python -m benchmarks --quick`` (which runs no full farm benchmark,
+    so the farm figures are the README's)."""
+    assert quick_run.returncode == 0, quick_run.stderr[-3000:]
+    out = quick_run.data
     cells = [(ln, ts, pr) for ln in G.LEARNERS for ts in G.TEAM_SIZES for pr in G.PRS]
     assert len(cells) == 40
     cpu = {c: out[f"grid.cell.{G.cell_name(*c)}_cpu_s"] for c in cells}

@@ -11,6 +11,8 @@ from benchmarks import sweep as S
 from orchestration.config import compose
 from orchestration.identity import BEHAVIOUR
 
+pytestmark = pytest.mark.xdist_group("benchmarks-quick-run")  # the modules reading quick_run (conftest.py)
+
 
 def test_the_recorded_game_is_the_learners_own_training_game():
     """The game recorded step by step from Python equals the same game played by the learner's
@@ -39,8 +41,11 @@ def test_the_recorded_game_is_the_learners_own_training_game():
     assert actions.shape == rewards.shape == terminal.shape == (S.TEAM_SIZE * t_end,)
 
 
-def test_quick_run_replays_bit_for_bit_and_matches_the_stored_hash():
-    out = S.sweep_3v3(quick=True)
+def test_quick_run_replays_bit_for_bit_and_matches_the_stored_hash(quick_run):
+    """The sweep's figures in ``python -m benchmarks --quick`` (a replay that does not end on the
+    recorded bits, or on the stored hash, fails the benchmark: an error, not a figure)."""
+    assert quick_run.returncode == 0, quick_run.stderr[-3000:]
+    out = quick_run.data
     assert out[f"{S.LABEL}.transitions"] == S.TEAM_SIZE * S.QUICK["t_end"]
     assert out[f"{S.LABEL}.updates_per_game"] > 0 and out[f"{S.LABEL}.s_per_game"] > 0
     stored = (BEHAVIOUR, platform.machine(), "quick") in S.EXPECTED
