@@ -104,6 +104,22 @@ RESULT_COLUMNS = ("learner", "reading", "opponent_pr", "team_size", "seed", "tra
 REQUIRED_COLUMNS = RESULT_COLUMNS[:-2]
 
 
+def results_file(path, label: str = "") -> tuple[list[str], list[dict]]:
+    """The column names and rows (dicts of the cells' text) of a results CSV (``stage=export``'s),
+    checked to be one: ValueError (one line, after ``label``) for a missing file or a missing
+    column (:data:`REQUIRED_COLUMNS`)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{label}{str(path)!r} is not a file (allowed: a CSV written by stage=export)")
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        need = [c for c in REQUIRED_COLUMNS if c not in (reader.fieldnames or [])]
+        if need:
+            raise ValueError(f"{label}{str(path)!r} lacks the column(s) {', '.join(need)} "
+                             f"(allowed: a CSV written by stage=export)")
+        return list(reader.fieldnames), list(reader)
+
+
 def read_results(path) -> list[dict]:
     """The rows of a results CSV (``stage=export``'s, e.g. ``docs/paper/results.csv``) in
     :func:`collect`'s form, so that every report part works from the file as from MLflow.
@@ -112,26 +128,17 @@ def read_results(path) -> list[dict]:
     has them, else from the protocol's configuration (``conf/protocol/<name>.yaml``: its
     ``test_games`` and ``t_end``, the simulator's ``t_end`` where that is null). Raises
     ValueError (one line) for a missing file, a missing column or an empty file."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"report.results: {str(path)!r} is not a file (allowed: a CSV written by stage=export)")
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        need = [c for c in REQUIRED_COLUMNS if c not in (reader.fieldnames or [])]
-        if need:
-            raise ValueError(f"report.results: {str(path)!r} lacks the column(s) {', '.join(need)} "
-                             f"(allowed: a CSV written by stage=export)")
-        rows = []
-        for r in reader:
-            shape = ({"test_games": int(r["test_games"]), "game_steps": int(r["game_steps"])}
-                     if r.get("test_games") and r.get("game_steps") else protocol_shape(r["protocol"]))
-            rows.append({"learner": r["learner"], "opponent_pr": float(r["opponent_pr"]),
-                         "team_size": int(r["team_size"]), "protocol": r["protocol"], "seed": int(r["seed"]),
-                         "games": int(r["training_games"]), "goals_for": int(r["goals_for"]),
-                         "goals_against": int(r["goals_against"]), "points": int(r["points"]),
-                         "reading": r["reading"], "restarts": _int_or_none(r["restarts"] or None),
-                         "trial_key": r["trial_key"], "behaviour": int(r["behaviour"]), **shape,
-                         "train_goals_for_mean": float("nan"), "run_id": r["run_id"]})
+    rows = []
+    for r in results_file(path, "report.results: ")[1]:
+        shape = ({"test_games": int(r["test_games"]), "game_steps": int(r["game_steps"])}
+                 if r.get("test_games") and r.get("game_steps") else protocol_shape(r["protocol"]))
+        rows.append({"learner": r["learner"], "opponent_pr": float(r["opponent_pr"]),
+                     "team_size": int(r["team_size"]), "protocol": r["protocol"], "seed": int(r["seed"]),
+                     "games": int(r["training_games"]), "goals_for": int(r["goals_for"]),
+                     "goals_against": int(r["goals_against"]), "points": int(r["points"]),
+                     "reading": r["reading"], "restarts": _int_or_none(r["restarts"] or None),
+                     "trial_key": r["trial_key"], "behaviour": int(r["behaviour"]), **shape,
+                     "train_goals_for_mean": float("nan"), "run_id": r["run_id"]})
     if not rows:
         raise ValueError(f"report.results: {str(path)!r} has no rows")
     rows.sort(key=lambda x: tuple(x[c] for c in COLUMNS))

@@ -19,12 +19,10 @@ default grid leaves out the record's ``joint`` trials).
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 
-from orchestration.collect import REQUIRED_COLUMNS
+from orchestration.collect import results_file
 
 #: what a trial is (equal for one trial key, else the key is not the trial's identity)
 IDENTITY = ("learner", "reading", "opponent_pr", "team_size", "seed", "protocol", "behaviour")
@@ -63,25 +61,16 @@ class Comparison:
 def read_trials(path) -> dict[str, Trial]:
     """The trials of a results CSV by trial key. Raises ValueError (one line) for a missing
     file, a missing column, an empty file or two rows of one trial's phase."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{str(path)!r} is not a file (allowed: a CSV written by stage=export)")
+    columns, rows = results_file(path)
+    shape = [c for c in SHAPE if c in columns]
     trials: dict[str, Trial] = {}
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        need = [c for c in REQUIRED_COLUMNS if c not in (reader.fieldnames or [])]
-        if need:
-            raise ValueError(f"{str(path)!r} lacks the column(s) {', '.join(need)} "
-                             f"(allowed: a CSV written by stage=export)")
-        shape = [c for c in SHAPE if c in reader.fieldnames]
-        for row in reader:
-            identity = {c: row[c] for c in IDENTITY}
-            trial = trials.setdefault(row["trial_key"], Trial(identity))
-            phase = int(row["training_games"])
-            if phase in trial.phases:
-                raise ValueError(f"{str(path)!r} has two rows of trial {row['trial_key']} after {phase} training "
-                                 f"games (allowed: one run per trial, as stage=export writes)")
-            trial.phases[phase] = {c: row[c] for c in (*RESULTS, *shape) if row[c] != ""}
+    for row in rows:
+        trial = trials.setdefault(row["trial_key"], Trial({c: row[c] for c in IDENTITY}))
+        phase = int(row["training_games"])
+        if phase in trial.phases:
+            raise ValueError(f"{str(path)!r} has two rows of trial {row['trial_key']} after {phase} training "
+                             f"games (allowed: one run per trial, as stage=export writes)")
+        trial.phases[phase] = {c: row[c] for c in (*RESULTS, *shape) if row[c] != ""}
     if not trials:
         raise ValueError(f"{str(path)!r} has no rows")
     return trials
