@@ -27,7 +27,7 @@ def _reference_replay(ref, rows, paths):
     "infinite": the latter, left by an active cell a sweep stopped by U_max did not pop), those
     that queued a predecessor ("queued") and of those the ones that U_max stopped ("capped")."""
     term = ref.Q.shape[1] - 1
-    u_max = ref.lp[WM.LP_UMAX]
+    u_max = int(ref.lp[WM.LP_UMAX])
     n = 0
     for cells_t, a, r, cells_next, terminal in rows:
         if not WM.fits(ref, 1):
@@ -35,13 +35,13 @@ def _reference_replay(ref, rows, paths):
         for k in range(cells_t.shape[0]):
             WM.model_add(ref, k, cells_t[k], a, term if terminal else cells_next[k], r)
         first = sum(int(ref.pred_n[k, c]) for k, c in enumerate(cells_t))
-        infinite = any(np.isinf(ref.Delta[k, WM.predecessors(ref, k, c)]).any() for k, c in enumerate(cells_t))
-        made = SW.sweep_reference(cells_t, ref)
-        whole = first >= u_max or infinite
-        paths["whole"] += whole
-        paths["infinite"] += infinite
-        paths["queued"] += not whole and made > first
-        paths["capped"] += not whole and made == u_max
+        infinite = any(bool(np.isinf(ref.Delta[k, WM.predecessors(ref, k, c)]).any()) for k, c in enumerate(cells_t))
+        made = int(SW.sweep_reference(cells_t, ref))
+        whole = first >= u_max or infinite  # Python ints and bools: the counts go through JSON
+        paths["whole"] += int(whole)
+        paths["infinite"] += int(infinite)
+        paths["queued"] += int(not whole and made > first)
+        paths["capped"] += int(not whole and made == u_max)
         n += made
     return ref, n
 
