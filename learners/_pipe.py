@@ -3,7 +3,8 @@
 Evolution", Evolutionary Computation 5(2), 1997, section 2 "Program representation";
 docs/reading.md §2.4, ``learner=pipe``).
 
-A team program is one tree per action (``N_ACTIONS`` = 4 trees), stored as flat prefix arrays:
+A team program is one tree per action (``N_ACTIONS`` = 4 trees; a fifth, the greediness tree G,
+with ``learner.greediness``), stored as flat prefix arrays:
 
 * ``ops``    int64 (L,):   opcodes of all trees, concatenated, each tree in prefix order;
 * ``consts`` float64 (L,): the value of each ``R`` (random constant) node, 0 elsewhere;
@@ -27,9 +28,14 @@ NaN or inf (constants in the float64 vector ``ep``, indices ``EP_*``, from
 
 Every operand is finite and bounded by value_bound, so no operation can produce NaN.
 
-Actions: each learning player evaluates the 4 trees on its own observation; the outputs o_a
-give p_a = exp(o_a - max o) / sum_b exp(o_b - max o) (softmax), and the action is drawn with the
-step's uniform ``u[i, U_PICK]`` by inverse CDF. A game (:func:`play_game`) adds only this
+Actions (:func:`pick_action`): each learning player evaluates the trees on its own
+observation; the outputs o_a of the 4 action trees give p_a = exp(beta (o_a - max o)) / sum_b
+exp(beta (o_b - max o)) (softmax), and the action is drawn with the step's uniform
+``u[i, U_PICK]`` by inverse CDF. The default is beta = 1 (``learner.inv_temp``); two
+departures (docs/fidelity.md round 4) change the mapping: ``learner.action=argmax`` takes the
+largest output (the first on ties, no draw), and ``learner.greediness`` evolves a fifth tree G
+whose output sets beta = inv_temp * |G(x)| in every state. Each pick adds its largest action
+probability to ``pmax`` (a diagnostic: how decisive the policy is along a game). A game (:func:`play_game`) adds only this
 action choice to the simulator's shared step (:func:`soccer._kernels.game_step`: the scripted
 opponent team, the step, the frame, the learning players' observations); PIPE learns between
 games (:mod:`learners.pipe`).
@@ -62,21 +68,33 @@ MAX_ARITY = 3
 FUNCTION_NAMES = ("+", "-", "*", "%", "sin", "cos", "exp", "rlog", "ifltz")
 
 # ---- evaluation parameter vector -----------------------------------------------------------
-#: ``ep`` float64 (N_EP,): the learner.eval.* setting at each index (learners.pipe.EvalConf;
+#: ``ep`` float64 (N_EP,): the learner.* setting at each index (learners.pipe.PIPEConf;
 #: soccer.schema.pack builds it)
 EP = Layout()
-EP_EXP_CLIP = EP.slot("exp_clip")
-EP_DIV_EPS = EP.slot("div_eps")
-EP_LOG_EPS = EP.slot("log_eps")
-EP_BOUND = EP.slot("value_bound")
+EP_EXP_CLIP = EP.slot("eval.exp_clip")
+EP_DIV_EPS = EP.slot("eval.div_eps")
+EP_LOG_EPS = EP.slot("eval.log_eps")
+EP_BOUND = EP.slot("eval.value_bound")
+EP_INV_TEMP = EP.slot("inv_temp")      # the softmax's inverse temperature beta
+EP_ARGMAX = EP.slot("action")          # 0: softmax (default), 1: argmax (ACTION_RULES order)
+EP_GREEDINESS = EP.slot("greediness")  # 1: a fifth tree G scales beta by |G(x)|
 N_EP = EP.size
+#: the output -> action mappings, in the order of their kernel codes (``EP_ARGMAX``)
+ACTION_RULES = ("softmax", "argmax")
 
 
 #: A team program as the kernels take it: ``ops``, ``consts``, ``starts`` (above).
 TeamProgram = namedtuple("TeamProgram", ("ops", "consts", "starts"))
-#: Evaluation inputs: ``ep`` float64 (N_EP,) the operators' constants, and scratch: ``stack``
-#: float64 (>= the longest tree), ``outs`` float64 (A,) the trees' outputs.
-Evaluator = namedtuple("Evaluator", ("ep", "stack", "outs"))
+#: Evaluation inputs: ``ep`` float64 (N_EP,) the operators' constants and the action mapping,
+#: and scratch: ``stack`` float64 (>= the longest tree), ``outs`` float64 (trees,) the trees'
+#: outputs, ``pmax`` float64 (2,) accumulated over picks: the sum of the largest action
+#: probability and the number of picks.
+Evaluator = namedtuple("Evaluator", ("ep", "stack", "outs", "pmax"))
+
+
+def n_trees(greediness: bool) -> int:
+    """Trees of a team program: one per action, and the greediness tree G if evolved."""
+    return SK.N_ACTIONS + (1 if greediness else 0)
 
 
 def op_r(n_inputs: int) -> int:
@@ -163,27 +181,56 @@ def eval_program(ops, consts, starts, x, stack, ep, out):
 
 
 @njit(**SK.NO_NRT)
-def softmax_pick(o, u_pick):
-    """Action drawn from softmax(o) (o float64 (A,), finite) with the uniform u_pick in [0, 1)."""
-    A = o.shape[0]
+def softmax_pick(o, n, beta, u_pick):
+    """Action drawn from softmax(beta o[:n]) (o float64 (>= n,), finite; beta >= 0 finite) with
+    the uniform u_pick in [0, 1). Returns (action, its largest action probability). At beta = 1
+    every weight is exp(o_a - max o), bit for bit (1 * x is x)."""
     m = o[0]
-    for a in range(1, A):
+    for a in range(1, n):
         if o[a] > m:
             m = o[a]
     total = 0.0
-    for a in range(A):
-        total += math.exp(o[a] - m)
+    for a in range(n):
+        total += math.exp(beta * (o[a] - m))
     target = u_pick * total
     acc = 0.0
     last = 0
-    for a in range(A):
-        w = math.exp(o[a] - m)
+    for a in range(n):
+        w = math.exp(beta * (o[a] - m))
         if w > 0.0:
             last = a
         acc += w
         if acc > target:
-            return a
-    return last
+            return a, 1.0 / total
+    return last, 1.0 / total
+
+
+@njit(**SK.NO_NRT)
+def argmax_pick(o, n):
+    """The first action of largest output among o[:n]."""
+    best = 0
+    for a in range(1, n):
+        if o[a] > o[best]:
+            best = a
+    return best
+
+
+@njit(**SK.NO_NRT)
+def pick_action(o, u_pick, ep, pmax):
+    """The action of the trees' outputs o float64 (trees,) by the mapping of ``ep`` (module
+    docstring), with the uniform u_pick; adds its largest action probability to pmax[0] and 1
+    to pmax[1]."""
+    pmax[1] += 1.0
+    if ep[EP_ARGMAX] != 0.0:
+        pmax[0] += 1.0
+        return argmax_pick(o, SK.N_ACTIONS)
+    beta = ep[EP_INV_TEMP]
+    if ep[EP_GREEDINESS] != 0.0:
+        # |G| is bounded by value_bound; so is beta, so that beta * 0 is never inf * 0
+        beta = min(beta * abs(o[SK.N_ACTIONS]), ep[EP_BOUND])
+    a, p = softmax_pick(o, SK.N_ACTIONS, beta, u_pick)
+    pmax[0] += p
+    return a
 
 
 @njit(**SK.INLINE)
@@ -192,7 +239,7 @@ def program_actions(prog, ev, obs, first, ts, u, actions):
     float64 (n, d), i = first .. first + ts - 1) and draw its action into ``actions``."""
     for i in range(first, first + ts):
         eval_program(prog.ops, prog.consts, prog.starts, obs[i], ev.stack, ev.ep, ev.outs)
-        actions[i] = softmax_pick(ev.outs, u[i, SK.U_PICK])
+        actions[i] = pick_action(ev.outs, u[i, SK.U_PICK], ev.ep, ev.pmax)
 
 
 @njit(**SK.NO_NRT)
@@ -203,8 +250,8 @@ def play_game(m, s, game, prog, ev):
     :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`).
 
     Around the shared step (:func:`soccer._kernels.game_step`) the loop adds only the action
-    choice: every learning player evaluates the 4 trees on its observation and samples its
-    action (softmax, ``U_PICK``); PIPE learns between games. Returns (goals for, goals
+    choice: every learning player evaluates the trees on its observation and picks its action
+    (:func:`pick_action`, ``U_PICK``); PIPE learns between games. Returns (goals for, goals
     against) of the PIPE team."""
     ts = m.pos.shape[0] // 2
     first = game.side * ts

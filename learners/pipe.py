@@ -44,6 +44,14 @@ What is implemented, and where a reading of [PIPE97] or a default of ours was ne
   (repeatedly, so a geometric number of times) the PPT is adapted towards PROG_el as above
   with PROG_b := PROG_el (ratio 1, no mutation), then pruned; it costs no game.
   P_el must be < 1.
+* **Departures** (docs/fidelity.md round 4; each off by default, each a named reading in
+  ``conf/reading/pipe_*.yaml``): the output mapping's sharpness ``inv_temp`` (softmax of
+  inv_temp * o) or ``action: argmax``; ``greediness``, a fifth evolved tree G with the softmax
+  at inv_temp * |G(x)|; ``fitness_games`` k > 1, each program plays k training games and its
+  fitness is their mean (the budget of games stays, so a generation costs k times the games);
+  ``elitist_replay``, the elitist takes the first slot of every population after the first and
+  plays again, its fitness the mean of all its games (a lucky elitist regresses and can be
+  replaced).
 * **Test games** (paper section 4: "the best program found during the most recent
   generation"): the best program of the latest completed generation. Before the first
   generation completes: the best of the current generation's programs played so far, or, if
@@ -67,7 +75,7 @@ from learners import _pipe as PK
 from learners.base import Learner, LearnerConf
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
-from soccer.schema import Rule, SettingError, integer, is_number, number, pack, section, setting
+from soccer.schema import Rule, SettingError, choice, flag, integer, is_number, number, pack, section, setting
 from soccer.sim import Match
 
 ARITY = [int(a) for a in PK.ARITY]
@@ -124,6 +132,16 @@ class PIPEConf(LearnerConf):
                                               "ours: null = fitness measured from the elitist's (FIT - FIT(el) "
                                               ">= 0) in P_TARGET's ratio; a number c = use max(FIT + c, 0) "
                                               "(FIT = against - for)")
+    action: str = choice("softmax", PK.ACTION_RULES, "default: softmax = an action drawn from softmax(inv_temp * "
+                         "outputs); argmax = the largest output (a departure)")
+    inv_temp: float = number(1.0, 0, lo_open=True, doc="default 1: the softmax's inverse temperature (other "
+                             "values are a departure)")
+    greediness: bool = flag(False, "a departure: a fifth evolved tree G sets the inverse temperature to "
+                            "inv_temp * |G(x)| in each state")
+    fitness_games: int = integer(1, 1, "paper: 1 game per program; k > 1 (a departure): k games each, fitness "
+                                 "their mean, the same budget of training games")
+    elitist_replay: bool = flag(False, "a departure: the elitist plays again in the first slot of every "
+                                "population, its fitness the mean of its games")
     random_constant: RandomConstantConf = section(RandomConstantConf)
     eval: EvalConf = section(EvalConf)
     guard: GuardConf = section(GuardConf)
@@ -154,6 +172,9 @@ class Settings:
     r_high: float
     max_depth: int
     max_nodes: int
+    n_trees: int
+    fitness_games: int
+    elitist_replay: bool
 
     @property
     def n_instructions(self) -> int:
@@ -171,13 +192,15 @@ class Settings:
         return cls(n_inputs=int(n_inputs), population=c.population, p_t=c.p_t, epsilon=c.epsilon, lr=c.lr,
                    c_lr=c.c_lr, p_el=c.p_el, p_m=c.p_m, mr=c.mr, t_r=c.t_r, t_p=c.t_p,
                    fitness_offset=c.fitness_offset, r_low=c.random_constant.low, r_high=c.random_constant.high,
-                   max_depth=c.guard.max_depth, max_nodes=c.guard.max_nodes)
+                   max_depth=c.guard.max_depth, max_nodes=c.guard.max_nodes, n_trees=PK.n_trees(c.greediness),
+                   fitness_games=c.fitness_games, elitist_replay=c.elitist_replay)
 
 
 def eval_params(cfg) -> np.ndarray:
-    """The protected operators' constants, float64 (N_EP,) (``learner.eval.*`` of ``cfg``, a
-    :class:`PIPEConf` or a mapping typed and checked here)."""
-    return pack(PK.EP, PIPEConf.typed(cfg).eval)
+    """The protected operators' constants and the action mapping, float64 (N_EP,)
+    (``learner.eval.*``, ``action``, ``inv_temp``, ``greediness`` of ``cfg``, a :class:`PIPEConf`
+    or a mapping typed and checked here)."""
+    return pack(PK.EP, PIPEConf.typed(cfg))
 
 
 # ---- the probabilistic prototype tree ------------------------------------------------------
@@ -208,8 +231,8 @@ def new_node(s: Settings, rng: np.random.Generator) -> Node:
 
 
 def new_ppt(s: Settings, rng: np.random.Generator) -> list[Node]:
-    """One root per action."""
-    return [new_node(s, rng) for _ in range(SK.N_ACTIONS)]
+    """One root per tree of a team program (per action, and G with ``greediness``)."""
+    return [new_node(s, rng) for _ in range(s.n_trees)]
 
 
 def child(node: Node, j: int, s: Settings, rng: np.random.Generator) -> Node:
@@ -225,13 +248,23 @@ def child(node: Node, j: int, s: Settings, rng: np.random.Generator) -> Node:
 class Program:
     """A team program: prefix arrays of the 4 trees, concatenated.
 
-    ``ops`` int64 (L,), ``consts`` float64 (L,) (R values, 0 elsewhere), ``starts`` int64 (A + 1,);
-    ``fitness``: goals against - goals for of its game (None until played)."""
+    ``ops`` int64 (L,), ``consts`` float64 (L,) (R values, 0 elsewhere), ``starts`` int64 (trees + 1,);
+    ``fitness``: goals against - goals for of its game, or the mean over its ``games`` (None
+    until played); ``total``: the sum over its games."""
 
     ops: np.ndarray
     consts: np.ndarray
     starts: np.ndarray
     fitness: Optional[float] = None
+    games: int = 0
+    total: float = 0.0
+
+    def scored(self, goals_for: int, goals_against: int) -> None:
+        """Add one game's goal difference; fitness = the mean over its games (one game: the
+        difference itself, as a float)."""
+        self.games += 1
+        self.total += float(goals_against - goals_for)
+        self.fitness = self.total / self.games
 
     @property
     def size(self) -> int:
@@ -343,10 +376,6 @@ def used_nodes(ppt: list[Node], prog: Program, s: Settings, rng: np.random.Gener
 def probability(used: list[tuple[Node, int, float]]) -> float:
     """P(PROG) = product of the probabilities of the instructions it used (in prefix order)."""
     return math.prod(float(node.p[op]) for node, op, _ in used)
-
-
-def program_probability(ppt: list[Node], prog: Program, s: Settings, rng: np.random.Generator) -> float:
-    return probability(used_nodes(ppt, prog, s, rng))
 
 
 def fitness_ratio(fit_b: float, fit_el: float, s: Settings) -> float:
@@ -489,6 +518,7 @@ class PIPE(Learner):
         super().__init__(cfg, match, side, rng, train_games)
         self.settings = Settings.from_cfg(self.cfg, SK.obs_dim(match.team_size))
         self.ep = eval_params(self.cfg)
+        self.last_pmax = float("nan")
         self.reset()
 
     # ---- state -------------------------------------------------------------------------------
@@ -510,7 +540,9 @@ class PIPE(Learner):
                 for root in self.ppt:
                     prune(root, s)
                 self.elitist_learnings += 1
-        self.population: list[Program] = [sample_program(self.ppt, s, self.rng) for _ in range(s.population)]
+        replay = [self.elitist] if s.elitist_replay and self.elitist is not None else []
+        self.population: list[Program] = replay + [sample_program(self.ppt, s, self.rng)
+                                                   for _ in range(s.population - len(replay))]
         self._next = 0
 
     def _learn_generation(self) -> None:
@@ -528,21 +560,25 @@ class PIPE(Learner):
     # ---- games -------------------------------------------------------------------------------
     def play(self, match: Match, opponent: Scripted, U: np.ndarray, prog: Program,
              traj: Optional[np.ndarray] = None) -> tuple[int, int]:
-        """One game of ``prog`` in compiled code; (goals for, goals against)."""
+        """One game of ``prog`` in compiled code; (goals for, goals against). ``last_pmax``: the
+        mean of the largest action probability over the game's picks."""
+        ev = self.evaluator(prog)
         gf, ga = PK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj),
-                              PK.TeamProgram(prog.ops, prog.consts, prog.starts), self.evaluator(prog))
+                              PK.TeamProgram(prog.ops, prog.consts, prog.starts), ev)
+        self.last_pmax = float(ev.pmax[0] / ev.pmax[1]) if ev.pmax[1] > 0 else float("nan")
         return int(gf), int(ga)
 
     def evaluator(self, prog: Program) -> PK.Evaluator:
         """The evaluation constants and scratch for ``prog`` (a stack as long as its longest tree)."""
         longest = int(np.diff(prog.starts).max(initial=1))
-        return PK.Evaluator(self.ep, np.zeros(longest), np.zeros(SK.N_ACTIONS))
+        return PK.Evaluator(self.ep, np.zeros(longest), np.zeros(self.settings.n_trees), np.zeros(2))
 
     def train_game(self, match, opponent, U):
         prog = self.population[self._next]
         gf, ga = self.play(match, opponent, U, prog)
-        prog.fitness = float(ga - gf)
-        self._next += 1
+        prog.scored(gf, ga)
+        if prog.games % self.settings.fitness_games == 0:  # its k games of this generation played
+            self._next += 1
         self.games_trained += 1
         if self._next == len(self.population):
             self._learn_generation()
@@ -573,4 +609,4 @@ class PIPE(Learner):
     def describe(self, prog: Optional[Program] = None) -> list[str]:
         """One readable line per action tree of ``prog`` (default: the test program)."""
         prog = prog or self.test_program()
-        return [tree_str(*prog.tree(a), self.settings.n_inputs) for a in range(SK.N_ACTIONS)]
+        return [tree_str(*prog.tree(a), self.settings.n_inputs) for a in range(self.settings.n_trees)]

@@ -26,7 +26,10 @@ BEHAVIOUR = 1
 # before they existed: at that value they are left out of the trial key, so adding such a
 # setting does not orphan every stored trial of its learner (any other value enters the key and
 # names a new trial). tests/orchestration/test_identity.py pins a stored trial's key.
-NEUTRAL = {("learner", "q_floor"): 0.0}
+NEUTRAL = {("learner", "q_floor"): 0.0,
+           # PIPE's departures (learners.pipe): off, each computes what PIPE computed without it
+           ("learner", "action"): "softmax", ("learner", "inv_temp"): 1.0, ("learner", "greediness"): False,
+           ("learner", "fitness_games"): 1, ("learner", "elitist_replay"): False}
 
 
 def trial_config(cfg: DictConfig) -> dict:

@@ -74,9 +74,9 @@ def pipe_rule(lrn):
     prog = lrn.test_program()
 
     def choose(x, u):
-        out = np.zeros(SK.N_ACTIONS)
+        out = np.zeros(lrn.settings.n_trees)
         PK.eval_program(prog.ops, prog.consts, prog.starts, x, np.zeros(prog.size), lrn.ep, out)
-        return PK.softmax_pick(out, u[SK.U_PICK])
+        return PK.pick_action(out, u[SK.U_PICK], lrn.ep, np.zeros(2))
     return choose
 
 

@@ -348,13 +348,47 @@ def test_protected_operators_on_edge_values():
 
 def test_softmax_pick_matches_softmax():
     o = np.array([0.0, 1.0, -1.0, 2.0])
-    w = np.exp(o - o.max())
-    p = w / w.sum()
     us = (np.arange(100000) + 0.5) / 100000
-    picks = np.array([PK.softmax_pick(o, u) for u in us])
-    np.testing.assert_allclose(np.bincount(picks, minlength=4) / len(us), p, atol=2e-5)
+    for beta in (1.0, 3.0, 0.0):
+        w = np.exp(beta * (o - o.max()))
+        p = w / w.sum()
+        picks = np.array([PK.softmax_pick(o, 4, beta, u)[0] for u in us])
+        np.testing.assert_allclose(np.bincount(picks, minlength=4) / len(us), p, atol=2e-5)
+        assert PK.softmax_pick(o, 4, beta, 0.5)[1] == pytest.approx(p.max(), rel=1e-12)
     huge = np.array([1e12, -1e12, 1e12, 0.0])
-    assert {PK.softmax_pick(huge, u) for u in (0.0, 0.3, 0.7, 0.999999)} == {0, 2}
+    assert {PK.softmax_pick(huge, 4, 1.0, u)[0] for u in (0.0, 0.3, 0.7, 0.999999)} == {0, 2}
+
+
+def test_action_mappings_on_a_hand_computed_case():
+    """Outputs (0.5, 1.0, 0.0, 1.0): the softmax at beta picks by inverse CDF over
+    exp(beta (o - 1)) = (e^-b/2, 1, e^-b, 1); argmax takes action 1 (the first of the ties);
+    with greediness the fifth output G = -2 makes beta = inv_temp * 2."""
+    o = np.array([0.5, 1.0, 0.0, 1.0, -2.0])
+
+    def ep(**over):
+        return P.eval_params(cfg(**over))
+
+    # beta = 1: weights (e^-0.5, 1, e^-1, 1), total 2.974...; u = 0.2 -> cum 0.6065 > 0.595: action 0
+    total = math.exp(-0.5) + 2 + math.exp(-1)
+    acc = np.zeros(2)
+    assert PK.pick_action(o, 0.2, ep(), acc) == 0 and acc[1] == 1
+    assert acc[0] == pytest.approx(1 / total)
+    assert PK.pick_action(o, math.exp(-0.5) / total + 1e-9, ep(), acc) == 1
+    # beta = 4: weights (e^-2, 1, e^-4, 1); u = 0.2 -> 0.2 * 2.1536 = 0.431 > e^-2 = 0.135: action 1
+    assert PK.pick_action(o, 0.2, ep(inv_temp=4.0), np.zeros(2)) == 1
+    assert PK.pick_action(o, 0.999, ep(inv_temp=4.0), np.zeros(2)) == 3
+    # argmax: no draw; its largest probability is 1
+    acc = np.zeros(2)
+    assert [PK.pick_action(o, u, ep(action="argmax"), acc) for u in (0.0, 0.5, 0.99)] == [1, 1, 1]
+    assert tuple(acc) == (3.0, 3.0)
+    # greediness with inv_temp 2: beta = 2 * |-2| = 4, the same picks as inv_temp 4 without it
+    g = ep(greediness=True, inv_temp=2.0)
+    for u in (0.01, 0.06, 0.2, 0.6, 0.999):
+        assert PK.pick_action(o, u, g, np.zeros(2)) == PK.pick_action(o[:4], u, ep(inv_temp=4.0), np.zeros(2))
+    # G = 0: beta 0, uniform over the 4 actions
+    o0 = o.copy()
+    o0[4] = 0.0
+    assert [PK.pick_action(o0, u, g, np.zeros(2)) for u in (0.1, 0.3, 0.6, 0.9)] == [0, 1, 2, 3]
 
 
 # ---- whole games -----------------------------------------------------------------------------
@@ -369,7 +403,7 @@ def short_game(team_size, t_end, seed, nodes):
     U = m.uniforms(rng)
     stack = np.zeros(int(np.diff(prog.starts).max()))
     gf, ga = PK.play_game(m.state, m.scratch, m.game(0, Opponent(0.5), U), PK.TeamProgram(prog.ops, prog.consts, prog.starts),
-                          PK.Evaluator(P.eval_params(c), stack, np.zeros(SK.N_ACTIONS)))
+                          PK.Evaluator(P.eval_params(c), stack, np.zeros(SK.N_ACTIONS), np.zeros(2)))
     state = np.concatenate([m.pos.ravel(), m.ori, m.ball, m.ist.astype(float)])
     return {"score": [int(gf), int(ga)], "t": int(m.ist[SK.I_T]),
             "state": hashlib.sha256(state.tobytes()).hexdigest()}
@@ -449,6 +483,53 @@ def test_elitist_learning_runs_without_games():
         L.train_game(m, opp, m.uniforms(rng))
     assert L.generations == 4 and L.games_trained == 40
     assert L.elitist_learnings > 0
+
+
+def test_fitness_over_several_games_is_their_mean():
+    """fitness_games = 3: each program plays 3 consecutive training games, its fitness the mean
+    of their goal differences; a generation of 10 programs costs 30 games."""
+    L, m = make_learner(seed=2, fitness_games=3, population=4)
+    opp = Opponent(1.0)
+    rng = np.random.default_rng(5)
+    gen = list(L.population)
+    scores = [L.train_game(m, opp, m.uniforms(rng)) for _ in range(12)]
+    assert L.generations == 1 and L.games_trained == 12
+    for i, prog in enumerate(gen):
+        diffs = [ga - gf for gf, ga in scores[3 * i:3 * i + 3]]
+        assert prog.games == 3 and prog.fitness == sum(diffs) / 3
+    assert L.best_of_last is min(gen, key=lambda q: q.fitness)
+
+
+def test_elitist_replay_plays_the_elitist_again():
+    """elitist_replay: from the second generation on, the first slot is the elitist itself; its
+    fitness becomes the mean of all its games, and a program that beats that mean replaces it."""
+    L, m = make_learner(seed=3, elitist_replay=True, population=3)
+    opp = Opponent(1.0)
+    rng = np.random.default_rng(6)
+    first = [L.train_game(m, opp, m.uniforms(rng)) for _ in range(3)]
+    el = L.elitist
+    f1 = min(ga - gf for gf, ga in first)
+    assert el.fitness == f1 and L.population[0] is el and len(L.population) == 3
+    gf, ga = L.train_game(m, opp, m.uniforms(rng))
+    assert el.games == 2 and el.fitness == (f1 + (ga - gf)) / 2
+    gen2 = list(L.population)
+    for _ in range(2):
+        L.train_game(m, opp, m.uniforms(rng))
+    best = min(gen2, key=lambda q: q.fitness)
+    assert L.generations == 2 and L.best_of_last is best
+    assert L.elitist is (best if best.fitness < el.fitness else el)
+    assert L.population[0] is L.elitist
+
+
+def test_greediness_adds_a_fifth_tree():
+    L, m = make_learner(seed=1, greediness=True)
+    assert len(L.ppt) == 5 and all(p.starts.shape == (6,) for p in L.population)
+    assert len(L.describe()) == 5
+    opp = Opponent(1.0)
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        L.train_game(m, opp, m.uniforms(rng))
+    assert L.generations == 1 and 0.25 <= L.last_pmax <= 1.0
 
 
 def test_trial_runs_with_pipe():

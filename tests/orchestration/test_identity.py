@@ -96,3 +96,15 @@ def test_stored_trials_keep_their_keys(overrides, seed, stored):
     floored = compose(overrides + ["learner.q_floor=1e-200"])
     assert identity.trial_key(floored, seed) != stored
     assert identity.trial_config(floored)["learner"]["q_floor"] == 1e-200
+
+
+@pytest.mark.parametrize("setting, departure", [
+    ("action", "argmax"), ("inv_temp", 3.0), ("greediness", True), ("fitness_games", 3), ("elitist_replay", True)])
+def test_stored_pipe_trials_keep_their_keys(setting, departure):
+    """A published PIPE trial (docs/paper/results.csv: pipe, default, Pr 0, 1 player, seed 0) keeps
+    its key with PIPE's departures off; each one on names a new trial."""
+    cfg = compose(["learner=pipe", "opponent.pr=0", "team.size=1"])
+    assert identity.trial_key(cfg, 0) == "cc247589fda2058e"
+    assert setting not in identity.trial_config(cfg)["learner"]
+    changed = compose(["learner=pipe", "opponent.pr=0", "team.size=1", f"learner.{setting}={departure}"])
+    assert identity.trial_key(changed, 0) != "cc247589fda2058e"
