@@ -573,3 +573,28 @@ def test_learns_against_random_opponent():
         wins.append(max(later) > first)
         print(f"seed {seed}: first generation {first:+d}, later phases {later}")
     assert sum(wins) >= 4, wins
+
+
+PIPE_READINGS = sorted(p.stem for p in (ROOT / "conf" / "reading").glob("pipe_*.yaml"))
+
+
+@pytest.mark.parametrize("reading", PIPE_READINGS)
+def test_each_pipe_reading_composes_and_runs_deterministically(reading):
+    """Every PIPE reading (conf/reading/pipe_*.yaml) composes, validates, changes at least one
+    PIPE setting, and runs a smoke trial that its seed decides bit for bit."""
+    from orchestration.config import validate
+
+    c = compose(["learner=pipe", f"reading={reading}", "protocol=smoke"])
+    validate(c)
+    assert c.reading == reading
+    default = compose(["learner=pipe", "protocol=smoke"])
+    assert OmegaConf.to_container(c.learner) != OmegaConf.to_container(default.learner)
+    a, b = run_trial(c, 1), run_trial(c, 1)
+    assert (a["phases"], a["train"]) == (b["phases"], b["train"])
+
+
+def test_pipe_readings_are_refused_with_another_learner():
+    with pytest.raises(ValueError, match="learner.inv_temp"):
+        from orchestration.config import validate
+
+        validate(compose(["learner=cmac_model", "reading=pipe_beta3"]))

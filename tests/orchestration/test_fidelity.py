@@ -6,6 +6,7 @@ import re
 import shlex
 from pathlib import Path
 
+import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
@@ -169,7 +170,9 @@ def study_jobs(script: Path) -> list[list[str]]:
         if assignment:
             env[assignment.group(1)] = assignment.group(2)
             continue
-        words = shlex.split(line)
+        words = [w for w in shlex.split(line) if w != "$@"]
+        if words[0] == "python" and words[1].startswith("docs/"):
+            continue  # a script of the study's, not a launch (its own tests run it)
         assert words[:2] == ["python", "launch.py"], line
         jobs += launch_jobs(words[2:])
     return jobs
@@ -229,3 +232,80 @@ def test_the_grid_script_runs_only_valid_configurations():
     assert shown <= made, sorted(shown - made)
     stages = [next(w for w in j if w.startswith("stage=")) for j in jobs if any(w.startswith("stage=") for w in j)]
     assert stages == ["stage=export", "stage=report"]  # the report is built from the export alone
+
+
+def script_module(name: str):
+    """A script of docs/fidelity/ as a module (docs/ is not a package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, REPO / "docs" / "fidelity" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def pipe_rows(reading, pr, points):
+    """One final test phase per seed with the given points (goals 1-0, 0-0, 0-1)."""
+    goals = {2: (1, 0), 1: (0, 0), 0: (0, 1)}
+    return [{"learner": "pipe", "reading": reading, "opponent_pr": pr, "team_size": 1, "protocol": "paper",
+             "seed": 1000 + s, "games": 1000, "goals_for": goals[p][0], "goals_against": goals[p][1], "points": p,
+             "restarts": 0, "test_games": 20, "game_steps": 5000} for s, p in enumerate(points)]
+
+
+def test_the_pipe_study_rule_picks_the_smaller_departure_among_near_equals(tmp_path, monkeypatch):
+    """Default: Pr 1 (2, 2, 0, 0), Pr 0.75 (0, 0, 0, 0): mean over opponents (1 + 0) / 2 = 0.5.
+    `one` (1 setting): 1.75 and 1.5 -> 1.625 (+1.125); `two` (2 settings): 2 and 1.5 -> 1.75
+    (+1.25, within 0.05? no: 0.125 above): `two` wins; with `two` at 1.5 and 1.75 -> 1.625, a tie
+    within 0.05: the smaller departure `one` wins. `tiny` gains +0.125 < 0.25: never qualifies."""
+    study = script_module("pipe_study")
+    for name, body in (("one", "learner: {inv_temp: 3.0}"), ("two", "learner: {inv_temp: 3.0, epsilon: 100.0}"),
+                       ("tiny", "learner: {inv_temp: 2.0}"), ("default", "reading: default")):
+        (tmp_path / f"{name}.yaml").write_text(body + "\n")
+    monkeypatch.setattr(study, "READINGS", tmp_path)
+    base = pipe_rows("default", 1.0, [2, 2, 0, 0]) + pipe_rows("default", 0.75, [0, 0, 0, 0])
+    one = pipe_rows("one", 1.0, [2, 2, 2, 1]) + pipe_rows("one", 0.75, [2, 2, 1, 1])
+    tiny = pipe_rows("tiny", 1.0, [2, 2, 1, 0]) + pipe_rows("tiny", 0.75, [0, 0, 0, 0])
+    rows, verdict = study.study_rows(base + one + tiny + pipe_rows("two", 1.0, [2] * 4)
+                                     + pipe_rows("two", 0.75, [2, 2, 1, 1]))
+    by = {r["reading"]: r for r in rows}
+    assert [r["reading"] for r in rows] == ["default", "two", "one", "tiny"]
+    assert by["default"]["mean"] == 0.5 and by["one"]["mean"] == 1.625 and by["two"]["mean"] == 1.75
+    assert by["one"]["diff"] == 1.125 and by["one"]["dlo"] > 0 and by["one"]["qualifies"]
+    assert by["tiny"]["diff"] == 0.125 and not by["tiny"]["qualifies"]
+    assert (by["one"]["settings"], by["two"]["settings"], by["default"]["settings"]) == (1, 2, 0)
+    lo, hi = by["default"]["lo"], by["default"]["hi"]
+    assert lo < 0.5 < hi and by["one"]["dlo"] < 1.125 < by["one"]["dhi"]
+    assert "`two`" in verdict.split("(")[0]
+    rows, verdict = study.study_rows(base + one + tiny + pipe_rows("two", 1.0, [2, 2, 1, 1])
+                                     + pipe_rows("two", 0.75, [2] * 4))
+    assert "`one`" in verdict.split("(")[0]
+    assert "| **`one`** | 1 |" in study.markdown(rows, verdict, 4)
+    _, verdict = study.study_rows(base + tiny)
+    assert verdict.startswith("No reading qualifies")
+
+
+def test_the_pipe_mechanism_measures_the_learners_own_trial(monkeypatch):
+    """The mechanism script on 40 training games (4 generations, a checkpoint every 20): the
+    program sizes are the programs', the largest action probability lies in [1/4, 1], the
+    effective learning rate is lr times the fitness ratio (at most lr with the default scale)."""
+    mech = script_module("pipe_mechanism")
+    monkeypatch.setattr(mech, "GAMES", 40)
+    monkeypatch.setattr(mech, "CHECK_EVERY", 20)
+    monkeypatch.setattr(mech, "REPLAY_GAMES", 2)
+    out = mech.trace("default", 0)
+    assert set(out) == set(mech.MEASURES) | {"replay_el", "replay_b"}
+    assert all(v.shape == (2,) for v in out.values())
+    assert (out["pmax"] >= 0.25).all() and (out["pmax"] <= 1).all()
+    assert (out["lr_eff"] > 0).all() and (out["lr_eff"] <= 0.2).all()
+    assert (out["size_best"] >= 4).all() and (out["fit_el"] <= out["fit_b"]).all()
+    again = mech.trace("default", 0)
+    assert all(np.array_equal(out[k], again[k]) for k in out)
+
+
+def test_the_pipe_study_script_runs_only_valid_configurations():
+    """docs/fidelity/pipe_study.sh: every launch job composes and validates."""
+    script = REPO / "docs" / "fidelity" / "pipe_study.sh"
+    jobs = study_jobs(script)
+    assert len(jobs) >= 9 * 2
+    for overrides in covering(jobs):
+        validate(compose(overrides))

@@ -1,0 +1,111 @@
+"""The PIPE study's table (docs/fidelity.md, round 4) from its results CSV, and the declared
+rule applied to it.
+
+Per reading of learner=pipe in the file: the mean final-phase points over the opponents in it
+(each opponent weighing the same) with the stratified score interval of docs/statistics.md
+(per-opponent Wilson intervals combined by MOVER:
+:func:`orchestration.statistics.stratified_mean_interval`), its difference to the default
+reading on the same seeds (:func:`orchestration.statistics.stratified_difference_interval`),
+each opponent's mean final points and best phase (the paper's statistic: seed-mean goals for
+and against at the phase of largest seed-mean difference), and the settings the reading changes
+(its ``conf/reading/<name>.yaml``, leaves under ``learner``). The rule (declared in
+docs/fidelity.md before the runs): the highest mean among the readings whose difference has an
+interval above 0 and a point difference of at least +0.25; within 0.05 points of it the one that
+changes fewer settings.
+
+    python docs/fidelity/pipe_study.py docs/fidelity/pipe_study.csv > docs/fidelity/pipe_study.md
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import yaml
+
+from orchestration import statistics as stats
+from orchestration import tables
+from orchestration.collect import cells, read_results
+
+READINGS = Path(__file__).resolve().parents[2] / "conf" / "reading"
+MARGIN = 0.25  # points the winner must gain over the default
+NEAR = 0.05  # within this of the highest, the smaller departure wins
+
+
+def changed_settings(reading: str) -> int:
+    """Leaves under ``learner`` in ``conf/reading/<reading>.yaml`` (0 for the default)."""
+    def leaves(node) -> int:
+        return sum(leaves(v) for v in node.values()) if isinstance(node, dict) else 1
+
+    data = yaml.safe_load((READINGS / f"{reading}.yaml").read_text()) or {}
+    return leaves(data.get("learner") or {})
+
+
+def finals(rows: list[dict], reading: str) -> dict[float, object]:
+    """Opponent Pr -> the PIPE cell of ``reading`` (one protocol and team size in the file)."""
+    grid = cells([r for r in rows if r["reading"] == reading and r["learner"] == "pipe"])
+    keys = {(p, ts) for p, ts, _, _ in grid}
+    if len(keys) != 1:
+        raise ValueError(f"reading {reading!r}: one protocol and team size expected, found {sorted(keys)}")
+    return {pr: cell for (_, _, _, pr), cell in grid.items()}
+
+
+def study_rows(rows: list[dict]) -> tuple[list[dict], str]:
+    """The table's rows (one per reading, the default first, then by mean, highest first) and
+    the rule's verdict in words."""
+    default = finals(rows, "default")
+    prs = sorted(default, reverse=True)
+    base = [default[pr].points[:, -1] for pr in prs]
+    out = []
+    for reading in sorted({r["reading"] for r in rows if r["learner"] == "pipe"}):
+        cell = finals(rows, reading)
+        if sorted(cell, reverse=True) != prs or any(cell[pr].seeds != default[pr].seeds for pr in prs):
+            raise ValueError(f"reading {reading!r}: not the default's opponents and seeds")
+        strata = [cell[pr].points[:, -1] for pr in prs]
+        mean, lo, hi = stats.stratified_mean_interval(strata, 0, 2)
+        d, dlo, dhi = stats.stratified_difference_interval(strata, base, 0, 2)
+        row = {"reading": reading, "settings": changed_settings(reading), "mean": mean, "lo": lo, "hi": hi,
+               "diff": d, "dlo": dlo, "dhi": dhi,
+               "qualifies": reading != "default" and dlo > 0 and d >= MARGIN}
+        for pr in prs:
+            b = tables.best_phase(cell[pr])
+            row[f"Pr {pr:g}"] = (f"{tables.points_text(cell[pr])} / "
+                                 f"{tables.score_text(b['goals_for'], b['goals_against'])}")
+        out.append(row)
+    out.sort(key=lambda r: (r["reading"] != "default", -r["mean"], r["reading"]))
+    qualified = [r for r in out if r["qualifies"]]
+    if not qualified:
+        return out, (f"No reading qualifies (difference to the default with an interval above 0 and at least "
+                     f"+{MARGIN:.2f} points): the default stays alone.")
+    top = max(r["mean"] for r in qualified)
+    near = sorted((r for r in qualified if r["mean"] >= top - NEAR), key=lambda r: (r["settings"], -r["mean"]))
+    win = near[0]
+    return out, (f"The winner by the declared rule: `{win['reading']}` ({win['mean']:.2f} mean final points, "
+                 f"{win['diff']:+.2f} [{win['dlo']:+.2f}, {win['dhi']:+.2f}] over the default; "
+                 f"{len(qualified)} of {len(out) - 1} readings qualify).")
+
+
+def markdown(rows: list[dict], verdict: str, n_seeds: int) -> str:
+    prs = [k for k in rows[0] if k.startswith("Pr ")]
+    head = (["reading", "settings changed", "mean final points [95% stratified]", "minus the default [95%]"]
+            + [f"{p}: points / best phase" for p in prs])
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        diff = "" if r["reading"] == "default" else f"{r['diff']:+.2f} [{r['dlo']:+.2f}, {r['dhi']:+.2f}]"
+        name = f"**`{r['reading']}`**" if r["qualifies"] else f"`{r['reading']}`"
+        lines.append("| " + " | ".join([name, str(r["settings"]), f"{r['mean']:.2f} [{r['lo']:.2f}, {r['hi']:.2f}]",
+                                        diff] + [r[p] for p in prs]) + " |")
+    return (f"PIPE, {n_seeds} seeds per opponent; points: mean final-phase points [95% interval]; best phase:"
+            " seed-mean goals for–against per test phase; bold: qualifies under the rule.\n\n"
+            + "\n".join(lines) + "\n\n" + verdict + "\n")
+
+
+def main(path: str) -> None:
+    rows = read_results(path)
+    table, verdict = study_rows(rows)
+    n = len({r["seed"] for r in rows})
+    sys.stdout.write(markdown(table, verdict, n))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
