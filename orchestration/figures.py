@@ -3,7 +3,8 @@ Pr) and the fidelity study's learning curves, drawn with matplotlib (Agg) into f
 
 Plotting only: the cells come from :mod:`orchestration.collect`, the intervals from
 :mod:`orchestration.statistics` (a band: the Wilson score interval of each phase's mean points,
-a closed form; the aggregate's: stratified bootstraps seeded by what they estimate).
+a closed form; the aggregate's: the stratified score interval of mean points, a stratified
+bootstrap of the IQM seeded by what it estimates).
 
 Readable at a glance: one legend for the whole figure, outside the panels; bands
 translucent and below every line; a colour, marker and line style per learner (a second
@@ -193,10 +194,12 @@ def fidelity_curves(curves: dict, chosen: list[str], baseline: str, path: Path) 
 def aggregate_figure(grid: dict[tuple, Cell], protocol: str, team_sizes, out_base: Path, seed: int,
                      n_boot: int) -> dict:
     """Every opponent at once, rliable's interval-estimate plot: per team size (a row of two
-    panels) and learner label, the mean final-phase points over all five opponents and the IQM
-    of the final phase's goal difference, each with its 95% stratified-bootstrap interval
+    panels) and learner label, the mean final-phase points over all five opponents with the
+    stratified score interval the claims use (:func:`orchestration.statistics.stratified_mean_interval`,
+    each opponent's 95% Wilson interval combined by MOVER), and the IQM of the final phase's
+    goal difference with its 95% stratified-bootstrap interval
     (:func:`orchestration.statistics.stratified_interval`, seeds resampled within each
-    opponent, seeded by ``(seed, "aggregate", statistic, protocol, team size, learner)``). Only
+    opponent, seeded by ``(seed, "aggregate", "iqm", protocol, team size, learner)``). Only
     learners with every paper opponent are drawn. Into ``out_base.png``/``.svg``; returns
     ``{"drawn": bool, "estimates": {team size: {learner: {statistic: (point, lo, hi)}}}}``."""
     import numpy as np
@@ -211,8 +214,7 @@ def aggregate_figure(grid: dict[tuple, Cell], protocol: str, team_sizes, out_bas
             pts = [c.points[:, -1] for c in got]
             diffs = [c.goals_for[:, -1] - c.goals_against[:, -1] for c in got]
             estimates.setdefault(ts, {})[ln] = {
-                "mean points": stats.stratified_interval(pts, np.mean, (seed, "aggregate", "points", protocol, ts, ln),
-                                                         n_boot),
+                "mean points": stats.stratified_mean_interval(pts, 0, 2),
                 "IQM goal difference": stats.stratified_interval(diffs, stats.iqm, (seed, "aggregate", "iqm", protocol,
                                                                                     ts, ln), n_boot)}
     if not estimates:
@@ -238,7 +240,8 @@ def aggregate_figure(grid: dict[tuple, Cell], protocol: str, team_sizes, out_bas
                 ax.axvline(1, color="0.6", lw=1, ls=":")
             else:
                 ax.axvline(0, color="0.6", lw=1, ls=":")
-    fig.suptitle(f"Every opponent at once (protocol {protocol}): 95% stratified-bootstrap intervals", fontsize=11)
+    fig.suptitle(f"Every opponent at once (protocol {protocol}): 95% intervals, mean points by the stratified score "
+                 "interval, IQM by the stratified bootstrap", fontsize=11)
     fig.savefig(out_base.with_suffix(".png"), dpi=110)
     fig.savefig(out_base.with_suffix(".svg"), metadata={"Date": None})  # the same file for the same data
     plt.close(fig)

@@ -9,14 +9,15 @@ and the Conclusion) rebuilt from the grid's test phases, beside the paper's own 
 * ``figure3[_PROTOCOL].png/.svg`` (1 player) and ``figure4[...]`` (3 players): one panel per
   opponent Pr, mean points over seeds against training games with 95% Wilson bands, one line
   per learner (PIPE on its own x-axis scale, as in the paper);
-* ``aggregate[...].png/.svg``: each learner's mean final points and interquartile mean final
-  goal difference over all opponents, with stratified-bootstrap intervals;
+* ``aggregate[...].png/.svg``: each learner's mean final points over all opponents (the
+  stratified score interval) and interquartile mean final goal difference (a stratified
+  bootstrap);
 * ``table1[...].md/.csv`` and ``table2[...]``: per learner x opponent the final phase's score,
   the best phase's (the paper's statistic) and the held-out best phase's, the paper's value and
   a verdict;
 * ``points1[...].md/.csv`` and ``points3[...]``: the grid at a glance;
-* ``claims[...].md/.csv`` and ``headline[...].md``: every claim of the paper the data can
-  judge, a verdict per reading;
+* ``claims[...].md/.csv``, ``headline[...].md`` and ``verdicts[...].md``: every claim of the
+  paper the data can judge, a verdict per reading at 95% and family-wise, and their counts;
 * ``report.html``: all of it on one page, with titles and captions.
 
 With MLflow as the source the files are also logged as artifacts of an MLflow run named
@@ -150,8 +151,9 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path, sour
     for name, crows in summary["claims"].items():
         parts.append(f"<h2>The paper's headline claims ({html.escape(name)})</h2>"
                      "<p class='caption'>A verdict per reading: <b>yes</b> / <b>no</b> when the 95% intervals "
-                     "decide, <b>not shown</b> when they cannot tell. The numbers behind each verdict are in the "
-                     "full claims table below.</p>" + _claims_html([r for r in crows if r["headline"]]))
+                     "decide, <b>not shown</b> when they cannot tell; in brackets the family-wise verdict (every "
+                     "interval-decided row at Bonferroni's level) where it differs. The numbers behind each verdict "
+                     "are in the full claims table below.</p>" + _claims_html([r for r in crows if r["headline"]]))
     for name, drawn in summary["figures"].items():
         ts = drawn["team_size"]
         parts.append(
@@ -166,8 +168,10 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path, sour
         if agg.get("drawn"):
             parts.append(f"<h2>Every opponent at once</h2><img src='{name}.png' style='max-width:100%'>"
                          "<p class='caption'>Per learner and team size: mean final-phase points over all five "
-                         "opponents and the interquartile mean (IQM) of the final phase's goal difference, each with "
-                         "a 95% stratified-bootstrap interval (seeds resampled within each opponent)." + dep + "</p>")
+                         "opponents (the mean of the opponents' means) with the stratified score interval (each "
+                         "opponent's 95% Wilson interval, combined by MOVER), and the interquartile mean (IQM) of the "
+                         "final phase's goal difference with a 95% stratified-bootstrap interval (seeds resampled "
+                         "within each opponent)." + dep + "</p>")
     if summary.get("replay"):
         rep = summary["replay"]
         parts.append(f"<h2>Replay of the best trial</h2><p>{html.escape(rep['what'])}</p>"
@@ -184,8 +188,10 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path, sour
         parts.append(f"<h2>Every claim the data can judge ({html.escape(name)})</h2>"
                      "<p class='caption'>The paper's words, where they stand, the declared rule, and per reading the "
                      "verdict with the numbers it rests on: points are mean final-phase points [95% Wilson] (wins, "
-                     "ties, losses); differences carry Newcombe's interval, shares Wilson's. A learner a reading did "
-                     "not run is taken from the default reading (said so).</p>" + _claims_html(crows, numbers=True))
+                     "ties, losses); a mean over opponents carries the stratified score interval (each opponent's "
+                     "Wilson interval, combined by MOVER), a difference of two cells Newcombe's, shares Wilson's; in "
+                     "brackets the family-wise verdict where it differs. A learner a reading did not run is taken "
+                     "from the default reading (said so).</p>" + _claims_html(crows, numbers=True))
     if summary["missing"]:
         parts.append("<h2>Missing cells</h2><ul>" + "".join(f"<li>{html.escape(m)}</li>" for m in summary["missing"]) + "</ul>")
     parts.append("<h2>Seed counts</h2>" + html_table(
@@ -201,11 +207,11 @@ def _claims_html(crows: list[dict], numbers: bool = False) -> str:
     readings, pivoted = claims_.pivot(crows)
     table = []
     for first, per in pivoted:
-        row = {"claim": f"“{first['claim']}” ({first['section']}; {first['id']})", "team": first["team_size"],
-               "judged by": first["rule"]}
+        row = {"claim": f"{first['id']}: {first['cite']}", "team": first["team_size"], "judged by": first["rule"]}
         for x in readings:
             r = per.get(x)
-            row[x] = "—" if r is None else (f"{r['verdict']}: {r['numbers']}" if numbers else r["verdict"])
+            said = claims_.both_verdicts(r) if r is not None else "—"
+            row[x] = "—" if r is None else (f"{said}: {r['numbers']}" if numbers else said)
         table.append(row)
     return html_table(table, ("claim", "team", "judged by", *readings))
 

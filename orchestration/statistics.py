@@ -33,6 +33,11 @@ score interval is the conservative normal interval), honest at 0 and n of n; dif
 two such means use Newcombe's hybrid score interval (:func:`bounded_difference_interval`).
 Both are closed forms: no resampling, no Monte-Carlo error.
 
+Means over strata. A mean over several opponents is the mean of the opponents' means, and its
+interval combines each opponent's Wilson interval by MOVER (:func:`mover`,
+:func:`stratified_mean_interval`, :func:`stratified_difference_interval`): the seeds of two
+opponents are two samples, never one, and a 0-of-20 or 20-of-20 opponent keeps its width.
+
 Best phase. The maximum over test phases of a seed mean is chosen on the same seeds that score
 it, a winner's curse that grows with the number of phases. :func:`held_out_best` chooses the
 phase on one half of the seeds and scores it on the other half, averaged over the ways to
@@ -161,15 +166,67 @@ def bounded_mean_interval(values, low: float, high: float, level: float = 0.95) 
     return mean, min(mean, low + span * lo), max(mean, low + span * hi)
 
 
+def mover(estimates: Sequence[tuple[float, float, float]], weights: Sequence[float]) -> tuple[float, float, float]:
+    """A weighted sum of independent parameters and its MOVER interval (the method of variance
+    estimates recovery, Zou & Donner 2008): each parameter's own interval stands in for its
+    variance, on the side the weight's sign sends it to.
+
+    ``estimates``: K triples ``(point, lo, hi)``, each interval containing its point;
+    ``weights``: K floats. Returns ``(theta, lo, hi)``, ``theta = sum(w_k * point_k)``,
+    ``lo = theta - sqrt(sum_{w>0} w^2 (p - l)^2 + sum_{w<0} w^2 (u - p)^2)`` and ``hi`` the
+    mirror; the interval contains ``theta``. With two estimates and weights (1, -1) it is
+    Newcombe's hybrid score interval of a difference."""
+    if len(estimates) != len(weights) or not estimates:
+        raise ValueError("mover: one weight per estimate, at least one")
+    theta = down = up = 0.0
+    for (p, l, u), w in zip(estimates, weights):
+        theta += w * p
+        below, above = (p - l, u - p) if w >= 0 else (u - p, p - l)
+        down += (w * below) ** 2
+        up += (w * above) ** 2
+    return theta, theta - math.sqrt(down), theta + math.sqrt(up)
+
+
+def stratified_mean_interval(strata: Sequence, low: float, high: float,
+                             level: float = 0.95) -> tuple[float, float, float]:
+    """The mean over strata (opponents) of each stratum's mean, every stratum weighing the same,
+    and its stratified score interval: each stratum's Wilson interval
+    (:func:`bounded_mean_interval`) combined by :func:`mover`. ``strata``: K float (n_k,)
+    arrays of values in ``[low, high]`` -> (mean, lo, hi). One stratum: its Wilson interval."""
+    if not strata:
+        raise ValueError("stratified_mean_interval: no strata")
+    return mover([bounded_mean_interval(s, low, high, level) for s in strata], [1.0 / len(strata)] * len(strata))
+
+
+def stratified_difference_interval(a: Sequence, b: Sequence, low: float, high: float,
+                                   level: float = 0.95) -> tuple[float, float, float]:
+    """The difference of two stratified means (:func:`stratified_mean_interval` of the strata
+    ``a`` minus that of ``b``, all independent) and its MOVER interval: weights ``+1/len(a)`` and
+    ``-1/len(b)``. ``a``, ``b``: sequences of float (n_k,) arrays in ``[low, high]`` -> (diff,
+    lo, hi). One stratum a side: Newcombe's interval (:func:`bounded_difference_interval`)."""
+    if not a or not b:
+        raise ValueError("stratified_difference_interval: no strata")
+    estimates = [bounded_mean_interval(s, low, high, level) for s in (*a, *b)]
+    return mover(estimates, [1.0 / len(a)] * len(a) + [-1.0 / len(b)] * len(b))
+
+
 def bounded_difference_interval(a, b, low: float, high: float, level: float = 0.95) -> tuple[float, float, float]:
     """``mean(a) - mean(b)`` of two independent samples in ``[low, high]`` and its Newcombe
     hybrid score interval (method 10 of Newcombe 1998: the two Wilson intervals combined,
-    ``d - sqrt((pa - la)^2 + (ub - pb)^2)``, ``d + sqrt((ua - pa)^2 + (pb - lb)^2)``).
-    float (na,), (nb,) -> (diff, lo, hi)."""
-    pa, la, ua = bounded_mean_interval(a, low, high, level)
-    pb, lb, ub = bounded_mean_interval(b, low, high, level)
-    d = pa - pb
-    return d, d - math.sqrt((pa - la) ** 2 + (ub - pb) ** 2), d + math.sqrt((ua - pa) ** 2 + (pb - lb) ** 2)
+    ``d - sqrt((pa - la)^2 + (ub - pb)^2)``, ``d + sqrt((ua - pa)^2 + (pb - lb)^2)``: MOVER with
+    weights 1 and -1). float (na,), (nb,) -> (diff, lo, hi)."""
+    return stratified_difference_interval([a], [b], low, high, level)
+
+
+def sign_interval(before, after, level: float = 0.95) -> tuple[int, int, float, float]:
+    """The paired sign rule: per pair (seed), did ``after`` go up or down from ``before``?
+    Returns ``(ups, downs, lo, hi)``, the Wilson interval of the share of ups among the pairs
+    that changed (ties say nothing either way; ``(0, 1)`` if none changed): the sign test in
+    score form. ``before``, ``after``: float (n,)."""
+    d = np.asarray(after, np.float64) - np.asarray(before, np.float64)
+    ups, downs = int((d > 0).sum()), int((d < 0).sum())
+    lo, hi = wilson(ups, ups + downs, level)
+    return ups, downs, lo, hi
 
 
 def held_out_best(goals_for: np.ndarray, goals_against: np.ndarray, max_splits: int = 2000,

@@ -46,9 +46,10 @@ def outcome(gf: float, ga: float) -> str:
     return "wins" if gf > ga else ("draws" if gf == ga else "loses")
 
 
-def points_interval(cell: Cell) -> tuple[float, float, float]:
-    """Mean final-phase points and their 95% Wilson score interval (a bounded mean in [0, 2])."""
-    return stats.bounded_mean_interval(cell.points[:, -1], 0, 2)
+def points_interval(cell: Cell, level: float = 0.95) -> tuple[float, float, float]:
+    """Mean final-phase points and their Wilson score interval at ``level`` (a bounded mean in
+    [0, 2])."""
+    return stats.bounded_mean_interval(cell.points[:, -1], 0, 2, level)
 
 
 def points_text(cell: Cell) -> str:

@@ -204,3 +204,61 @@ def test_iqm_and_stratified_interval():
     assert (point, lo, hi) == (pytest.approx(10 / 7),) * 3  # within-stratum resampling keeps each mean
     point, lo, hi = stats.stratified_interval([np.array([0.0, 2.0]), np.array([1.0, 1.0])], np.mean, 1, 2000)
     assert point == 1.0 and lo == pytest.approx(0.5) and hi == pytest.approx(1.5)
+
+
+def test_mover_with_two_strata_is_newcombe():
+    a, b = np.array([2, 2, 1, 0, 2.0]), np.array([0, 1, 1, 0, 0, 2.0])
+    pa, la, ua = stats.bounded_mean_interval(a, 0, 2)
+    pb, lb, ub = stats.bounded_mean_interval(b, 0, 2)
+    d = pa - pb
+    newcombe = (d, d - math.sqrt((pa - la) ** 2 + (ub - pb) ** 2), d + math.sqrt((ua - pa) ** 2 + (pb - lb) ** 2))
+    assert stats.bounded_difference_interval(a, b, 0, 2) == pytest.approx(newcombe, abs=1e-12)
+    assert stats.mover([(pa, la, ua), (pb, lb, ub)], [1, -1]) == pytest.approx(newcombe, abs=1e-12)
+
+
+def test_a_stratified_mean_keeps_a_width_at_twenty_of_twenty():
+    """Two opponents, each 20 wins of 20 (2.00 points): each Wilson interval is [1.68, 2.00]
+    (2 * 20 / (20 + z^2)), so the mean over the two is 2.00 [2 - sqrt(2 (0.16)^2), 2.00];
+    the stratified bootstrap of the same cells claims [2.00, 2.00]."""
+    wins = [np.full(20, 2.0), np.full(20, 2.0)]
+    lo20 = 2 * 20 / (20 + stats.Z95 ** 2)
+    mean, lo, hi = stats.stratified_mean_interval(wins, 0, 2)
+    assert (mean, hi) == (2.0, 2.0) and lo == pytest.approx(2 - math.sqrt(2 * (0.5 * (2 - lo20)) ** 2), abs=1e-12)
+    assert lo < 2.0
+    assert floats(stats.stratified_interval(wins, np.mean, 0, 200)) == (2.0, 2.0, 2.0)
+    # one 20-of-20 cell and one 0-of-20 cell: 1.00 [1 - 0.16, 1 + 0.16] (each side one cell's width)
+    mean, lo, hi = stats.stratified_mean_interval([np.full(20, 2.0), np.zeros(20)], 0, 2)
+    assert mean == 1.0 and lo == pytest.approx(1 - (2 - lo20) / 2) and hi == pytest.approx(1 + (2 - lo20) / 2)
+
+
+def test_pooling_and_stratifying_the_opponents_disagree():
+    """Five opponents, final points of two learners: pooled into 100 seeds a side, Newcombe's
+    interval holds 0; the mean of the opponents' means with each opponent's Wilson interval
+    combined lies below 0. The oracle is the MOVER formula over the five Wilson intervals."""
+    def cell(*parts):
+        return np.array([v for v, k in parts for _ in range(k)], float)
+    a = [cell((2, 5), (0, 15)), cell((0, 20)), cell((0, 20)), cell((0, 20)), cell((1, 18), (0, 2))]
+    b = [cell((2, 19), (0, 1)), cell((0, 20)), cell((0, 20)), cell((0, 20)), cell((2, 3), (1, 4), (0, 13))]
+    _, lo, hi = stats.bounded_difference_interval(np.concatenate(a), np.concatenate(b), 0, 2)
+    assert lo < 0 < hi
+    ea = [stats.bounded_mean_interval(x, 0, 2) for x in a]
+    eb = [stats.bounded_mean_interval(x, 0, 2) for x in b]
+    d = sum(p for p, _, _ in ea) / 5 - sum(p for p, _, _ in eb) / 5
+    upper = d + math.sqrt(sum(((u - p) / 5) ** 2 for p, _, u in ea) + sum(((p - l) / 5) ** 2 for p, l, _ in eb))
+    got = stats.stratified_difference_interval(a, b, 0, 2)
+    assert got[0] == pytest.approx(d) and got[2] == pytest.approx(upper) and upper < 0
+    assert got[0] == pytest.approx(-0.2)
+
+
+def test_the_paired_sign_rule_on_a_hand_made_pair():
+    """Five seeds' points before and after: up, up, up, unchanged, down: 3 up of the 4 that
+    changed, Wilson(3, 4); an unchanged pair says nothing; nothing changed: (0, 1)."""
+    before, after = [0, 1, 0, 2, 2], [2, 2, 1, 2, 1]
+    ups, downs, lo, hi = stats.sign_interval(before, after)
+    assert (ups, downs) == (3, 1) and (lo, hi) == stats.wilson(3, 4)
+    z = stats.Z95
+    p, n = 0.75, 4
+    centre, half = (p + z * z / (2 * n)) / (1 + z * z / n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    assert (lo, hi) == pytest.approx((centre - half, centre + half))
+    assert stats.sign_interval([1, 1], [1, 1]) == (0, 0, 0.0, 1.0)
+    assert stats.sign_interval([0] * 16, [2] * 16)[2] > 0.5  # 16 up of 16: Wilson above 1/2
