@@ -23,7 +23,7 @@ def test_docs_paper_is_rebuilt_from_its_csv(tmp_path):
     out = run_report(compose(["stage=report", f"report.results={PAPER / 'results.csv'}",
                               "report.reading=[default,joint]", f"report.dir={tmp_path / 'paper'}"]))
     data = sorted(p.name for p in PAPER.iterdir() if p.suffix in (".md", ".csv") and p.name != "results.csv")
-    assert {"claims.md", "claims.csv", "headline.md", "table1.md", "table2.md", "points1.md", "points3.md"} <= set(data)
+    assert {"claims.md", "claims.csv", "headline.md", "verdicts.md", "table1.md", "table2.md", "points1.md", "points3.md"} <= set(data)
     match, mismatch, errors = filecmp.cmpfiles(PAPER, out, data, shallow=False)
     assert mismatch == [] and errors == [], f"rebuild docs/paper (docs/results.md gives the command): {mismatch}"
 
@@ -31,7 +31,8 @@ def test_docs_paper_is_rebuilt_from_its_csv(tmp_path):
 @pytest.mark.slow
 def test_no_verdict_depends_on_the_bootstrap_seed():
     """Another report seed moves the bootstrap intervals' ends a little; with 10,000 resamples
-    (the default) every verdict of the published grid stays the same word."""
+    (the default) every verdict of the published grid, and every family-wise verdict, stays the
+    same word."""
     rows = side_by_side(read_results(PAPER / "results.csv"), READINGS)
     grid = cells(rows)
     reference = load_reference()
@@ -39,7 +40,7 @@ def test_no_verdict_depends_on_the_bootstrap_seed():
     def verdicts(seed):
         tables = [r["verdict"].rsplit(": ", 1)[-1] for ts in (1, 3)
                   for r in table_rows(grid, "paper", ts, reference, seed, 10_000)]
-        said = [r["verdict"] for r in claims.judge(rows, READINGS, seed, 10_000)]
+        said = [(r["verdict"], r["familywise"]) for r in claims.judge(rows, READINGS, seed, 10_000)]
         return tables, said
 
     assert verdicts(0) == verdicts(1)
