@@ -53,16 +53,23 @@ def test_generated_tables_in_the_readme_and_docs_are_fresh():
 
 
 def test_the_results_summary_counts_the_published_verdicts():
+    """docs/results.md counts the verdicts through the generated verdicts.md blocks (never typed),
+    and each block's counts are those of the claims.csv beside it."""
     import csv
     from collections import Counter
 
-    with open(REPO / "docs" / "paper" / "claims.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    text = " ".join((REPO / "docs" / "results.md").read_text().split())
-    for reading, label in (("default", "the default reading"), ("joint", "`joint`")):
-        n = Counter(r["verdict"] for r in rows if r["reading"] == reading)
-        assert f"{label} supports {n['yes']}, contradicts {n['no']} and cannot tell {n['not shown']}" in text
-    assert f"Of the {len(rows) // 2} claim rows" in text
+    text = (REPO / "docs" / "results.md").read_text()
+    for folder in ("paper", "quick"):
+        assert f"<!-- include: docs/{folder}/verdicts.md -->" in text
+        with open(REPO / "docs" / folder / "claims.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        table = (REPO / "docs" / folder / "verdicts.md").read_text()
+        for reading in dict.fromkeys(r["reading"] for r in rows):
+            mine = [r for r in rows if r["reading"] == reading]
+            for key, label in (("verdict", "at 95%"), ("familywise", "family-wise")):
+                n = Counter(r[key] for r in mine)
+                assert (f"| `{reading}` | {label} | {len(mine)} | {n['yes']} | {n['no']} | {n['not shown']} | "
+                        f"{n['n/a']} |") in table
 
 
 ZERO_WIDTH = re.compile(r"\[([+-]?\d+(?:\.\d+)?), \1\]")
