@@ -3,4 +3,4 @@
 # [0, 10) instead of [0, 1), so that small programs can scale their outputs. learner=pipe only.
 reading: pipe_rc10
 learner:
-  random_constant: {low: 0.0, high: 10.0}
+  random_constant: {high: 10.0}

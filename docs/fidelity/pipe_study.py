@@ -11,7 +11,8 @@ and against at the phase of largest seed-mean difference), and the settings the 
 (its ``conf/reading/<name>.yaml``, leaves under ``learner``). The rule (declared in
 docs/fidelity.md before the runs): the highest mean among the readings whose difference has an
 interval above 0 and a point difference of at least +0.25; within 0.05 points of it the one that
-changes fewer settings.
+changes fewer settings; of equals still, the one that keeps the default's softmax (a parameter
+of it changed, not its form).
 
     python docs/fidelity/pipe_study.py docs/fidelity/pipe_study.csv > docs/fidelity/pipe_study.md
 """
@@ -30,6 +31,9 @@ from orchestration.collect import cells, read_results
 READINGS = Path(__file__).resolve().parents[2] / "conf" / "reading"
 MARGIN = 0.25  # points the winner must gain over the default
 NEAR = 0.05  # within this of the highest, the smaller departure wins
+TIE = 1e-9  # means this close are equal (20 seeds a cell: means are multiples of 1/40)
+#: name parts of the readings that change the mapping's form (not a parameter of the softmax)
+FORM_CHANGES = frozenset({"argmax", "greed"})
 
 
 def changed_settings(reading: str) -> int:
@@ -39,6 +43,12 @@ def changed_settings(reading: str) -> int:
 
     data = yaml.safe_load((READINGS / f"{reading}.yaml").read_text()) or {}
     return leaves(data.get("learner") or {})
+
+
+def changes_form(reading: str) -> bool:
+    """Does ``reading`` change the output mapping's form (argmax, a greediness tree), not only a
+    parameter of the default's softmax?"""
+    return not FORM_CHANGES.isdisjoint(reading.split("_"))
 
 
 def finals(rows: list[dict], reading: str) -> dict[float, object]:
@@ -78,11 +88,18 @@ def study_rows(rows: list[dict]) -> tuple[list[dict], str]:
         return out, (f"No reading qualifies (difference to the default with an interval above 0 and at least "
                      f"+{MARGIN:.2f} points): the default stays alone.")
     top = max(r["mean"] for r in qualified)
-    near = sorted((r for r in qualified if r["mean"] >= top - NEAR), key=lambda r: (r["settings"], -r["mean"]))
-    win = near[0]
+    near = [r for r in qualified if r["mean"] >= top - NEAR - TIE]
+    fewest = min(r["settings"] for r in near)
+    near = [r for r in near if r["settings"] == fewest]
+    best = max(r["mean"] for r in near)
+    tied = [r for r in near if r["mean"] >= best - TIE]
+    # a tie the counts leave: a parameter of the default's softmax before a change of its form
+    win = min(tied, key=lambda r: (changes_form(r["reading"]), r["reading"]))
+    others = ", ".join(f"`{r['reading']}`" for r in tied if r is not win)
+    tie = f"; tied with {others}, the departure that keeps the default's softmax wins" if others else ""
     return out, (f"The winner by the declared rule: `{win['reading']}` ({win['mean']:.2f} mean final points, "
                  f"{win['diff']:+.2f} [{win['dlo']:+.2f}, {win['dhi']:+.2f}] over the default; "
-                 f"{len(qualified)} of {len(out) - 1} readings qualify).")
+                 f"{len(qualified)} of {len(out) - 1} readings qualify{tie}).")
 
 
 def markdown(rows: list[dict], verdict: str, n_seeds: int) -> str:

@@ -254,9 +254,9 @@ def pipe_rows(reading, pr, points):
 
 def test_the_pipe_study_rule_picks_the_smaller_departure_among_near_equals(tmp_path, monkeypatch):
     """Default: Pr 1 (2, 2, 0, 0), Pr 0.75 (0, 0, 0, 0): mean over opponents (1 + 0) / 2 = 0.5.
-    `one` (1 setting): 1.75 and 1.5 -> 1.625 (+1.125); `two` (2 settings): 2 and 1.5 -> 1.75
-    (+1.25, within 0.05? no: 0.125 above): `two` wins; with `two` at 1.5 and 1.75 -> 1.625, a tie
-    within 0.05: the smaller departure `one` wins. `tiny` gains +0.125 < 0.25: never qualifies."""
+    `one` (1 setting): 1.75 and 1.5 -> 1.625 (+1.125); `two` (2 settings): 2 and 1.5 -> 1.75,
+    0.125 above `one`: `two` wins; with `two` at 1.75 and 1.5 -> 1.625, equal within 0.05: the
+    smaller departure `one` wins. `tiny` gains +0.125 < 0.25: never qualifies."""
     study = script_module("pipe_study")
     for name, body in (("one", "learner: {inv_temp: 3.0}"), ("two", "learner: {inv_temp: 3.0, epsilon: 100.0}"),
                        ("tiny", "learner: {inv_temp: 2.0}"), ("default", "reading: default")):
@@ -276,9 +276,15 @@ def test_the_pipe_study_rule_picks_the_smaller_departure_among_near_equals(tmp_p
     lo, hi = by["default"]["lo"], by["default"]["hi"]
     assert lo < 0.5 < hi and by["one"]["dlo"] < 1.125 < by["one"]["dhi"]
     assert "`two`" in verdict.split("(")[0]
-    rows, verdict = study.study_rows(base + one + tiny + pipe_rows("two", 1.0, [2, 2, 1, 1])
-                                     + pipe_rows("two", 0.75, [2] * 4))
+    rows, verdict = study.study_rows(base + one + tiny + pipe_rows("two", 1.0, [2, 2, 2, 1])
+                                     + pipe_rows("two", 0.75, [2, 2, 1, 1]))
     assert "`one`" in verdict.split("(")[0]
+    # equal means and settings: the reading that keeps the softmax (a parameter) before one that changes its form
+    for name in ("pipe_argmax", "pipe_beta10"):
+        (tmp_path / f"{name}.yaml").write_text("learner: {inv_temp: 10.0}\n")
+    same = [pipe_rows(name, 1.0, [2, 2, 2, 1]) + pipe_rows(name, 0.75, [2, 2, 1, 1]) for name in ("pipe_argmax", "pipe_beta10")]
+    _, verdict = study.study_rows(base + same[0] + same[1])
+    assert verdict.startswith("The winner by the declared rule: `pipe_beta10`") and "tied with `pipe_argmax`" in verdict
     assert "| **`one`** | 1 |" in study.markdown(rows, verdict, 4)
     _, verdict = study.study_rows(base + tiny)
     assert verdict.startswith("No reading qualifies")

@@ -1,0 +1,6 @@
+# @package _global_
+# A DEPARTURE from the project's PIPE (docs/fidelity.md round 4, sensitivity of pipe_beta10): actions
+# drawn from softmax(30 * outputs). learner=pipe only.
+reading: pipe_beta30
+learner:
+  inv_temp: 30.0
