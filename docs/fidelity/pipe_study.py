@@ -31,6 +31,9 @@ from orchestration.collect import cells, read_results
 READINGS = Path(__file__).resolve().parents[2] / "conf" / "reading"
 MARGIN = 0.25  # points the winner must gain over the default
 NEAR = 0.05  # within this of the highest, the smaller departure wins
+#: the winner's neighbours, run for its sensitivity: shown, never candidates
+SENSITIVITY = frozenset({"pipe_beta5", "pipe_beta30", "pipe_beta5_eps100", "pipe_beta30_eps100",
+                         "pipe_beta10_eps10", "pipe_beta10_eps1000"})
 TIE = 1e-9  # means this close are equal (20 seeds a cell: means are multiples of 1/40)
 #: name parts of the readings that change the mapping's form (not a parameter of the softmax)
 FORM_CHANGES = frozenset({"argmax", "greed"})
@@ -76,7 +79,7 @@ def study_rows(rows: list[dict]) -> tuple[list[dict], str]:
         d, dlo, dhi = stats.stratified_difference_interval(strata, base, 0, 2)
         row = {"reading": reading, "settings": changed_settings(reading), "mean": mean, "lo": lo, "hi": hi,
                "diff": d, "dlo": dlo, "dhi": dhi,
-               "qualifies": reading != "default" and dlo > 0 and d >= MARGIN}
+               "qualifies": reading != "default" and reading not in SENSITIVITY and dlo > 0 and d >= MARGIN}
         for pr in prs:
             b = tables.best_phase(cell[pr])
             row[f"Pr {pr:g}"] = (f"{tables.points_text(cell[pr])} / "
@@ -99,7 +102,7 @@ def study_rows(rows: list[dict]) -> tuple[list[dict], str]:
     tie = f"; tied with {others}, the departure that keeps the default's softmax wins" if others else ""
     return out, (f"The winner by the declared rule: `{win['reading']}` ({win['mean']:.2f} mean final points, "
                  f"{win['diff']:+.2f} [{win['dlo']:+.2f}, {win['dhi']:+.2f}] over the default; "
-                 f"{len(qualified)} of {len(out) - 1} readings qualify{tie}).")
+                 f"{len(qualified)} of {sum(r['reading'] not in SENSITIVITY for r in out) - 1} candidates qualify{tie}).")
 
 
 def markdown(rows: list[dict], verdict: str, n_seeds: int) -> str:
@@ -110,10 +113,12 @@ def markdown(rows: list[dict], verdict: str, n_seeds: int) -> str:
     for r in rows:
         diff = "" if r["reading"] == "default" else f"{r['diff']:+.2f} [{r['dlo']:+.2f}, {r['dhi']:+.2f}]"
         name = f"**`{r['reading']}`**" if r["qualifies"] else f"`{r['reading']}`"
+        name += " (sensitivity)" if r["reading"] in SENSITIVITY else ""
         lines.append("| " + " | ".join([name, str(r["settings"]), f"{r['mean']:.2f} [{r['lo']:.2f}, {r['hi']:.2f}]",
                                         diff] + [r[p] for p in prs]) + " |")
     return (f"PIPE, {n_seeds} seeds per opponent; points: mean final-phase points [95% interval]; best phase:"
-            " seed-mean goals for–against per test phase; bold: qualifies under the rule.\n\n"
+            " seed-mean goals for–against per test phase; bold: qualifies under the rule; (sensitivity): the"
+            " winner's neighbours, not candidates.\n\n"
             + "\n".join(lines) + "\n\n" + verdict + "\n")
 
 

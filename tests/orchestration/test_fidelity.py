@@ -213,8 +213,9 @@ def test_the_grid_script_runs_only_valid_configurations():
         line = line.replace("$store", "mlflow.experiment=paper").replace("$results", "docs/paper/results.csv")
         jobs += launch_jobs(shlex.split(line)[2:])
     sweeps = [j for j in jobs if not any(w.startswith("stage=") for w in j)]
-    # 2 team sizes x (4 learners x 5 Pr default, 2 x 5 joint), and the random team under joint
-    assert len(sweeps) == 2 * (4 * 5 + 2 * 5) + 1
+    # 2 team sizes x (4 learners x 5 Pr default, 2 x 5 joint, PIPE x 5 pipe_beta10_eps100), and the
+    # random team under joint
+    assert len(sweeps) == 2 * (4 * 5 + 2 * 5 + 5) + 1
     # each run job's (learner, reading, team size) from its configuration (composed once for all
     # its opponents: opponent.pr is the only key covering() varies), with the job's own Pr
     cell = {}

@@ -1,0 +1,7 @@
+# @package _global_
+# A DEPARTURE from the project's PIPE (docs/fidelity.md round 4, sensitivity of pipe_beta10_eps100):
+# softmax(10 * outputs), epsilon 1000. learner=pipe only.
+reading: pipe_beta10_eps1000
+learner:
+  inv_temp: 10.0
+  epsilon: 1000.0
