@@ -40,7 +40,7 @@ def _unit(key: str) -> str:
         return "ns"
     if leaf.startswith("s_per_"):
         return "s"
-    if "_over_" in leaf:
+    if "_over_" in leaf or leaf.startswith("vs_"):
         return "×"
     if key.split(".", 1)[0].endswith("_s") or leaf.endswith("_s") or leaf.startswith(("wall_s_", "cpu_s_")):
         return "s"

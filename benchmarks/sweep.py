@@ -29,6 +29,22 @@ Figures (``sweep.cmac_model.3v3``):
 * ``.record_s``: seconds to record the workload (the warm-up games included);
 * ``.hash_checked``: 1 if the final arrays matched the stored hash, 0 if none is stored.
 
+Side by side with a C reference of the sweep (:mod:`benchmarks._c_reference`: a measuring stick
+outside the project, at ``$PSLIMIT`` or ``../shared/pslimit``, built at run time in a temporary
+folder; without it, or without a C compiler, a one-line notice and none of these figures): the
+stream replayed ``repeats`` more times through the project's kernel and through the reference's
+``base`` (the project's operations in the project's order and layout) and its best exact variant
+for this machine (AVX-512VL or AVX2), each from the snapshot, the runners taking turns every
+:data:`CHUNK` transitions in an order that rotates with the chunk and the repeat, each turn timed
+in thread CPU time. Every runner's end model must equal the project's bit for bit in every array
+the reference carries (a difference fails the benchmark).
+
+* ``.vs_c_best``, ``.vs_c_base``: the project's time over the reference's (median over the
+  repeats of each repeat's ratio): the figure to drive down;
+* ``.s_per_game_interleaved``, ``.s_per_game_c_best``, ``.s_per_game_c_base``: each runner's
+  median seconds of those repeats;
+* ``.c_best_avx512``: 1 if the best variant is the AVX-512VL one, 0 if the AVX2 one.
+
 ``--quick``: the same code path on 500-step games after one warm-up game; its figures mean nothing.
 """
 
@@ -36,9 +52,11 @@ from __future__ import annotations
 
 import hashlib
 import platform
+import statistics
+import sys
 import time
 
-from benchmarks.registry import benchmark, best_and_median
+from benchmarks.registry import at_most, benchmark, best_and_median
 
 PR = 1.0
 TEAM_SIZE = 3
@@ -48,6 +66,9 @@ LABEL = "sweep.cmac_model.3v3"
 #: that the bit-for-bit check sees real values: a short early game of this team rarely scores)
 FULL = dict(t_end=None, warmup_games=3, repeats=5, seed=31)
 QUICK = dict(t_end=500, warmup_games=1, repeats=2, seed=1)
+
+#: stream rows each runner replays in its turn, side by side with the C reference
+CHUNK = 500
 
 #: (behaviour version, architecture, "full" | "quick") -> the replay's final Q, V, Delta hash
 EXPECTED = {
@@ -204,7 +225,7 @@ def measure(t_end: int | None, warmup_games: int, repeats: int, seed: int, size:
         print(f"{LABEL}: no stored hash for {(BEHAVIOUR, platform.machine(), size)}; this run's: {got!r}")
     best, median = best_and_median(times)
     transitions = workload["stream"][0].shape[0]
-    return {
+    figures = {
         f"{LABEL}.s_per_game": best,
         f"{LABEL}.s_per_game_median": median,
         f"{LABEL}.transitions": transitions,
@@ -213,6 +234,72 @@ def measure(t_end: int | None, warmup_games: int, repeats: int, seed: int, size:
         f"{LABEL}.ns_per_update": 1e9 * best / max(workload["updates"], 1),
         f"{LABEL}.record_s": record_s,
         f"{LABEL}.hash_checked": 1.0 if expected is not None else 0.0,
+    }
+    figures.update(side_by_side(workload, repeats))
+    return figures
+
+
+def side_by_side(workload: dict, repeats: int) -> dict[str, float]:
+    """The recorded stream replayed ``repeats`` times through the project's kernel and the C
+    reference's ``base`` and best variants, interleaved (module docstring); every runner's end
+    model checked bit for bit against the project's. The ``.vs_c_*`` figures, or none (and a
+    one-line notice on stderr) when the reference cannot be built or run here."""
+    from benchmarks import _c_reference as CR
+    from learners import _sweep as SW
+
+    try:
+        library = CR.build()
+        CR.CRunner(library, library.base, workload["snapshot"]).close()  # the model fits the reference
+    except CR.Unavailable as exc:
+        print(f"{LABEL}: not measured side by side with the C reference: {exc}", file=sys.stderr, flush=True)
+        return {}
+    final = workload["final"]
+    S, P = final.succ.shape[3], final.pred.shape[2]
+    stream = workload["stream"]
+    T = stream[0].shape[0]
+    names = ("project", library.base, library.best)
+    seconds = {name: [] for name in names}
+    for rep in range(repeats):
+        model = _sized(workload["snapshot"], S, P)
+        runners = [CR.CRunner(library, name, model) for name in names[1:]]  # from the same start
+
+        def project(a, b, model=model):
+            t0 = time.thread_time()
+            n = SW.learn_stream(*(x[a:b] for x in stream), model)
+            return int(n), time.thread_time() - t0
+
+        for r in runners:
+            r.bind(stream)
+        steps = [project] + [r.replay for r in runners]
+        spent = [0.0] * len(steps)
+        updates = [0] * len(steps)
+        for turn, a in enumerate(range(0, T, CHUNK)):
+            b = min(a + CHUNK, T)
+            for j in range(len(steps)):
+                idx = (j + turn + rep) % len(steps)
+                n, dt = steps[idx](a, b)
+                updates[idx] += n
+                spent[idx] += dt
+        if updates[0] != workload["updates"]:
+            raise RuntimeError(f"the interleaved replay made {updates[0]} updates, the recorded game "
+                               f"{workload['updates']}")
+        for r, n in zip(runners, updates[1:]):
+            bad = CR.differing_arrays(r.export(), model)
+            r.close()
+            if bad or n != updates[0]:
+                raise RuntimeError(f"the C reference's {r.variant} ends on other bits than the project's kernel "
+                                   f"(in {', '.join(bad) or 'the update count'})")
+        for name, dt in zip(names, spent):
+            seconds[name].append(dt)
+    ratios = {name: statistics.median(p / c for p, c in zip(seconds["project"], seconds[name]))
+              for name in names[1:]}
+    return {
+        f"{LABEL}.vs_c_best": ratios[library.best],
+        f"{LABEL}.vs_c_base": ratios[library.base],
+        f"{LABEL}.s_per_game_interleaved": statistics.median(seconds["project"]),
+        f"{LABEL}.s_per_game_c_best": statistics.median(seconds[library.best]),
+        f"{LABEL}.s_per_game_c_base": statistics.median(seconds[library.base]),
+        f"{LABEL}.c_best_avx512": 1.0 if library.avx512 else 0.0,
     }
 
 
@@ -227,7 +314,7 @@ def nojit_hash() -> dict:
     return {"replay": final_hash(replay(workload)[2]), "recorded": final_hash(workload["final"])}
 
 
-@benchmark("sweep", name="cmac_model.3v3")
+@benchmark("sweep", name="cmac_model.3v3", targets={f"{LABEL}.vs_c_best": at_most(1.15)})
 def sweep_3v3(*, quick: bool = False) -> dict[str, float]:
     """CMAC model 3v3: one training game's world-model updates and sweeps, replayed alone."""
     cfg = QUICK if quick else FULL
