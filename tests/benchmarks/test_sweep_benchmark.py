@@ -71,3 +71,107 @@ def test_the_replay_without_jit_ends_on_the_same_bits():
         work = S.record(S.QUICK["t_end"], S.QUICK["warmup_games"], S.QUICK["seed"])
         expected = S.final_hash(S.replay(work)[2])
     assert out == {"replay": expected, "recorded": expected}
+
+
+# ---- side by side with the C reference (benchmarks/_c_reference.py) ------------------------
+def _reference_here() -> bool:
+    from benchmarks import _c_reference as CR
+
+    try:
+        CR.reference_dir(), CR.compiler()
+    except CR.Unavailable:
+        return False
+    return True
+
+
+SIDE_BY_SIDE = ("vs_c_best", "vs_c_base", "s_per_game_interleaved", "s_per_game_c_best", "s_per_game_c_base",
+                "c_best_avx512")
+
+
+@pytest.fixture(scope="module")
+def quick_workload():
+    return S.record(S.QUICK["t_end"], S.QUICK["warmup_games"], S.QUICK["seed"])
+
+
+def test_quick_run_reports_the_side_by_side_ratios_or_says_why_not(quick_run):
+    """With the reference beside the checkout and a C compiler, ``--quick`` reports the ratios to
+    the C reference (its replays ended on the project's bits, or the benchmark would have failed);
+    without them, a one-line notice and none of those figures."""
+    assert quick_run.returncode == 0, quick_run.stderr[-3000:]
+    keys = [f"{S.LABEL}.{leaf}" for leaf in SIDE_BY_SIDE]
+    if _reference_here():
+        assert all(quick_run.data[k] > 0 for k in keys[:-1]), {k: quick_run.data.get(k) for k in keys}
+        assert quick_run.data[keys[-1]] in (0.0, 1.0)
+    else:
+        assert not any(k in quick_run.data for k in keys)
+        assert "not measured side by side with the C reference" in quick_run.stderr
+
+
+@pytest.mark.skipif(not _reference_here(), reason="no C reference or no C compiler here")
+def test_every_c_runner_is_compared_bit_for_bit(quick_workload, monkeypatch):
+    """Each repeat compares the reference's base and best runners' end models with the project's,
+    in every array the reference carries; they are equal."""
+    from benchmarks import _c_reference as CR
+
+    seen = []
+    compare = CR.differing_arrays
+
+    def spy(got, model):
+        bad = compare(got, model)
+        seen.append(bad)
+        return bad
+
+    monkeypatch.setattr(CR, "differing_arrays", spy)
+    figures = S.side_by_side(quick_workload, 2)
+    assert seen == [[], [], [], []]
+    assert set(figures) == {f"{S.LABEL}.{leaf}" for leaf in SIDE_BY_SIDE}
+    library = CR.build()
+    assert library.best == (CR.BEST_AVX512 if library.avx512 else CR.BEST_AVX2)
+    assert figures[f"{S.LABEL}.c_best_avx512"] == float(library.avx512)
+
+
+@pytest.mark.skipif(not _reference_here(), reason="no C reference or no C compiler here")
+def test_a_c_runner_on_other_bits_fails_the_benchmark(quick_workload, monkeypatch):
+    from benchmarks import _c_reference as CR
+
+    export = CR.CRunner.export
+
+    def flipped(self):
+        out = export(self)
+        out["Q"].view(np.uint64).flat[0] ^= 1  # one bit of one Q-value
+        return out
+
+    monkeypatch.setattr(CR.CRunner, "export", flipped)
+    with pytest.raises(RuntimeError, match=r"other bits than the project's kernel \(in Q\)"):
+        S.side_by_side(quick_workload, 1)
+
+
+def test_without_the_reference_a_one_line_notice(quick_workload, tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("PSLIMIT", str(tmp_path))  # an empty folder
+    assert S.side_by_side(quick_workload, 1) == {}
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not measured side by side with the C reference" in err[0] and str(tmp_path) in err[0]
+
+
+def test_without_a_compiler_a_one_line_notice(quick_workload, tmp_path, monkeypatch, capsys):
+    (tmp_path / "psref.c").write_text("")
+    (tmp_path / "variants.py").write_text("")
+    monkeypatch.setenv("PSLIMIT", str(tmp_path))
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    monkeypatch.setenv("PATH", str(tmp_path))
+    assert S.side_by_side(quick_workload, 1) == {}
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no C compiler" in err[0]
+
+
+def test_the_reference_reads_the_projects_parameters_by_name():
+    """The reference's parameter vector holds the project's settings at its own indices."""
+    from benchmarks import _c_reference as CR
+    from learners._world_model import LP, N_LP
+
+    lp = np.arange(1.0, N_LP + 1.0)
+    ref = CR.reference_lp(lp)
+    assert ref.shape == (CR.REF_N_LP,)
+    for idx, name in CR.REF_LP.items():
+        assert ref[idx] == lp[LP.index(name)]
+    assert not np.delete(ref, list(CR.REF_LP)).any()
