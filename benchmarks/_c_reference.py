@@ -184,7 +184,8 @@ class CRunner:
     :class:`~learners._world_model.Model`, left untouched) and fed stream rows by :meth:`replay`."""
 
     def __init__(self, library: Library, variant: str, model):
-        z, C, A = model.Q.shape
+        self._ctx = None
+        C, A = model.Q.shape[1:]
         S = model.succ.shape[3]
         if A != REF_A or C > REF_MAX_C or S > REF_MAX_S:
             raise Unavailable(f"the C reference takes at most {REF_MAX_C} cells and successor rows of "

@@ -247,14 +247,14 @@ def side_by_side(workload: dict, repeats: int) -> dict[str, float]:
     from benchmarks import _c_reference as CR
     from learners import _sweep as SW
 
+    final = workload["final"]
+    S, P = final.succ.shape[3], final.pred.shape[2]
     try:
         library = CR.build()
-        CR.CRunner(library, library.base, workload["snapshot"]).close()  # the model fits the reference
+        CR.CRunner(library, library.base, _sized(workload["snapshot"], S, P)).close()  # the model fits it
     except CR.Unavailable as exc:
         print(f"{LABEL}: not measured side by side with the C reference: {exc}", file=sys.stderr, flush=True)
         return {}
-    final = workload["final"]
-    S, P = final.succ.shape[3], final.pred.shape[2]
     stream = workload["stream"]
     T = stream[0].shape[0]
     names = ("project", library.base, library.best)
