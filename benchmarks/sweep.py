@@ -192,6 +192,18 @@ def replay(workload: dict):
     return time.perf_counter() - t0, int(n), model
 
 
+def check_replay(workload: dict, n: int, model) -> None:
+    """Raise unless a replay of the workload's stream made the recorded game's ``n`` predecessor
+    updates and ended on its Q, V and Delta, bit for bit."""
+    import numpy as np
+
+    if n != workload["updates"]:
+        raise RuntimeError(f"the replay made {n} updates, the recorded game {workload['updates']}")
+    for name in ("Q", "V", "Delta"):
+        if not np.array_equal(getattr(model, name), getattr(workload["final"], name)):
+            raise RuntimeError(f"the replay's final {name} differs from the recorded game's")
+
+
 def measure(t_end: int | None, warmup_games: int, repeats: int, seed: int, size: str) -> dict[str, float]:
     """Record the workload, replay it ``repeats`` times (each checked bit for bit against the
     recorded game and against :data:`EXPECTED` under ``size``); the figures of the module
@@ -210,11 +222,7 @@ def measure(t_end: int | None, warmup_games: int, repeats: int, seed: int, size:
     times = []
     for _ in range(repeats):
         seconds, n, model = replay(workload)
-        if n != workload["updates"]:
-            raise RuntimeError(f"the replay made {n} updates, the recorded game {workload['updates']}")
-        for name in ("Q", "V", "Delta"):
-            if not np.array_equal(getattr(model, name), getattr(workload["final"], name)):
-                raise RuntimeError(f"the replay's final {name} differs from the recorded game's")
+        check_replay(workload, n, model)
         times.append(seconds)
     got = final_hash(model)
     expected = EXPECTED.get((BEHAVIOUR, platform.machine(), size))
@@ -241,8 +249,8 @@ def measure(t_end: int | None, warmup_games: int, repeats: int, seed: int, size:
 
 def side_by_side(workload: dict, repeats: int) -> dict[str, float]:
     """The recorded stream replayed ``repeats`` times through the project's kernel and the C
-    reference's ``base`` and best variants, interleaved (module docstring); every runner's end
-    model checked bit for bit against the project's. The ``.vs_c_*`` figures, or none (and a
+    reference's ``base`` and best variants, interleaved (module docstring); the project's end
+    model checked against the recorded game's, every C runner's bit for bit against the project's. The ``.vs_c_*`` figures, or none (and a
     one-line notice on stderr) when the reference cannot be built or run here."""
     from benchmarks import _c_reference as CR
     from learners import _sweep as SW
@@ -280,9 +288,7 @@ def side_by_side(workload: dict, repeats: int) -> dict[str, float]:
                 n, dt = steps[idx](a, b)
                 updates[idx] += n
                 spent[idx] += dt
-        if updates[0] != workload["updates"]:
-            raise RuntimeError(f"the interleaved replay made {updates[0]} updates, the recorded game "
-                               f"{workload['updates']}")
+        check_replay(workload, updates[0], model)
         for r, n in zip(runners, updates[1:]):
             bad = CR.differing_arrays(r.export(), model)
             r.close()
