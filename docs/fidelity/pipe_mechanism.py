@@ -1,7 +1,8 @@
 """Why the project's PIPE plays near-random (docs/fidelity.md, round 4): a PIPE trial measured
 generation by generation.
 
-Trains PIPE (1 player, vs Opponent(1.0), the paper's 1000 training games: 100 generations of
+Trains PIPE (1 player, vs Opponent(1.0) and Opponent(0.75), the two opponents the paper's PIPE
+beats; the paper's 1000 training games: 100 generations of
 10 by default) on ``SEEDS`` seeds of each reading named, with the learner's own code path
 (:meth:`learners.pipe.PIPE.train_game`), and records at every ``CHECK_EVERY`` training games, of
 the latest completed generation:
@@ -43,6 +44,7 @@ from soccer import Match, Opponent
 GAMES = 1000
 CHECK_EVERY = 100  # training games between checkpoints (10 generations of the default)
 REPLAY_GAMES = 20
+OPPONENTS = (1.0, 0.75)
 MEASURES = ("size_best", "size_mean", "pmax", "age", "fit_el", "fit_b", "lr_eff")
 
 
@@ -52,11 +54,11 @@ def replay(lrn: P.PIPE, prog: P.Program, m: Match, opp: Opponent, rng: np.random
     return float(np.mean(diffs))
 
 
-def trace(reading: str, seed: int) -> dict[str, np.ndarray]:
+def trace(reading: str, seed: int, pr: float = 1.0) -> dict[str, np.ndarray]:
     """One trial's measures at each checkpoint: float64 (GAMES // CHECK_EVERY,) per MEASURES
     entry, ``replay_el`` and ``replay_b``."""
-    cfg = compose(["learner=pipe", f"reading={reading}", "team.size=1", "opponent.pr=1"])
-    m, opp = Match(1), Opponent(1.0)
+    cfg = compose(["learner=pipe", f"reading={reading}", "team.size=1", f"opponent.pr={pr}"])
+    m, opp = Match(1), Opponent(pr)
     lrn = make_learner(cfg.learner, m, 0, np.random.default_rng(seed), GAMES)
     s = lrn.settings
     train, rep = np.random.default_rng(1000 + seed), np.random.default_rng(10_000 + seed)
@@ -92,14 +94,15 @@ def main(seeds: int = 10, readings: tuple[str, ...] = ("default",)) -> None:
 
     panels = ("size_best", "pmax", "age", "lr_eff", "replay_el", "replay_b")
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), constrained_layout=True)
-    print(f"PIPE, 1 player vs Opponent(1.0), {GAMES} training games; at every {CHECK_EVERY}th game, of the latest"
+    print(f"PIPE, 1 player vs Opponent(Pr), {GAMES} training games; at every {CHECK_EVERY}th game, of the latest"
           f" generation: medians over {seeds} seeds (replay_el also [min, max]); replays: mean goal difference"
           f" (for - against) a game over {REPLAY_GAMES} fresh games")
     summary = []
-    for reading in readings:
-        runs = [trace(reading, seed) for seed in range(seeds)]
+    colours = {r: f"C{i}" for i, r in enumerate(readings)}
+    for reading, pr in ((r, pr) for r in readings for pr in OPPONENTS):
+        runs = [trace(reading, seed, pr) for seed in range(seeds)]
         med = {k: np.median(np.array([r[k] for r in runs]), axis=0) for k in runs[0]}
-        print(f"\nreading {reading}")
+        print(f"\nreading {reading}, Opponent({pr:g})")
         print("  games  size_best size_mean  pmax   age  fit_el  fit_b  lr_eff | replay_el [min, max]      replay_b")
         for c in range(GAMES // CHECK_EVERY):
             el = np.array([r["replay_el"][c] for r in runs])
@@ -110,21 +113,22 @@ def main(seeds: int = 10, readings: tuple[str, ...] = ("default",)) -> None:
         final = np.array([r["replay_el"][-1] for r in runs])
         print(f"  elitists replaying at more than +0.5 goals a game after {GAMES} games: {int((final > 0.5).sum())}"
               f" of {seeds}")
-        summary.append(f"| `{reading}` | {med['size_best'][-1]:.1f} | {med['pmax'][-1]:.2f} | {med['age'][-1]:.0f} |"
+        summary.append(f"| `{reading}` | {pr:g} | {med['size_best'][-1]:.1f} | {med['pmax'][-1]:.2f} | {med['age'][-1]:.0f} |"
                        f" {-med['fit_el'][-1]:+.1f} | {np.median(final):+.2f} [{final.min():+.2f}, {final.max():+.2f}] |"
                        f" {int((final > 0.5).sum())} of {seeds} | {med['lr_eff'][-1]:.3f} |")
         for ax, k in zip(axes.flat, panels):
-            ax.plot(np.arange(1, len(med[k]) + 1) * CHECK_EVERY, med[k], marker="o", ms=3, label=reading)
+            ax.plot(np.arange(1, len(med[k]) + 1) * CHECK_EVERY, med[k], marker="o" if pr == 1 else "x", ms=3,
+                    ls="-" if pr == 1 else ":", color=colours[reading], label=f"{reading}, Pr {pr:g}")
             ax.set_title(k)
             ax.set_xlabel("training games")
     print(f"\nafter {GAMES} training games, medians over {seeds} seeds:\n")
-    print("| reading | best program's nodes | largest action probability | elitist's age (generations) |"
+    print("| reading | Pr | best program's nodes | largest action probability | elitist's age (generations) |"
           " elitist's one-game goal difference | elitist replayed, goals a game [min, max] |"
           " elitists replaying above +0.5 | effective learning rate |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     print("\n".join(summary))
     axes.flat[0].legend(fontsize=8)
-    fig.suptitle("PIPE per generation (median over seeds), 1 player vs Opponent(1.0)")
+    fig.suptitle("PIPE per generation (median over seeds), 1 player vs Opponent(1.0) (solid) and (0.75) (dotted)")
     fig.savefig(Path(__file__).with_name("pipe_mechanism.png"), dpi=90)
 
 

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/../.."
 STUDY="protocol=paper seeds=20 seed_base=1000 team.size=1 mlflow.experiment=pipe-study"
 
 # the mechanism: the default and the readings it explains, generation by generation
-python docs/fidelity/pipe_mechanism.py 10 default pipe_beta3 pipe_argmax pipe_replay pipe_eps100 > docs/fidelity/pipe_mechanism.txt
+python docs/fidelity/pipe_mechanism.py 10 default pipe_beta3 pipe_beta10 pipe_argmax pipe_replay pipe_eps100 pipe_beta10_eps100 > docs/fidelity/pipe_mechanism.txt
 
 # stage 1: the default and the eight single departures, 1 player vs Opponent(1.0) and (0.75), seeds 1000-1019
 S1=default,pipe_beta3,pipe_beta10,pipe_argmax,pipe_greed,pipe_fit3,pipe_replay,pipe_rc10,pipe_eps100
@@ -29,5 +29,3 @@ python docs/fidelity/pipe_study.py docs/fidelity/pipe_study.csv > docs/fidelity/
 BUDGET="protocol=paper protocol.schedules.pipe.train_games=5000 team.size=1 mlflow.experiment=pipe-budget"
 python launch.py -m learner=pipe reading=default,pipe_beta10_eps100 opponent.pr=1,0.75 $BUDGET "$@"
 python launch.py stage=export mlflow.experiment=pipe-budget export.path=docs/fidelity/pipe_budget.csv "$@"
-
-# the paper's grid with the winner (docs/grid.sh runs it into the published grid's store)
