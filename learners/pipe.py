@@ -246,7 +246,7 @@ def child(node: Node, j: int, s: Settings, rng: np.random.Generator) -> Node:
 # ---- programs ------------------------------------------------------------------------------
 @dataclass
 class Program:
-    """A team program: prefix arrays of the 4 trees, concatenated.
+    """A team program: prefix arrays of its trees (one per action, and G with ``greediness``), concatenated.
 
     ``ops`` int64 (L,), ``consts`` float64 (L,) (R values, 0 elsewhere), ``starts`` int64 (trees + 1,);
     ``fitness``: goals against - goals for of its game, or the mean over its ``games`` (None

@@ -15,6 +15,7 @@ changes fewer settings; of equals still, the one that keeps the default's softma
 of it changed, not its form).
 
     python docs/fidelity/pipe_study.py docs/fidelity/pipe_study.csv > docs/fidelity/pipe_study.md
+    python docs/fidelity/pipe_study.py docs/paper/results.csv pipe_beta10_eps100 > docs/fidelity/pipe_paper.md
 """
 
 from __future__ import annotations
@@ -122,12 +123,43 @@ def markdown(rows: list[dict], verdict: str, n_seeds: int) -> str:
             + "\n".join(lines) + "\n\n" + verdict + "\n")
 
 
-def main(path: str) -> None:
+#: the opponent sets the paper-protocol comparison reports (each opponent weighing the same)
+VERSUS = (((1.0,), "Pr 1"), ((0.75,), "Pr 0.75"), ((0.0, 0.25, 0.5, 0.75), "Pr 0-0.75"),
+          ((0.0, 0.25, 0.5, 0.75, 1.0), "all five"))
+
+
+def versus_default(rows: list[dict], reading: str) -> str:
+    """A markdown table: PIPE under ``reading`` minus PIPE under the default on the grid of
+    ``rows`` (the paper's protocol, both team sizes), mean final points over each opponent set
+    of :data:`VERSUS` with the stratified difference interval."""
+    lines = ["| team | opponents | " + f"`{reading}` | default | difference [95% stratified] |", "|---|---|---|---|---|"]
+    for ts in sorted({r["team_size"] for r in rows}):
+        grid = {}
+        for name in (reading, "default"):
+            got = cells([r for r in rows if r["reading"] == name and r["learner"] == "pipe" and r["team_size"] == ts])
+            grid[name] = {pr: cell.points[:, -1] for (_, _, _, pr), cell in got.items()}
+        for prs, label in VERSUS:
+            if not all(pr in grid[reading] and pr in grid["default"] for pr in prs):
+                continue  # an opponent set the file does not cover
+            a, b = [grid[reading][pr] for pr in prs], [grid["default"][pr] for pr in prs]
+            d, lo, hi = stats.stratified_difference_interval(a, b, 0, 2)
+            ma, mb = stats.stratified_mean_interval(a, 0, 2)[0], stats.stratified_mean_interval(b, 0, 2)[0]
+            lines.append(f"| {ts} | {label} | {ma:.2f} | {mb:.2f} | {d:+.2f} [{lo:+.2f}, {hi:+.2f}] |")
+    return "\n".join(lines) + "\n"
+
+
+def main(path: str, versus: str | None = None) -> None:
+    """The study table of ``path`` and the rule's verdict, or with ``versus`` (a reading) that
+    reading's PIPE against the default's on the grid of ``path``."""
     rows = read_results(path)
+    if versus:
+        sys.stdout.write(f"PIPE, mean final-phase points, `{versus}` against the default reading, seeds "
+                         f"{min(r['seed'] for r in rows)}-{max(r['seed'] for r in rows)}:\n\n" + versus_default(rows, versus))
+        return
     table, verdict = study_rows(rows)
     n = len({r["seed"] for r in rows})
     sys.stdout.write(markdown(table, verdict, n))
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else None)

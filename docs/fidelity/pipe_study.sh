@@ -29,3 +29,5 @@ python docs/fidelity/pipe_study.py docs/fidelity/pipe_study.csv > docs/fidelity/
 BUDGET="protocol=paper protocol.schedules.pipe.train_games=5000 team.size=1 mlflow.experiment=pipe-budget"
 python launch.py -m learner=pipe reading=default,pipe_beta10_eps100 opponent.pr=1,0.75 $BUDGET "$@"
 python launch.py stage=export mlflow.experiment=pipe-budget export.path=docs/fidelity/pipe_budget.csv "$@"
+python docs/fidelity/pipe_study.py docs/paper/results.csv pipe_beta10_eps100 > docs/fidelity/pipe_paper.md
+python docs/fidelity/pipe_study.py docs/fidelity/pipe_budget.csv pipe_beta10_eps100 > docs/fidelity/pipe_budget.md

@@ -392,25 +392,29 @@ def test_action_mappings_on_a_hand_computed_case():
 
 
 # ---- whole games -----------------------------------------------------------------------------
-def short_game(team_size, t_end, seed, nodes):
-    """Score and final state of one short compiled PIPE game of a fixed random program."""
+def short_game(team_size, t_end, seed, nodes, over=None):
+    """Score, final state and summed largest action probabilities of one short compiled PIPE
+    game of a fixed random program (``over``: learner settings, e.g. the action mapping)."""
     import hashlib
 
     m = Match(team_size, {"t_end": t_end})
-    c = cfg()
+    c = cfg(**(over or {}))
     rng = np.random.default_rng(seed)
-    prog = P.random_program(rng, SK.obs_dim(team_size), nodes, p_function=0.5)
+    trees = PK.n_trees(bool(c.greediness))
+    prog = P.make_program([P.random_tree(rng, SK.obs_dim(team_size), nodes, 0.5, 0.0, 1.0) for _ in range(trees)])
     U = m.uniforms(rng)
     stack = np.zeros(int(np.diff(prog.starts).max()))
+    pmax = np.zeros(2)
     gf, ga = PK.play_game(m.state, m.scratch, m.game(0, Opponent(0.5), U), PK.TeamProgram(prog.ops, prog.consts, prog.starts),
-                          PK.Evaluator(P.eval_params(c), stack, np.zeros(SK.N_ACTIONS), np.zeros(2)))
+                          PK.Evaluator(P.eval_params(c), stack, np.zeros(trees), pmax))
     state = np.concatenate([m.pos.ravel(), m.ori, m.ball, m.ist.astype(float)])
     return {"score": [int(gf), int(ga)], "t": int(m.ist[SK.I_T]),
-            "state": hashlib.sha256(state.tobytes()).hexdigest()}
+            "state": hashlib.sha256(state.tobytes()).hexdigest(), "pmax": pmax.tolist()}
 
 
-def test_jit_and_no_jit_games_are_equal():
-    args = dict(team_size=3, t_end=400, seed=4, nodes=15)
+@pytest.mark.parametrize("over", [{}, {"action": "argmax"}, {"greediness": True, "inv_temp": 10.0}])
+def test_jit_and_no_jit_games_are_equal(over):
+    args = dict(team_size=3, t_end=400, seed=4, nodes=15, over=over)
     jit = short_game(**args)
     code = ("import json, sys; sys.path.insert(0, {root!r});"
             "import numba; assert numba.config.DISABLE_JIT;"

@@ -316,3 +316,26 @@ def test_the_pipe_study_script_runs_only_valid_configurations():
     assert len(jobs) >= 9 * 2
     for overrides in covering(jobs):
         validate(compose(overrides))
+
+
+def test_pipe_versus_default_on_hand_made_rows():
+    """Reading `r`: Pr 1 (2, 2, 2, 2), Pr 0.75 (2, 0, 0, 0); default: (2, 2, 0, 0), (0, 0, 0, 0):
+    differences +1 and +0.5, both opponents +0.75; the sets with opponents the rows lack are left out."""
+    study = script_module("pipe_study")
+    rows = (pipe_rows("r", 1.0, [2, 2, 2, 2]) + pipe_rows("r", 0.75, [2, 0, 0, 0])
+            + pipe_rows("default", 1.0, [2, 2, 0, 0]) + pipe_rows("default", 0.75, [0, 0, 0, 0]))
+    lines = study.versus_default(rows, "r").splitlines()[2:]
+    assert [ln.split(" | ")[1:4] for ln in lines] == [["Pr 1", "2.00", "1.00"], ["Pr 0.75", "0.50", "0.00"]]
+    assert lines[0].split(" | ")[4].startswith("+1.00 [") and lines[1].split(" | ")[4].startswith("+0.50 [")
+
+
+@pytest.mark.parametrize("table, args", [
+    ("pipe_study.md", ["docs/fidelity/pipe_study.csv"]),
+    ("pipe_paper.md", ["docs/paper/results.csv", "pipe_beta10_eps100"]),
+    ("pipe_budget.md", ["docs/fidelity/pipe_budget.csv", "pipe_beta10_eps100"]),
+])
+def test_published_pipe_tables_equal_a_rebuild(table, args, capsys):
+    """docs/fidelity's PIPE tables are what their script prints from the published CSVs."""
+    study = script_module("pipe_study")
+    study.main(*[str(REPO / args[0])] + args[1:])
+    assert capsys.readouterr().out == (REPO / "docs" / "fidelity" / table).read_text()
