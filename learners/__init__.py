@@ -1,13 +1,16 @@
 """The registry of learners and scripted teams (paper sections 3 and 4; docs/reading.md §2, §3).
 
-Adding a learner takes two places: its module (the :class:`~learners.base.Learner` subclass,
-its settings schema ``Conf`` with every default, range and meaning, and its compiled kernel)
-and one :data:`LEARNERS` entry here. Everything else derives from the entry: the command line's
-``learner`` choices (Hydra's ``learner=<name>``: the schema with its defaults, stored in Hydra's
-ConfigStore by :mod:`orchestration.config`) and settings checks, each protocol's schedule (an entry names the schedule
-``protocol.schedules.<schedule>`` it trains and tests by; ``default`` unless it needs its own),
-the report's order and roles (:func:`order`, :func:`scripted_teams`, :func:`fact_teams`,
-:func:`baselines`) and the tests' matrices over learners.
+A new learner is its module (the :class:`~learners.base.Learner` subclass, its settings schema
+``Conf`` with every default, range and meaning, and its compiled kernel) and one :data:`LEARNERS`
+entry here; this registry is the only list of learners. Everything else derives from the entry:
+the command line's ``learner`` choices (Hydra's ``learner=<name>``: the schema with its
+defaults, stored in Hydra's ConfigStore by :mod:`orchestration.config`) and settings checks,
+each protocol's schedule (an entry names the schedule ``protocol.schedules.<schedule>`` it
+trains and tests by; ``default`` unless it needs its own), the report's order, roles and looks
+(:func:`order`, :func:`scripted_teams`, :func:`fact_teams`, :func:`baselines`,
+:func:`paper_methods`; an entry's ``title``, ``style``, ``own_axis``, ``final_greedy``), which
+of the paper's claims judge it (:func:`paper_methods`), the fingerprints and the tests' matrices
+over learners.
 
 This module imports no learner (nor numba) until a learner class is asked for, so code that only
 needs the names and roles (the report, the MLflow code) stays light; every kernel module imports
@@ -31,11 +34,23 @@ class Entry:
     of the paper), ``baseline`` (scripted; the line every learner must beat, shown beside them)
     or ``facts`` (scripted; measures the simulator facts of docs/reading.md §1.12, not shown as a learner).
     ``schedule``: the key of ``protocol.schedules`` giving its training games and test interval.
+
+    The report's: ``title``, its name in prose (the claims' numbers; default ``name``);
+    ``style``, the colour and marker of its figure lines (None: a colour of its own, a diamond);
+    ``paper``, a method of the paper (the paper's claims about "all methods" include it);
+    ``own_axis``, it trains many more games than the others: drawn on their x scale with its
+    games on a top axis (the paper's "varying x-axis scalings"); ``final_greedy``, its final test
+    is its only greedy one (the tables show its last phases beside the final).
     """
 
     path: str
     kind: str = "learner"
     schedule: str = "default"
+    title: str = ""
+    style: tuple[str, str] | None = None
+    paper: bool = False
+    own_axis: bool = False
+    final_greedy: bool = False
 
     @property
     def scripted(self) -> bool:
@@ -45,10 +60,16 @@ class Entry:
 
 #: ``learner.name`` -> its entry, in the report's order
 LEARNERS: dict[str, Entry] = {
-    "cmac_model": Entry("learners.cmac_model:CMACModel"),                 # paper: 200 games, test every 10
-    "cmac_q": Entry("learners.cmac_q:CMACQ", schedule="cmac_q"),          # paper: 200 games, test every 20
-    "pipe": Entry("learners.pipe:PIPE", schedule="pipe"),                 # paper: 1000 games, test every 50
-    "random": Entry("learners.scripted:RandomTeam", "baseline"),          # the CMAC model's schedule
+    # paper: 200 games, test every 10
+    "cmac_model": Entry("learners.cmac_model:CMACModel", title="CMAC model", style=("tab:blue", "o"), paper=True),
+    # paper: 200 games, test every 20; P_max reaches 1 at the last training game
+    "cmac_q": Entry("learners.cmac_q:CMACQ", schedule="cmac_q", title="CMAC-Q", style=("tab:orange", "s"),
+                    paper=True, final_greedy=True),
+    # paper: 1000 games, test every 50
+    "pipe": Entry("learners.pipe:PIPE", schedule="pipe", title="PIPE", style=("tab:green", "D"), paper=True,
+                  own_axis=True),
+    # the CMAC model's schedule
+    "random": Entry("learners.scripted:RandomTeam", "baseline", title="random team", style=("0.45", "")),
     "still": Entry("learners.scripted:StillTeam", "facts", "facts"),
     "forward": Entry("learners.scripted:ForwardTeam", "facts", "facts"),
     "handset": Entry("learners.scripted:HandSetTeam", "facts", "facts"),  # the paper's form, set by hand
@@ -79,6 +100,17 @@ def baselines() -> tuple[str, ...]:
 def fact_teams() -> tuple[str, ...]:
     """The scripted teams that measure simulator facts, not learning."""
     return names("facts")
+
+
+def paper_methods() -> tuple[str, ...]:
+    """The learners that are methods of the paper (its claims about "all methods")."""
+    return tuple(n for n in names("learner") if LEARNERS[n].paper)
+
+
+def title(name: str) -> str:
+    """``name``'s name in prose ("CMAC model"); an unregistered name as it is."""
+    got = LEARNERS.get(name)
+    return got.title or name if got is not None else name
 
 
 def entry(name: str) -> Entry:

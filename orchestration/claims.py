@@ -37,13 +37,15 @@ from typing import Callable, Optional
 
 import numpy as np
 
+import learners  # the registry only (no learner module, no numba): names in prose, the paper's methods
 from orchestration import statistics as stats
 from orchestration import tables
 from orchestration.collect import PAPER_PRS, Cell, cells, method
 from orchestration.tables import greedy_note
 
+#: the paper's methods its claims are about (registry entries with ``paper``; a claim names the
+#: method it is about, a new learner is judged by the claims about "all methods")
 CM, CQ, PIPE = "cmac_model", "cmac_q", "pipe"
-NAMES = {CM: "CMAC model", CQ: "CMAC-Q", PIPE: "PIPE", "random": "random team"}
 STRONG = (0.0, 0.25)  # the paper's "good" / "strong" opponents
 BETTER = (0.0, 0.25, 0.5)  # "the better teams"
 WORSE = (0.75, 1.0)  # the rest: "the worst two teams"
@@ -290,7 +292,7 @@ def better(a: str, b: str, prs, team_size: int, games: Optional[int] = None) -> 
         est = stats.stratified_difference_interval(pa, pb, 0, 2, g.level)
         when = "final phase" if games is None else f"after {games} training games"
         return (_decide(est[1], est[2], 0),
-                f"{NAMES[a]} − {NAMES[b]}, mean points ({when}, mean over {_prs(prs)}, stratified): "
+                f"{learners.title(a)} − {learners.title(b)}, mean points ({when}, mean over {_prs(prs)}, stratified): "
                 f"{signed_text(*est)} ({_mean_of_means(pa):.2f} vs {_mean_of_means(pb):.2f})")
     return rule
 
@@ -426,19 +428,19 @@ def improvements_from_restarts(team_size: int) -> Rule:
                            "an improvement")
 
 
-def single_agent_better(learners) -> Rule:
-    """Every learner's mean final points over the five opponents higher with 1 player than with 3
+def single_agent_better(methods) -> Rule:
+    """Every method's mean final points over the five opponents higher with 1 player than with 3
     (the stratified score interval of the difference)."""
     def rule(g: Grid) -> Verdict:
         parts, numbers = [], []
-        for ln in learners:
+        for ln in methods:
             p1, p3 = _points_strata(g, ln, PAPER_PRS, 1), _points_strata(g, ln, PAPER_PRS, 3)
             if p1 is None or p3 is None:
                 parts.append("n/a")
                 continue
             est = stats.stratified_difference_interval(p1, p3, 0, 2, g.level)
             parts.append(_decide(est[1], est[2], 0))
-            numbers.append(f"{NAMES[ln]} {signed_text(*est)}")
+            numbers.append(f"{learners.title(ln)} {signed_text(*est)}")
         return (_combine(parts),
                 "1 − 3 players, mean final points over all opponents (stratified): " + "; ".join(numbers))
     return rule
@@ -490,9 +492,9 @@ def best_score_above(a: str, others, pr: float, team_size: int, seed: int, n_boo
             lo, hi = (float(x) for x in np.quantile(ba[:m] - bb[:m], [tail, 1 - tail]))
             lo, hi = min(lo, d), max(hi, d)
             parts.append(_decide(lo, hi, 0))
-            numbers.append(f"− {NAMES[b]} ({hb['diff']:+.1f}): {d:+.1f} "
+            numbers.append(f"− {learners.title(b)} ({hb['diff']:+.1f}): {d:+.1f} "
                            + ("(all seeds alike)" if hi - lo < 0.05 else f"[{lo:+.1f}, {hi:+.1f}]"))
-        return _combine(parts), f"held-out best goal difference, {NAMES[a]} {ha['diff']:+.1f}; " + "; ".join(numbers)
+        return _combine(parts), f"held-out best goal difference, {learners.title(a)} {ha['diff']:+.1f}; " + "; ".join(numbers)
     return rule
 
 
@@ -630,9 +632,9 @@ def _claims() -> list[Claim]:
     for ts in (1, 3):
         for other, tag in ((CQ, "q"), (PIPE, "p")):
             add(f"H{ts}{tag}", None, None, ts,
-                f"CMAC model − {NAMES[other]}, mean final points over all five opponents: stratified score interval "
+                f"CMAC model − {learners.title(other)}, mean final points over all five opponents: stratified score interval "
                 "above 0", lambda s, n, ts=ts, other=other: better(CM, other, PAPER_PRS, ts), headline=True,
-                part=f"vs {NAMES[other]}", sources=OUTPERFORM)
+                part=f"vs {learners.title(other)}", sources=OUTPERFORM)
         add(f"H{ts}b", "5 Conclusion", "Especially against better opponents CMAC models proved superior", ts,
             "CMAC model − CMAC-Q and − PIPE, mean final points over Opponent(0, 0.25, 0.5): both stratified "
             "intervals above 0",
@@ -756,7 +758,7 @@ def _claims() -> list[Claim]:
             "CMAC-Q's (stratified score interval)", lambda s, n, ts=ts: better(CM, CQ, PAPER_PRS, ts, games=20))
     add("D0", DISC, "All methods perform better in the single agent case", 0,
         "every learner's mean final points over all opponents higher with 1 player than with 3 (stratified score "
-        "interval)", lambda s, n: single_agent_better([CM, CQ, PIPE]), headline=True)
+        "interval)", lambda s, n: single_agent_better(learners.paper_methods()), headline=True)
     return c
 
 
@@ -792,7 +794,7 @@ def judge(rows: list[dict], readings: list[str], seed: int = 0, n_boot: int = 10
             g = Grid(by_reading, reading)
             verdict, numbers = rule(g)
             if g.borrowed:
-                numbers += " (" + ", ".join(NAMES.get(b, b) for b in sorted(g.borrowed)) + ": default reading)"
+                numbers += " (" + ", ".join(learners.title(b) for b in sorted(g.borrowed)) + ": default reading)"
             out.append({"id": claim.id, "team_size": claim.team_size or "1 vs 3", "section": claim.section,
                         "claim": claim.quote, "rule": claim.rule, "reading": reading, "verdict": verdict,
                         "numbers": numbers, "headline": claim.headline, "by_interval": claim.by_interval,

@@ -23,15 +23,10 @@ from typing import Optional
 import numpy as np
 import yaml
 
-import learners  # the registry only (no learner module, no numba)
-
 from orchestration.tracking import check_tracking_uri, open_client, run_behaviour
 
 REFERENCE = Path(__file__).with_name("paper_reference.yaml")
 PAPER_PRS = (0.0, 0.25, 0.5, 0.75, 1.0)
-LEARNER_ORDER = learners.order()  # the registry's: learners, then the baselines
-FACT_TEAMS = learners.fact_teams()  # scripted teams that measure simulator facts, not learners
-BASELINES = learners.baselines()  # scripted teams every learning claim must beat (random)
 COLUMNS = ("learner", "opponent_pr", "team_size", "protocol", "seed", "games", "goals_for", "goals_against", "points",
            "reading", "train_goals_for_mean", "run_id")
 

@@ -29,6 +29,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
+import learners  # the registry only (no learner module, no numba)
 from orchestration import statistics as stats
 from orchestration.collect import Cell, cells, collect
 from orchestration.figures import fidelity_curves
@@ -42,6 +43,9 @@ FACTS = {
     "F3": "vs Opponent(0) the CMAC model mostly ties or wins: mean final points >= 0.5",
     "F4": "the good program scores >= 20 goals a game against a still team and < 1 against a forward one",
 }
+#: the learner whose readings the study compares, and the fact teams of F4 (registry entries;
+#: the baseline is the registry's, ``random``)
+STUDIED, STILL, FORWARD = "cmac_model", "still", "forward"
 BASELINE = "random team (default rules)"  # the learning curves' reference line
 COLUMNS = ("reading", "good_vs_still", "good_vs_random", "good_vs_forward", "cmac_opp1_points", "cmac_opp1_best",
            "random_opp1_points", "cmac_opp1_train_goals", "cmac_opp0_points", "cmac_opp0_best", "random_opp0_points",
@@ -96,22 +100,22 @@ def table(rows: list[dict]) -> tuple[list[dict], dict]:
         if len(protocols) > 1:
             raise ValueError(f"mlflow.experiment: reading {reading!r} ({ts} player(s)) has runs of protocols "
                              f"{', '.join(protocols)}; the fidelity table needs one (one experiment per protocol)")
-    out, curves = [], {}
+    out, curves, baseline = [], {}, learners.baselines()[0]
     for ts, reading in sorted(by_reading, key=lambda x: (x[0], x[1] != "default", x[1])):
         group = by_reading[(ts, reading)]
         grid = {(k[2], k[3]): v for k, v in cells(group).items()}
         train = defaultdict(list)
         for r in group:
-            if r["learner"] == "cmac_model" and r["opponent_pr"] == 1.0:
+            if r["learner"] == STUDIED and r["opponent_pr"] == 1.0:
                 train[r["run_id"]] = r["train_goals_for_mean"]
         label = reading if ts == 1 else f"{reading} [{ts} players]"
         row = {"reading": label,
-               "good_vs_still": _goals_per_game(grid.get(("still", 0.0)), True),
-               "good_vs_random": _goals_per_game(grid.get(("random", 0.0)), True),
-               "good_vs_forward": _goals_per_game(grid.get(("forward", 0.0)), True)}
+               "good_vs_still": _goals_per_game(grid.get((STILL, 0.0)), True),
+               "good_vs_random": _goals_per_game(grid.get((baseline, 0.0)), True),
+               "good_vs_forward": _goals_per_game(grid.get((FORWARD, 0.0)), True)}
         checks = {}
         for pr, tag in ((1.0, "opp1"), (0.0, "opp0")):
-            cm, rnd = grid.get(("cmac_model", pr)), grid.get(("random", pr))
+            cm, rnd = grid.get((STUDIED, pr)), grid.get((baseline, pr))
             if cm is not None:
                 mean, row[f"cmac_{tag}_points"] = points_cell(cm.points[:, -1])
                 b = best_phase(cm)

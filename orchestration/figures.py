@@ -17,13 +17,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import learners  # the registry only (no learner module, no numba): order, baselines, styles
 from orchestration import statistics as stats
-from orchestration.collect import BASELINES, LEARNER_ORDER, PAPER_PRS, Cell, method
+from orchestration.collect import PAPER_PRS, Cell, method
 
 FIGURE_NUMBER = {1: 3, 3: 4}
-#: each method's colour and marker; the random team is the grey dashed reference of every panel
-STYLE = {"cmac_model": ("tab:blue", "o"), "cmac_q": ("tab:orange", "s"), "pipe": ("tab:green", "D"),
-         "random": ("0.45", "")}
 #: colours of the lines of a second reading (``"learner [reading]"``), in order of appearance
 READING_COLOURS = ("tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
 POINT_TICKS = ((0, "0 loss"), (1, "1 tie"), (2, "2 win"))
@@ -40,19 +38,32 @@ def _pyplot():
     return plt
 
 
-def line_styles(learners: list[str]) -> dict[str, dict]:
+def _style(name: str) -> tuple[str | None, str]:
+    """The registry's colour and marker of ``name``'s lines; (None, "D") without one."""
+    got = learners.LEARNERS.get(name)
+    return got.style if got is not None and got.style is not None else (None, "D")
+
+
+def _own_axis(label: str) -> bool:
+    """Drawn on the others' x scale with its games on a top axis (the registry's ``own_axis``)."""
+    got = learners.LEARNERS.get(method(label))
+    return got is not None and got.own_axis
+
+
+def line_styles(labels: list[str]) -> dict[str, dict]:
     """Matplotlib keyword arguments of each learner label's line: a colour and marker per
     method, a second reading's learners dash-dotted in colours of their own, every random team
     dashed grey (a second reading's dotted), so that no two labels of a figure look alike.
     Markers get smaller in drawing order, so where lines coincide (all at 0 points, say) each
     point shows every learner's marker nested in the previous one; the random team is thin and
     dashed, drawn on top of them."""
-    styles, spare = {}, iter(READING_COLOURS * (1 + len(learners) // len(READING_COLOURS)))
-    learning = [ln for ln in learners if method(ln) != "random"]
-    for ln in learners:
-        colour, marker = STYLE.get(method(ln), (None, "D"))
+    baselines = learners.baselines()
+    styles, spare = {}, iter(READING_COLOURS * (1 + len(labels) // len(READING_COLOURS)))
+    learning = [ln for ln in labels if method(ln) not in baselines]
+    for ln in labels:
+        colour, marker = _style(method(ln))
         variant = ln != method(ln)
-        if method(ln) in BASELINES:
+        if method(ln) in baselines:
             styles[ln] = dict(color="0.2" if variant else colour, ls=":" if variant else "--", marker="", lw=1.5,
                               zorder=6)
             continue
@@ -97,11 +108,11 @@ def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int) -> tuple
 
     here = {k: v for k, v in grid.items() if k[0] == protocol and k[1] == team_size}
     prs = sorted({k[3] for k in here} | set(PAPER_PRS), reverse=True)
-    learners = sorted({k[2] for k in here}, key=_legend_order)
-    styles = line_styles(learners)
-    pipe_end = max((c.games.max() for k, c in here.items() if method(k[2]) == "pipe" and c.games.size), default=0)
-    other_end = max((c.games.max() for k, c in here.items() if method(k[2]) != "pipe" and c.games.size), default=0)
-    pipe_scale = other_end / pipe_end if pipe_end and other_end else 1.0  # PIPE's games -> the shared x axis
+    labels = sorted({k[2] for k in here}, key=_legend_order)
+    styles = line_styles(labels)
+    long_end = max((c.games.max() for k, c in here.items() if _own_axis(k[2]) and c.games.size), default=0)
+    other_end = max((c.games.max() for k, c in here.items() if not _own_axis(k[2]) and c.games.size), default=0)
+    long_scale = other_end / long_end if long_end and other_end else 1.0  # PIPE's games -> the others' x axis
     cols = 3 if len(prs) > 3 else len(prs)
     rows = -(-(len(prs) + 1) // cols)  # one more cell for the legend
     fig, axes = plt.subplots(rows, cols, figsize=(4.3 * cols, 3.3 * rows + 0.6), sharey=True, squeeze=False,
@@ -118,26 +129,27 @@ def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int) -> tuple
         ax.set_yticks([0.5, 1.5], minor=True)
         ax.grid(alpha=0.3, which="both")
         ax.set_xlabel("training games")
-        ax.set_xlim(0, 1.03 * (other_end or pipe_end) or None)  # every panel the same, empty ones too
+        ax.set_xlim(0, 1.03 * (other_end or long_end) or None)  # every panel the same, empty ones too
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # games
-        for ln in learners:
+        for ln in labels:
             cell = here.get((protocol, team_size, ln, pr))
             if cell is None:
                 drawn["missing"].append((ln, pr))
                 continue
             mean, lo, hi = points_band(cell.points)
-            x = cell.games * (pipe_scale if method(ln) == "pipe" else 1.0)
+            x = cell.games * (long_scale if _own_axis(ln) else 1.0)
             st = styles[ln]
             ax.fill_between(x, lo, hi, color=st["color"], alpha=BAND_ALPHA, linewidth=0, zorder=1)
             (line,) = ax.plot(x, mean, label=ln, **st)
             handles.setdefault(ln, line)
             seeds.setdefault(ln, set()).add(cell.n)
             drawn["lines"].setdefault(pr, []).append(ln)
-        if pipe_scale != 1.0 and any(method(ln) == "pipe" for ln in drawn["lines"].get(pr, [])):
-            top = ax.secondary_xaxis("top", functions=(lambda g: g / pipe_scale, lambda g: g * pipe_scale))
-            pipe_colour = styles[next(ln for ln in learners if method(ln) == "pipe")]["color"]
-            top.set_xlabel("PIPE training games", color=pipe_colour, fontsize=8)
-            top.tick_params(axis="x", colors=pipe_colour, labelsize=7)
+        if long_scale != 1.0 and any(_own_axis(ln) for ln in drawn["lines"].get(pr, [])):
+            top = ax.secondary_xaxis("top", functions=(lambda g: g / long_scale, lambda g: g * long_scale))
+            first = next(ln for ln in labels if _own_axis(ln))
+            top.set_xlabel(f"{learners.title(method(first))} training games", color=styles[first]["color"],
+                           fontsize=8)
+            top.tick_params(axis="x", colors=styles[first]["color"], labelsize=7)
             top.xaxis.set_major_locator(MaxNLocator(integer=True))
         if pr not in drawn["lines"]:
             ax.text(0.5, 0.5, "no trials", ha="center", va="center", transform=ax.transAxes, color="grey")
@@ -148,7 +160,7 @@ def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int) -> tuple
     for ax in cells_[len(prs):]:
         ax.axis("off")
     if handles:
-        shown = [ln for ln in learners if ln in handles]
+        shown = [ln for ln in labels if ln in handles]
         legend_ax.legend([handles[ln] for ln in shown], [f"{ln} ({_seed_count(seeds[ln])})" for ln in shown],
                          loc="center", fontsize=10, frameon=False, title_fontsize=9,
                          title="learner (seeds); band: 95% Wilson\ninterval of the seed mean")
@@ -159,8 +171,8 @@ def draw_figure(grid: dict[tuple, Cell], protocol: str, team_size: int) -> tuple
 
 def _legend_order(label: str) -> tuple:
     """The learners in the paper's order, each followed by its other readings, the random team(s) last."""
-    m = method(label)
-    return (m in BASELINES, LEARNER_ORDER.index(m) if m in LEARNER_ORDER else len(LEARNER_ORDER), m, label != m, label)
+    m, order = method(label), learners.order()
+    return (m in learners.baselines(), order.index(m) if m in order else len(order), m, label != m, label)
 
 
 def _seed_count(ns: set) -> str:

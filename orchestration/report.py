@@ -41,9 +41,9 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+import learners  # the registry only (no learner module, no numba): the report's roles
 from orchestration import claims as claims_
-from orchestration.collect import (BASELINES, FACT_TEAMS, RESULT_COLUMNS, cells, collect, load_reference, method, read_results,
-                                   side_by_side)
+from orchestration.collect import RESULT_COLUMNS, cells, collect, load_reference, method, read_results, side_by_side
 from orchestration.figures import FIGURE_NUMBER, aggregate_figure, figure
 from orchestration.tables import TABLE_COLUMNS, TABLE_NUMBER, html_table, markdown_table, points_rows, table_rows, write_csv
 
@@ -67,11 +67,26 @@ TABLE_NOTE = (
     "brackets): it does not favour learners with more test phases. verdict: goals for and against judged apart "
     "against the paper's, each 'matching' if its interval lies within a factor of 2 (or 2 goals) of the paper's "
     "value (docs/statistics.md). final_points: mean final-phase points [95% Wilson score interval]; vs_random: "
-    "Newcombe's interval of the difference from the random team's. CMAC-Q's final test is its only greedy one.")
+    "Newcombe's interval of the difference from the random team's.")
 POINTS_NOTE = (
     "Each cell: mean final-phase points [95% Wilson score interval] / the best phase's seed-mean goals for–against "
-    "(the paper's statistic) (the held-out best phase's goal difference, selection-aware). CMAC-Q's final test is its "
-    "only greedy one. Learners labelled [reading] are departures from the paper (docs/deviations.md).")
+    "(the paper's statistic) (the held-out best phase's goal difference, selection-aware).")
+DEPARTURES_NOTE = "Learners labelled [reading] are departures from the paper (docs/deviations.md)."
+
+
+def greedy_note() -> str:
+    """The notes' sentence on the learners whose final test is their only greedy one (the
+    registry's ``final_greedy``), with its leading space; "" if there is none."""
+    return "".join(f" {learners.title(n)}'s final test is its only greedy one." for n in learners.order()
+                   if learners.entry(n).final_greedy)
+
+
+def table_note() -> str:
+    return TABLE_NOTE + greedy_note()
+
+
+def points_note() -> str:
+    return f"{POINTS_NOTE}{greedy_note()} {DEPARTURES_NOTE}"
 
 
 def build(rows: list[dict], out: Path, seed: int, n_boot: int, readings: list[str] | None = None) -> dict:
@@ -84,7 +99,7 @@ def build(rows: list[dict], out: Path, seed: int, n_boot: int, readings: list[st
     claims (default: every reading in ``rows``); ``seed`` seeds every bootstrap (each estimate
     its own stream, named by what it estimates); ``n_boot``: resamples per bootstrap interval."""
     readings = readings or sorted({r["reading"] for r in rows})
-    grid = {k: v for k, v in cells(rows).items() if method(k[2]) not in FACT_TEAMS}
+    grid = {k: v for k, v in cells(rows).items() if method(k[2]) not in learners.fact_teams()}
     reference = load_reference()
     write_csv([dict(r, training_games=r["games"]) for r in rows], out / "phases.csv", RESULT_COLUMNS)
     summary = {"figures": {}, "tables": {}, "points": {}, "claims": {}, "aggregate": {}, "missing": [],
@@ -104,14 +119,14 @@ def build(rows: list[dict], out: Path, seed: int, n_boot: int, readings: list[st
             write_csv(trows, out / f"{tab_name}.csv", TABLE_COLUMNS)
             (out / f"{tab_name}.md").write_text(
                 f"Table {TABLE_NUMBER.get(ts, ts)} ({ts} player(s), protocol {protocol}): scores per 20 test games "
-                f"(goals for–against), ours beside the paper's (Wiering et al. 1999).\n\n{TABLE_NOTE}\n\n"
+                f"(goals for–against), ours beside the paper's (Wiering et al. 1999).\n\n{table_note()}\n\n"
                 + markdown_table(trows))
             prows, pcols = points_rows(grid, protocol, ts, reference, seed, n_boot)
             summary["points"][f"points{ts}{suffix}"] = {"rows": prows, "columns": pcols, "team_size": ts}
             write_csv(prows, out / f"points{ts}{suffix}.csv", pcols)
             (out / f"points{ts}{suffix}.md").write_text(
                 f"The grid at a glance, {ts} player(s), protocol {protocol}; the paper's best scores "
-                f"(Table {TABLE_NUMBER.get(ts, ts)}) last.\n\n{POINTS_NOTE}\n\n" + markdown_table(prows, pcols))
+                f"(Table {TABLE_NUMBER.get(ts, ts)}) last.\n\n{points_note()}\n\n" + markdown_table(prows, pcols))
         agg_name = f"aggregate{suffix}"
         summary["aggregate"][agg_name] = aggregate_figure(grid, protocol, sizes, out / agg_name, seed, n_boot)
         crows = claims_.judge([r for r in rows if r["protocol"] == protocol],
@@ -179,11 +194,11 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path, sour
     for name, p in summary["points"].items():
         ts = p["team_size"]
         parts.append(f"<h2>The grid at a glance, {ts} player{'s' if ts > 1 else ''}</h2>"
-                     f"<p class='caption'>{html.escape(POINTS_NOTE)}</p>" + html_table(p["rows"], p["columns"]))
+                     f"<p class='caption'>{html.escape(points_note())}</p>" + html_table(p["rows"], p["columns"]))
     for name, trows in summary["tables"].items():
         number = name[len("table"):].split("_")[0]
         parts.append(f"<h2>Table {number}: best scores against the paper's</h2>"
-                     f"<p class='caption'>{html.escape(TABLE_NOTE)}</p>" + html_table(trows))
+                     f"<p class='caption'>{html.escape(table_note())}</p>" + html_table(trows))
     for name, crows in summary["claims"].items():
         parts.append(f"<h2>Every claim the data can judge ({html.escape(name)})</h2>"
                      "<p class='caption'>The paper's words, where they stand, the declared rule, and per reading the "
@@ -300,7 +315,7 @@ def best_replay(cfg: DictConfig, rows: list[dict], out: Path) -> dict | None:
 
     last: dict[str, dict] = {}
     for r in rows:
-        if method(r["learner"]) in FACT_TEAMS + BASELINES:
+        if method(r["learner"]) in learners.scripted_teams():
             continue
         if r["run_id"] not in last or r["games"] > last[r["run_id"]]["games"]:
             last[r["run_id"]] = r

@@ -17,18 +17,20 @@ from pathlib import Path
 
 import numpy as np
 
+import learners  # the registry only (no learner module, no numba): order, baselines, roles
 from orchestration import statistics as stats
-from orchestration.collect import BASELINES, COLUMNS, LEARNER_ORDER, PAPER_PRS, Cell, method, paper_test_phase
+from orchestration.collect import COLUMNS, PAPER_PRS, Cell, method, paper_test_phase
 
 TABLE_NUMBER = {1: 1, 3: 2}
 #: a paper value v is matched by an interval inside [min(v / 2, v - 2), max(2 v, v + 2)] goals
 MATCH_FACTOR, MATCH_FLOOR = 2.0, 2.0
 
 
-def report_order(learners) -> list[str]:
+def report_order(labels) -> list[str]:
     """Learner labels in the report's order: the registry's methods first (a reading's
     ``"learner [reading]"`` beside its method), then any other, by name."""
-    return sorted(learners, key=lambda x: (LEARNER_ORDER.index(method(x)) if method(x) in LEARNER_ORDER else 99, x))
+    order = learners.order()
+    return sorted(labels, key=lambda x: (order.index(method(x)) if method(x) in order else len(order), x))
 
 
 def best_phase(cell: Cell) -> dict:
@@ -122,9 +124,11 @@ def unlike_paper(cell: Cell, paper_phase: dict) -> str:
 
 
 def greedy_note(label: str, cell: Cell) -> str:
-    """CMAC-Q's final test is its only greedy one (P_max reaches 1.0 at its last training game):
-    its last three phases' mean points beside its final points; "" for other learners."""
-    if method(label) != "cmac_q" or cell.points.shape[1] < 2:
+    """A learner whose final test is its only greedy one (the registry's ``final_greedy``: CMAC-Q,
+    whose P_max reaches 1.0 at its last training game): its last three phases' mean points beside
+    its final points; "" for other learners."""
+    got = learners.LEARNERS.get(method(label))
+    if got is None or not got.final_greedy or cell.points.shape[1] < 2:
         return ""
     return " (last phases " + " / ".join(f"{x:.2f}" for x in stats.seed_mean(cell.points[:, -3:])) + ")"
 
@@ -161,9 +165,9 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
     paper_phase = paper_test_phase()
     rows = []
     ref = reference.get(team_size, {})
-    learners = report_order({k[2] for k in grid if k[0] == protocol and k[1] == team_size} | set(ref))
+    labels = report_order({k[2] for k in grid if k[0] == protocol and k[1] == team_size} | set(ref))
     prs = sorted({k[3] for k in grid if k[1] == team_size} | set(PAPER_PRS), reverse=True)
-    for ln in learners:
+    for ln in labels:
         for pr in prs:
             cell = grid.get((protocol, team_size, ln, pr))
             base = baseline_for(grid, protocol, team_size, ln, pr)
@@ -182,7 +186,7 @@ def table_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, reference
                            held_out="" if np.isnan(h["diff"]) else
                            f"{score_text(h['goals_for'], h['goals_against'])} ({h['diff']:+.1f})",
                            final_points=points_text(cell) + greedy_note(ln, cell))
-                if base is not None and method(ln) not in BASELINES:
+                if base is not None and method(ln) not in learners.baselines():
                     row["vs_random"] = versus_baseline(cell, base)
             if paper is not None:
                 row["verdict"] = (f"paper {outcome(*paper)}; ours missing" if sc is None else
@@ -202,14 +206,14 @@ def points_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, referenc
     [95% Wilson] / best phase's seed-mean score (held-out best goal difference)", the paper's
     best scores of Table 1/2 in the last column ("CMAC model / CMAC-Q / PIPE"). Returns (rows,
     columns)."""
-    learners = report_order({k[2] for k in grid if k[0] == protocol and k[1] == team_size})
+    labels = report_order({k[2] for k in grid if k[0] == protocol and k[1] == team_size})
     ref = reference.get(team_size, {})
-    paper_methods = [m for m in LEARNER_ORDER if m in ref]
+    paper_methods = [m for m in learners.order() if m in ref]
     paper_col = f"paper (Table {TABLE_NUMBER.get(team_size, team_size)}: " + " / ".join(paper_methods) + ")"
     rows = []
     for pr in sorted({k[3] for k in grid if k[1] == team_size} | set(PAPER_PRS), reverse=True):
         row = {"Pr": f"{pr:g}"}
-        for ln in learners:
+        for ln in labels:
             cell = grid.get((protocol, team_size, ln, pr))
             if cell is None:
                 row[ln] = "—"
@@ -222,7 +226,7 @@ def points_rows(grid: dict[tuple, Cell], protocol: str, team_size: int, referenc
         row[paper_col] = " / ".join(f"{ref[m][pr][0]:g}–{ref[m][pr][1]:g}" if pr in ref[m] else "—"
                                     for m in paper_methods)
         rows.append(row)
-    return rows, ["Pr", *learners, paper_col]
+    return rows, ["Pr", *labels, paper_col]
 
 
 def markdown_table(rows: list[dict], columns=TABLE_COLUMNS) -> str:
@@ -247,6 +251,8 @@ def write_csv(rows: list[dict], path: Path, columns=COLUMNS) -> None:
 
 
 def baseline_for(grid: dict, protocol: str, team_size: int, label: str, pr: float):
-    """The random baseline cell that ``label`` is compared with (same reading, else the first)."""
-    own = grid.get((protocol, team_size, "random" + label[len(method(label)):], pr))
-    return own if own is not None else grid.get((protocol, team_size, "random", pr))
+    """The baseline cell (the registry's first baseline, ``random``) that ``label`` is compared
+    with (same reading, else the first)."""
+    base = learners.baselines()[0]
+    own = grid.get((protocol, team_size, base + label[len(method(label)):], pr))
+    return own if own is not None else grid.get((protocol, team_size, base, pr))

@@ -7,7 +7,11 @@ record the new fingerprints here under the new version. A change that should not
 results (a speed-up, a refactor) must leave them as they are. The fingerprints see only what
 these trials run (the smoke protocol, the default reading and opponent): a change confined to
 another reading or a later game passes unseen, so the bump stays the author's duty. They hash
-floats bit for bit, as trials are on any worker (docs/reading.md §1.9)."""
+floats bit for bit, as trials are on any worker (docs/reading.md §1.9).
+
+The learners covered are the registry's (its learners and baselines); the table only records
+their hashes. A registered learner without recorded fingerprints is skipped with the values to
+record (``-ra`` lists it); a recorded one the registry no longer has fails."""
 
 import hashlib
 import json
@@ -23,6 +27,7 @@ from orchestration.identity import BEHAVIOUR
 from orchestration.trial import run_trial
 
 LEARNERS = learners.order()  # every learner and the baseline (registry; fact teams: scripted)
+TEAM_SIZES = (1, 3)
 
 # (BEHAVIOUR, machine architecture) -> "learner/team size" -> fingerprint of seed 3. Per
 # architecture: another CPU's maths library may round a sin or an exp differently in the last
@@ -48,15 +53,31 @@ def fingerprint(learner: str, team: int, t_end: int = 1000) -> str:
     return h.hexdigest()[:16]
 
 
-def test_fingerprints_match_the_behaviour_version():
-    got = {f"{ln}/{team}": fingerprint(ln, team) for ln in LEARNERS for team in (1, 3)}
+def recorded() -> dict[str, str]:
+    """This architecture's fingerprints of the present behaviour version (skip or fail, saying
+    what to record, where there are none)."""
     arch = platform.machine()
     if not any(a == arch for _, a in FINGERPRINTS):
-        pytest.skip(f"no fingerprints recorded for {arch} yet: {got}")
-    assert (BEHAVIOUR, arch) in FINGERPRINTS, f"record FINGERPRINTS[({BEHAVIOUR}, {arch!r})] = {got}"
-    assert got == FINGERPRINTS[(BEHAVIOUR, arch)], (
-        "trial results changed: if intended, bump orchestration.identity.BEHAVIOUR and record "
-        f"FINGERPRINTS[({BEHAVIOUR} + 1, {arch!r})] = {got}; if not, the change broke determinism or a method")
+        pytest.skip(f"no fingerprints recorded for {arch} yet: record FINGERPRINTS[({BEHAVIOUR}, {arch!r})]")
+    assert (BEHAVIOUR, arch) in FINGERPRINTS, f"record FINGERPRINTS[({BEHAVIOUR}, {arch!r})]"
+    return FINGERPRINTS[(BEHAVIOUR, arch)]
+
+
+@pytest.mark.parametrize("learner", LEARNERS)
+def test_fingerprints_match_the_behaviour_version(learner):
+    table, arch = recorded(), platform.machine()
+    got = {f"{learner}/{team}": fingerprint(learner, team) for team in TEAM_SIZES}
+    if not any(k in table for k in got):
+        pytest.skip(f"learner {learner!r} has no recorded fingerprints: record "
+                    + ", ".join(f"FINGERPRINTS[({BEHAVIOUR}, {arch!r})][{k!r}] = {v!r}" for k, v in got.items()))
+    assert got == {k: table.get(k) for k in got}, (
+        f"learner {learner!r}: trial results changed: if intended, bump orchestration.identity.BEHAVIOUR and record "
+        f"FINGERPRINTS[({BEHAVIOUR} + 1, {arch!r})] (these: {got}); if not, the change broke determinism or a method")
+
+
+def test_every_recorded_fingerprint_is_of_a_registered_learner():
+    stale = sorted({k.split("/")[0] for k in recorded()} - set(LEARNERS))
+    assert not stale, f"fingerprints recorded for {', '.join(stale)}, which the registry no longer has: remove them"
 
 
 @pytest.mark.parametrize("learner", LEARNERS)

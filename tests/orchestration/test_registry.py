@@ -27,6 +27,17 @@ def test_the_registry_and_its_derived_lists_agree():
     assert group_options("learner") == sorted(NAMES)  # learner=<name>: the registry, through Hydra's ConfigStore
 
 
+def test_the_learners_the_report_names_are_registered_in_their_roles():
+    """The claims name the paper's methods they are about, the fidelity study the learner it
+    studies and the fact teams of F4: each a registry entry of that role."""
+    from orchestration import claims, fidelity
+
+    assert (claims.CM, claims.CQ, claims.PIPE) == learners.paper_methods()
+    assert fidelity.STUDIED in learners.paper_methods()
+    assert {fidelity.STILL, fidelity.FORWARD} <= set(learners.fact_teams())
+    assert all(learners.entry(n).title for n in learners.order())  # named in prose by the report
+
+
 @pytest.mark.parametrize("name", NAMES)
 @pytest.mark.parametrize("team_size", [1, 3])
 def test_every_entry_loads_composes_and_validates(name, team_size):
