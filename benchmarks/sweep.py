@@ -154,7 +154,7 @@ def record_game(learner, match, game) -> tuple[list, int]:
     from learners import _world_model as WM
     from soccer import _kernels as SK
 
-    model, work, layout, ts = learner.model, learner.work, learner.layout, learner.team_size
+    model, work, layout, ts = learner.model, learner.work, learner.filter_table, learner.team_size
     m, s = match.state, match.scratch
     lp = model.lp
     rule = (lp[WM.LP_PMAX], lp[WM.LP_TIES] != 0.0, lp[WM.LP_COMBINE] != 0.0)

@@ -137,7 +137,7 @@ def settings(cfg, reading: str | None = None, reading_keys: Collection[str] | No
     ``reading``) sets. A scripted team drops those (a reading's learner settings are not for it)
     and, if ``reading_keys`` is None (a worker, after the driver's check), any key it lacks; for a
     learner a key it lacks is an error, naming the reading if the reading set it."""
-    from learners.base import UnknownSetting
+    from learners.base import UnknownLearnerSetting
 
     name = str(cfg.name)
     schema = learner_class(name).Conf
@@ -146,9 +146,9 @@ def settings(cfg, reading: str | None = None, reading_keys: Collection[str] | No
         ignore = True if reading_keys is None else reading_keys
     try:
         return schema.typed(cfg, ignore=ignore)
-    except UnknownSetting as exc:
+    except UnknownLearnerSetting as exc:
         if reading_keys and exc.key in reading_keys:
-            raise UnknownSetting(exc.key, name, exc.allowed, f" (set by reading {reading!r})") from None
+            raise UnknownLearnerSetting(exc.key, name, exc.allowed, f" (set by reading {reading!r})") from None
         raise
 
 

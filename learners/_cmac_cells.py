@@ -28,10 +28,11 @@ FAC_SCUTS = 4  # number of cuts <= s, s = x read in [-pi, pi)
 
 TWO_PI = 2.0 * math.pi
 
-#: The kernels' view of a filter layout (:class:`learners.filters.Filters`): per filter k its
-#: factors ``fstart[k] .. fstart[k + 1] - 1``; per factor its component, FAC_* kind, cells, width,
-#: offset and cut points ``cuts[fcut[f]:fcut[f + 1]]`` (int64 / float64 arrays).
-Layout = namedtuple("Layout", ("fstart", "fcomp", "fkind", "fn", "fw", "fo", "fcut", "cuts"))
+#: The kernels' view of the filters (:class:`learners.filters.Filters`), the ``layout`` argument
+#: of the kernels below: per filter k its factors ``fstart[k] .. fstart[k + 1] - 1``; per factor
+#: its component, FAC_* kind, cells, width, offset and cut points ``cuts[fcut[f]:fcut[f + 1]]``
+#: (int64 / float64 arrays). (Not :class:`soccer._layout.Layout`, a parameter vector's slots.)
+FilterTable = namedtuple("FilterTable", ("fstart", "fcomp", "fkind", "fn", "fw", "fo", "fcut", "cuts"))
 
 
 @njit(**SK.INLINE)

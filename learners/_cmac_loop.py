@@ -75,7 +75,7 @@ def play_game(m, s, game, learn, layout, model, work, t0):
     """One game of the CMAC-model team (side ``game.side``) against the scripted team of
     ``game`` (m, s, game: the match's :data:`~soccer._kernels.MatchState`,
     :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`; ``layout`` a
-    :data:`~learners._cmac_cells.Layout`, ``model`` a :data:`~learners._world_model.Model`,
+    :data:`~learners._cmac_cells.FilterTable`, ``model`` a :data:`~learners._world_model.Model`,
     ``work`` a :data:`Work`).
 
     The CMAC team's step (:func:`team_step`: Max-random actions from the active cells, the

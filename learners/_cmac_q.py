@@ -349,7 +349,7 @@ def play_game(m, s, game, learn, mode, layout, tab, work, rec):
     """One game of the CMAC-Q team (side ``game.side``) against the scripted team of ``game``
     (m, s, game: the match's :data:`~soccer._kernels.MatchState`,
     :data:`~soccer._kernels.Scratch` and :data:`~soccer._kernels.Game`; layout, work: the
-    filters' :data:`~learners._cmac_cells.Layout` and :data:`~learners._cmac_loop.Work`).
+    filters' :data:`~learners._cmac_cells.FilterTable` and :data:`~learners._cmac_loop.Work`).
 
     The CMAC team's step (:func:`learners._cmac_loop.team_step`: Max-random actions with P_max =
     lp[LP_PMAX] from the active cells, whose Q-values are up to date (see :func:`fast_step`),

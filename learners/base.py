@@ -28,7 +28,7 @@ from soccer.schema import MISSING, SettingError, per_team, text  # noqa: F401  (
 from soccer.sim import Match
 
 
-class UnknownSetting(SettingError):
+class UnknownLearnerSetting(SettingError):
     """A ``learner.*`` key the learner does not have (``key``: dotted, without ``learner.``)."""
 
     def __init__(self, key: str, learner: str, allowed: list[str], origin: str = ""):
@@ -57,7 +57,7 @@ class LearnerConf:
         try:
             return schema.check(cls, cfg, ignore=ignore)
         except schema.UnknownSetting as exc:
-            raise UnknownSetting(exc.key, name, exc.keys) from None
+            raise UnknownLearnerSetting(exc.key, name, exc.keys) from None
         except SettingError as exc:
             raise exc.under("learner.") from None
 

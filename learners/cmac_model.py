@@ -87,7 +87,7 @@ class CMACModel(Learner):
         # structure the kernels take; changed in place, but for growing (_play)
         self.model = WM.new_model(z, C, self.lp)
         self._init_values()
-        self.layout = self.filters.layout()
+        self.filter_table = self.filters.table()
         self.work = CL.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
         self.updates = 0
         self.history: list[tuple[int, int]] = []  # (goals for, against) of each training game
@@ -116,7 +116,7 @@ class CMACModel(Learner):
         game = match.game(self.side, opponent, U, traj)
         t = 0
         while True:
-            gf, ga, n, t = CL.play_game(match.state, match.scratch, game, learn, self.layout, self.model, self.work, t)
+            gf, ga, n, t = CL.play_game(match.state, match.scratch, game, learn, self.filter_table, self.model, self.work, t)
             self.updates += n
             if t >= match.t_end:
                 return int(gf), int(ga)

@@ -102,7 +102,7 @@ class CMACQ(Learner):
                                 tstate=np.zeros(QK.N_TS), lp=self.lp)
         QK.alpha_table(float(cfg.alpha_c), float(cfg.beta), self.atab)
         self.tstate[QK.TS_PHI] = 1.0
-        self.layout = self.filters.layout()
+        self.filter_table = self.filters.table()
         self.work = CL.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
         self.loaded_p_max: float | None = None  # set by load_policy_state (replays)
         self._no_rec = self._record(0)
@@ -143,7 +143,7 @@ class CMACQ(Learner):
         self.lp[QK.LP_PMAX] = p_max
         rec = self._record(int(match.params[SK.P_T_END])) if record else self._no_rec
         gf, ga = QK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), learn,
-                              self.mode, self.layout, self.tables, self.work, rec)
+                              self.mode, self.filter_table, self.tables, self.work, rec)
         score = (int(gf), int(ga))
         if record:
             return score, rec._asdict()

@@ -52,7 +52,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from learners._cmac_cells import FAC_BOOL, FAC_CIRC, FAC_CUTS, FAC_EQ, FAC_SCUTS, Layout, active_cells
+from learners._cmac_cells import FAC_BOOL, FAC_CIRC, FAC_CUTS, FAC_EQ, FAC_SCUTS, FilterTable, active_cells
 from soccer import observation
 
 #: the named designs ``learner.filters`` accepts as a string
@@ -116,12 +116,12 @@ class Filters:
     def cells(self, x: np.ndarray) -> np.ndarray:
         """Active cells int64 (z,) for one input vector x float64 (d,)."""
         out = np.zeros(self.z, np.int64)
-        active_cells(np.asarray(x, np.float64), self.layout(), out)
+        active_cells(np.asarray(x, np.float64), self.table(), out)
         return out
 
-    def layout(self) -> Layout:
-        """The compiled kernels' :data:`~learners._cmac_cells.Layout` of these arrays."""
-        return Layout(*self.arrays())
+    def table(self) -> FilterTable:
+        """The compiled kernels' :data:`~learners._cmac_cells.FilterTable` of these arrays."""
+        return FilterTable(*self.arrays())
 
 
 def _filters(groups: list[tuple[str, list[Factor]]]) -> Filters:

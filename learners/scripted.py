@@ -99,13 +99,13 @@ class HandSetTeam(ScriptedTeam):
         Q[ball, 1:self.N_C, ttb] = 1.0
         Q[goal, 0, shoot] = 1.0
         Q[goal, 1:self.N_C, ttg] = 1.0
-        self.layout = self.filters.layout()
+        self.filter_table = self.filters.table()
         self.work = CL.Work(np.zeros((match.team_size, z), np.int64), np.zeros((match.team_size, z), np.int64),
                             np.zeros(SK.N_ACTIONS))
 
     def _play(self, match, opponent, U, traj=None):
         gf, ga, _, _ = CL.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), False,
-                                    self.layout, self.model, self.work, 0)
+                                    self.filter_table, self.model, self.work, 0)
         return int(gf), int(ga)
 
     def policy_state(self):

@@ -23,7 +23,7 @@ from typing import Optional
 import numpy as np
 import yaml
 
-from orchestration.tracking import check_tracking_uri, open_client, run_behaviour
+from orchestration.tracking import check_tracking_uri, open_client, run_behaviour, search_runs
 
 REFERENCE = Path(__file__).with_name("paper_reference.yaml")
 PAPER_PRS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -41,14 +41,7 @@ def collect(tracking_uri: str, experiment: str) -> list[dict]:
     exp = client.get_experiment_by_name(experiment)
     if exp is None:
         raise ValueError(f"mlflow.experiment: {experiment!r} does not exist in {tracking_uri}")
-    runs, token = [], None
-    while True:
-        page = client.search_runs([exp.experiment_id], "tags.kind = 'trial' and attributes.status = 'FINISHED'",
-                                  max_results=1000, page_token=token)
-        runs.extend(page)
-        token = page.token
-        if not token:
-            break
+    runs = search_runs(client, exp.experiment_id, "tags.kind = 'trial' and attributes.status = 'FINISHED'")
     # one run per cell and seed: a trial rerun under a newer BEHAVIOUR has two finished runs,
     # and so has a cell run with two configurations the tags do not tell apart; the newest counts
     newest: dict[tuple, object] = {}

@@ -5,7 +5,7 @@ MLflow (:mod:`orchestration.tracking`, the one writer) while the trials run.
 Resume: trials whose ``trial_key`` already has a FINISHED child run are skipped; runs left
 RUNNING by an interrupted driver are marked FAILED by the next sweep that starts while no other
 sweep writes to the store, and their trials rerun. Sweeps may start together on one store, new
-or not (:func:`orchestration.tracking.store_lock`). A task whose
+or not (:func:`orchestration.locks.store_lock`). A task whose
 worker or node dies is retried by Ray (``ray.max_retries``); each attempt gets its own child
 run and a superseded attempt's run is marked FAILED, so a sweep ends with exactly one
 FINISHED child per trial. Ctrl-C cancels the queue and leaves no run RUNNING.
@@ -15,9 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-import signal
 import socket
-import threading
 import time
 import uuid
 from dataclasses import dataclass, field
@@ -26,6 +24,8 @@ from typing import Optional
 from omegaconf import DictConfig, OmegaConf
 
 from orchestration.inbox import Inbox
+from orchestration.progress import Progress
+from orchestration.signals import Stop, deferred_stop
 from orchestration.tracking import FAILED, FINISHED, KILLED, SUMMARY_KEYS, Tracker, check_tracking_uri, trial_summary
 from orchestration.identity import trial_key
 
@@ -137,18 +137,18 @@ def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
     first = cfgs[0]
     check_tracking_uri(first.mlflow.tracking_uri)
     connect_ray(first.ray)
-    with _deferred_stop() as stop:
+    with deferred_stop() as stop:
         return _SweepRun(cfgs, stop, progress).run()
 
 
 class _SweepRun:
     """One sweep on a connected Ray: its trials, their parent runs, the queue, the driver loop.
 
-    A stop (:class:`_Stop`) is taken between MLflow calls, in :meth:`_setup` and in each poll
+    A stop (:class:`~orchestration.signals.Stop`) is taken between MLflow calls, in :meth:`_setup` and in each poll
     of :meth:`_loop`; :meth:`_stop_cleanly` then cancels the queue and ends every run the
     tracker opened."""
 
-    def __init__(self, cfgs: list[DictConfig], stop: _Stop, progress: bool):
+    def __init__(self, cfgs: list[DictConfig], stop: Stop, progress: bool):
         import ray
 
         self.ray = ray
@@ -160,7 +160,7 @@ class _SweepRun:
         self.parents: dict[int, str] = {}  # configuration index -> its parent run
         self.by_key: dict[str, Trial] = {}  # the trials to run
         self.pending: dict = {}  # task ref -> trial
-        self.display: Optional[_Progress] = None
+        self.display: Optional[Progress] = None
         self.spans: list[tuple[float, float]] = []
         self.containers = [OmegaConf.to_container(c, resolve=True) for c in cfgs]
         self.result = SweepResult(records=[[None] * int(c.seeds) for c in cfgs],
@@ -215,7 +215,7 @@ class _SweepRun:
         keep = str(self.first.mlflow.policies)
         self.pending = {task.remote(self.containers[t.index], t.seed, self.queue, keep): t
                         for t in self.by_key.values()}
-        self.display = _Progress(len(self.trials), self.result.skipped, enabled=self.progress)
+        self.display = Progress(len(self.trials), self.result.skipped, enabled=self.progress)
 
     def _handle(self, event) -> None:
         """One event from a task: an attempt starts (a child run), or a test phase (metrics)."""
@@ -307,53 +307,6 @@ class _SweepRun:
             self.display.close()
 
 
-class _Stop:
-    """A stop request from a signal (:func:`_deferred_stop`)."""
-
-    def __init__(self):
-        self.requested = False
-        self.shielded = False  # cleaning up after a stop: further signals are ignored
-
-    def set(self) -> None:
-        self.requested = True
-
-    def is_set(self) -> bool:
-        return self.requested
-
-    def shield(self) -> None:
-        self.shielded = True
-
-
-@contextlib.contextmanager
-def _deferred_stop():
-    """Ctrl-C (SIGINT) and SIGTERM (``kill``, a scheduler's stop) set the yielded stop
-    instead of raising wherever the driver happens to be: an exception inside an MLflow call
-    could leave a run created but unknown to the sweep, so RUNNING for good. The sweep takes
-    the stop between calls (within ``ray.poll_s`` while trials run). A second signal raises
-    KeyboardInterrupt at once (a driver stuck on a lost cluster can still be stopped; the
-    next run marks what it left RUNNING as FAILED), except during the clean-up after a stop.
-    Only the main thread can install handlers; elsewhere no stop is ever set and signals keep
-    their old meaning."""
-    stop = _Stop()
-    if threading.current_thread() is not threading.main_thread():
-        yield stop
-        return
-
-    def handler(signum, frame):
-        if stop.shielded:
-            return
-        if stop.is_set():
-            raise KeyboardInterrupt
-        stop.set()
-
-    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield stop
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-
-
 def max_overlap(spans: list[tuple[float, float]]) -> int:
     """Most intervals (start, end) open at one instant."""
     events = sorted([(a, 1) for a, _ in spans] + [(b, -1) for _, b in spans])
@@ -362,53 +315,3 @@ def max_overlap(spans: list[tuple[float, float]]) -> int:
         level += d
         best = max(best, level)
     return best
-
-
-class _Progress:
-    """Trials done / running / queued / failed, with a bar and an ETA (rich)."""
-
-    LOG_EVERY_S = 30.0
-
-    def __init__(self, total: int, skipped: int, enabled: bool):
-        self.enabled = enabled
-        if not enabled:
-            return
-        from rich.console import Console
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
-        console = Console(stderr=True)
-        self.live = console.is_terminal  # in a log file: a plain line every LOG_EVERY_S instead
-        self.console = console
-        self.t0 = time.monotonic()
-        self.last_line = 0.0
-        self.total = total
-        self.progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                                 TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
-                                 console=console, transient=False)
-        self.task = self.progress.add_task("trials", total=total, completed=skipped)
-        if self.live:
-            self.progress.start()
-
-    def update(self, trials: list[Trial]) -> None:
-        if not self.enabled:
-            return
-        count = {s: 0 for s in ("done", "running", "queued", "failed", "skipped")}
-        for t in trials:
-            count[t.state] += 1
-        desc = (f"done {count['done'] + count['skipped']} (resumed {count['skipped']}) · running {count['running']}"
-                f" · queued {count['queued']} · failed {count['failed']}")
-        self.progress.update(self.task, description=desc, completed=count["done"] + count["skipped"] + count["failed"])
-        now = time.monotonic()
-        if not self.live and now - self.last_line >= self.LOG_EVERY_S:
-            self.last_line = now
-            ran = count["done"] + count["failed"]
-            left = count["queued"] + count["running"]
-            eta = f", ETA {(now - self.t0) / ran * left / 60:.1f} min" if ran else ""
-            self.console.print(f"[{(now - self.t0) / 60:.1f} min] {desc}{eta}", highlight=False)
-
-    def close(self) -> None:
-        if self.enabled and self.live:
-            self.progress.stop()
-        elif self.enabled:
-            desc = self.progress.tasks[0].description
-            self.console.print(f"[{(time.monotonic() - self.t0) / 60:.1f} min] {desc}", highlight=False)

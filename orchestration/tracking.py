@@ -17,8 +17,6 @@ line, fewer than 20 seeds × 20 steps). ``seeds_finished`` counts the seeds as t
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import hashlib
 import json
 import logging
@@ -31,6 +29,7 @@ from urllib.parse import urlparse
 from omegaconf import DictConfig, OmegaConf
 
 from orchestration.identity import BEHAVIOUR, trial_config, trial_key
+from orchestration.locks import store_lock, take_lease
 
 FINISHED, FAILED, KILLED, RUNNING = "FINISHED", "FAILED", "KILLED", "RUNNING"
 POLICY_FINAL = "policy_final.npz"
@@ -87,74 +86,9 @@ def check_tracking_uri(uri: str) -> None:
         raise ValueError(f"mlflow.tracking_uri: {uri!r} is not allowed (allowed: sqlite:///PATH, a directory, or http(s)://)")
 
 
-def _beside(uri: str, suffix: str) -> Path | None:
-    """``<store><suffix>`` next to a local store (SQLite file or file-store folder); None for a
-    tracking server, which creates its store when it starts."""
-    parsed = urlparse(uri)
-    if parsed.scheme == "sqlite":
-        path = Path(uri[len("sqlite:///"):])
-    elif parsed.scheme in ("", "file"):
-        path = Path(parsed.path if parsed.scheme else uri)
-    else:
-        return None
-    path = path.resolve()
-    return path.with_name(path.name + suffix)
-
-
-@contextlib.contextmanager
-def store_lock(uri: str, create: bool = True):
-    """Hold an exclusive lock on ``<store>.lock`` beside a local store.
-
-    MLflow creates a new SQLite store (its tables, its migrations, the Default experiment)
-    on first open without guarding against a second process doing the same: two sweeps
-    started together on a new store would fail one of them. Every first open in this
-    project (:class:`Tracker`, :func:`open_client`) and the experiment's get-or-create
-    happen under this lock. The lock is the operating system's (``flock``), so a process
-    that dies releases it. Not reentrant: do not nest.
-
-    ``create=False`` (a reader of an existing store) writes nothing: a store made without
-    the lock file has no creator to wait for, and a creator makes the lock file before the
-    store."""
-    path = _beside(uri, ".lock")
-    try:
-        if path is None or not (create or path.exists()):
-            handle = None
-        else:
-            handle = open(path, "a")  # "a": create, never truncate
-    except OSError:  # a file store in a folder whose parent is read-only: no lock to take
-        handle = None
-    if handle is None:
-        yield
-        return
-    with handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        yield
-
-
-def _take_lease(uri: str):
-    """A shared lock on ``<store>.sweeps`` held while a sweep writes, and whether no other
-    sweep held one (then runs left RUNNING belong to no live driver). Take it under
-    :func:`store_lock` (the try-exclusive-then-share below is not atomic on its own). For a
-    tracking server there is no file: (None, True), every sweep counts as alone."""
-    path = _beside(uri, ".sweeps")
-    try:
-        handle = open(path, "a") if path is not None else None
-    except OSError:
-        handle = None
-    if handle is None:
-        return None, True
-    try:
-        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        alone = True
-    except BlockingIOError:
-        alone = False
-    fcntl.flock(handle, fcntl.LOCK_SH)
-    return handle, alone
-
-
 def open_client(uri: str):
     """An ``MlflowClient`` to read the store at ``uri`` (checked by :func:`check_tracking_uri`
-    first), opened under :func:`store_lock` (``create=False``) so that a store a starting
+    first), opened under :func:`~orchestration.locks.store_lock` (``create=False``) so that a store a starting
     sweep is creating is read once it is complete. Raises ValueError (one line) for a SQLite
     store that does not exist: a reader neither creates one nor races a sweep creating it."""
     from mlflow.tracking import MlflowClient
@@ -166,9 +100,21 @@ def open_client(uri: str):
         return MlflowClient(uri)
 
 
+def search_runs(client, experiment: str, filter_string: str) -> list:
+    """Every run of experiment id ``experiment`` that ``filter_string`` selects (MLflow returns
+    at most 1000 a page: every page, in MLflow's order)."""
+    runs, token = [], None
+    while True:
+        page = client.search_runs([experiment], filter_string, max_results=1000, page_token=token)
+        runs.extend(page)
+        token = page.token
+        if not token:
+            return runs
+
+
 def experiment_id(client, name: str) -> str:
     """The id of experiment ``name``, created if missing. Two processes may both find it
-    missing on a tracking server (no :func:`store_lock` there): the one that loses the
+    missing on a tracking server (no :func:`~orchestration.locks.store_lock` there): the one that loses the
     creation reads the winner's."""
     from mlflow.exceptions import MlflowException
 
@@ -211,8 +157,8 @@ def quiet_mlflow_logs() -> None:
 class Tracker:
     """The sweep's MLflow writer. Metrics are buffered and written in batches by :meth:`flush`.
 
-    Opening it creates the store and the experiment if needed (under :func:`store_lock`) and,
-    if no other sweep holds the store (:func:`_take_lease`), marks runs left RUNNING by an
+    Opening it creates the store and the experiment if needed (under :func:`~orchestration.locks.store_lock`) and,
+    if no other sweep holds the store (:func:`~orchestration.locks.take_lease`), marks runs left RUNNING by an
     interrupted driver FAILED (:attr:`stale_marked`). :meth:`close` ends the lease."""
 
     def __init__(self, tracking_uri: str, experiment: str):
@@ -223,7 +169,7 @@ class Tracker:
         with store_lock(tracking_uri):
             self.client = MlflowClient(tracking_uri)
             self.experiment_id = experiment_id(self.client, experiment)
-            self._lease, alone = _take_lease(tracking_uri)
+            self._lease, alone = take_lease(tracking_uri)
             # only a sweep that starts alone knows that RUNNING runs have no live driver
             self.stale_marked = self.mark_stale_runs() if alone else 0
         self._buffer: dict[str, list] = defaultdict(list)
@@ -240,13 +186,7 @@ class Tracker:
 
     # ---- queries -------------------------------------------------------------------------
     def _search(self, filter_string: str) -> list:
-        runs, token = [], None
-        while True:
-            page = self.client.search_runs([self.experiment_id], filter_string, max_results=1000, page_token=token)
-            runs.extend(page)
-            token = page.token
-            if not token:
-                return runs
+        return search_runs(self.client, self.experiment_id, filter_string)
 
     def finished_trials(self) -> dict[str, object]:
         """trial_key -> the FINISHED child run of the current :data:`BEHAVIOUR` (resume skips

@@ -1,7 +1,7 @@
 """Sweeps started at the same moment on one MLflow store: the first open of a new
-store and the experiment's get-or-create are serialized (``tracking.store_lock``), and a sweep
+store and the experiment's get-or-create are serialized (``locks.store_lock``), and a sweep
 that starts while another one writes leaves that one's RUNNING runs alone
-(``tracking._take_lease``). Real processes on real SQLite stores."""
+(``locks.take_lease``). Real processes on real SQLite stores."""
 
 import os
 import subprocess

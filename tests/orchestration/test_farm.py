@@ -13,7 +13,8 @@ import pytest
 from mlflow.tracking import MlflowClient
 
 from orchestration.config import compose, schedule, validate
-from orchestration.farm import _deferred_stop, _Stop, _SweepRun, run_sweep
+from orchestration.farm import _SweepRun, run_sweep
+from orchestration.signals import Stop, deferred_stop
 from orchestration.identity import BEHAVIOUR
 from orchestration.report import collect
 from orchestration.tracking import Tracker
@@ -86,7 +87,7 @@ def test_points_mean_one_value_per_step(ray_local, mlflow_uri, monkeypatch):
     assert sorted(m.value for m in c.get_metric_history(parent.info.run_id, "seeds_finished")) == [1, 2, 3]
     # a sweep stopped after its first finished trial: the parent ends with the mean so far
     cfgs = configs(mlflow_uri, [["learner=random", "opponent.pr=0.5"]], "seeds=4", "mlflow.experiment=t3")
-    stop = _Stop()
+    stop = Stop()
     finish = Tracker.finish_child
 
     def finish_then_stop(self, *args):
@@ -224,7 +225,7 @@ def test_a_stop_never_raises_inside_an_mlflow_call():
     the sweep is cleaning up); old handlers come back."""
     before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
     for sig in (signal.SIGINT, signal.SIGTERM):
-        with _deferred_stop() as stop:
+        with deferred_stop() as stop:
             os.kill(os.getpid(), sig)
             time.sleep(0.05)  # a signal is handled between bytecodes: no KeyboardInterrupt here
             assert stop.is_set()
@@ -245,7 +246,7 @@ def test_stop_while_a_trial_run_is_being_created_leaves_nothing_running(ray_loca
     done = configs(mlflow_uri, [["learner=random", "opponent.pr=1"]], "seeds=2")
     run_sweep(done, progress=False)
     cfgs = done + configs(mlflow_uri, [["learner=random", "opponent.pr=0"]], "seeds=3")
-    stop = _Stop()
+    stop = Stop()
     create = Tracker.start_child
 
     def start_child_then_stop(self, *args):
@@ -270,7 +271,7 @@ def test_stop_while_the_last_trial_is_recorded_keeps_it_and_still_stops(ray_loca
     """A stop that comes as the sweep finishes: every record is kept (FINISHED), and the
     caller still gets the KeyboardInterrupt (exit status 130, so a script stops too)."""
     cfgs = configs(mlflow_uri, [["learner=random"]], "seeds=2")
-    stop = _Stop()
+    stop = Stop()
     finish = Tracker.finish_child
     calls = []
 
