@@ -15,15 +15,17 @@ from orchestration.tables import table_rows
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "docs" / "paper"
-READINGS = ["default", "joint"]
+#: the readings docs/grid.sh builds the published report with, in its order
+READINGS = ["default", "joint", "pipe_beta10_eps100"]
 
 
 @pytest.mark.slow
 def test_docs_paper_is_rebuilt_from_its_csv(tmp_path):
     out = run_report(compose(["stage=report", f"report.results={PAPER / 'results.csv'}",
-                              "report.reading=[default,joint]", f"report.dir={tmp_path / 'paper'}"]))
+                              f"report.reading=[{','.join(READINGS)}]", f"report.dir={tmp_path / 'paper'}"]))
     data = sorted(p.name for p in PAPER.iterdir() if p.suffix in (".md", ".csv") and p.name != "results.csv")
     assert {"claims.md", "claims.csv", "headline.md", "verdicts.md", "table1.md", "table2.md", "points1.md", "points3.md"} <= set(data)
+    assert f'"report.reading=[{",".join(READINGS)}]"' in (REPO / "docs" / "grid.sh").read_text()
     match, mismatch, errors = filecmp.cmpfiles(PAPER, out, data, shallow=False)
     assert mismatch == [] and errors == [], f"rebuild docs/paper (docs/results.md gives the command): {mismatch}"
 
