@@ -131,20 +131,25 @@ VERSUS = (((1.0,), "Pr 1"), ((0.75,), "Pr 0.75"), ((0.0, 0.25, 0.5, 0.75), "Pr 0
 def versus_default(rows: list[dict], reading: str) -> str:
     """A markdown table: PIPE under ``reading`` minus PIPE under the default on the grid of
     ``rows`` (the paper's protocol, both team sizes), mean final points over each opponent set
-    of :data:`VERSUS` with the stratified difference interval."""
-    lines = ["| team | opponents | " + f"`{reading}` | default | difference [95% stratified] |", "|---|---|---|---|---|"]
+    of :data:`VERSUS` with the stratified difference interval, and for one opponent each
+    reading's best phase (seed-mean goals for–against, the paper's statistic)."""
+    lines = ["| team | opponents | " + f"`{reading}` | default | difference [95% stratified] | best phase: "
+             f"`{reading}` / default |", "|---|---|---|---|---|---|"]
     for ts in sorted({r["team_size"] for r in rows}):
-        grid = {}
+        grid, best = {}, {}
         for name in (reading, "default"):
             got = cells([r for r in rows if r["reading"] == name and r["learner"] == "pipe" and r["team_size"] == ts])
             grid[name] = {pr: cell.points[:, -1] for (_, _, _, pr), cell in got.items()}
+            best[name] = {pr: tables.best_phase(cell) for (_, _, _, pr), cell in got.items()}
         for prs, label in VERSUS:
             if not all(pr in grid[reading] and pr in grid["default"] for pr in prs):
                 continue  # an opponent set the file does not cover
             a, b = [grid[reading][pr] for pr in prs], [grid["default"][pr] for pr in prs]
             d, lo, hi = stats.stratified_difference_interval(a, b, 0, 2)
             ma, mb = stats.stratified_mean_interval(a, 0, 2)[0], stats.stratified_mean_interval(b, 0, 2)[0]
-            lines.append(f"| {ts} | {label} | {ma:.2f} | {mb:.2f} | {d:+.2f} [{lo:+.2f}, {hi:+.2f}] |")
+            phases = (" / ".join(tables.score_text(best[n][prs[0]]["goals_for"], best[n][prs[0]]["goals_against"])
+                                 for n in (reading, "default")) if len(prs) == 1 else "")
+            lines.append(f"| {ts} | {label} | {ma:.2f} | {mb:.2f} | {d:+.2f} [{lo:+.2f}, {hi:+.2f}] | {phases} |")
     return "\n".join(lines) + "\n"
 
 

@@ -327,6 +327,8 @@ def test_pipe_versus_default_on_hand_made_rows():
     lines = study.versus_default(rows, "r").splitlines()[2:]
     assert [ln.split(" | ")[1:4] for ln in lines] == [["Pr 1", "2.00", "1.00"], ["Pr 0.75", "0.50", "0.00"]]
     assert lines[0].split(" | ")[4].startswith("+1.00 [") and lines[1].split(" | ")[4].startswith("+0.50 [")
+    # best phases (one phase: the seed means of the final one): r 1.0-0.0, default 0.5-0.5 vs Pr 1
+    assert lines[0].split(" | ")[5] == "1.0–0.0 / 0.5–0.5 |"
 
 
 @pytest.mark.parametrize("table, args", [
