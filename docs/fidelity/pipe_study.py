@@ -36,8 +36,14 @@ NEAR = 0.05  # within this of the highest, the smaller departure wins
 SENSITIVITY = frozenset({"pipe_beta5", "pipe_beta30", "pipe_beta5_eps100", "pipe_beta30_eps100",
                          "pipe_beta10_eps10", "pipe_beta10_eps1000"})
 TIE = 1e-9  # means this close are equal (20 seeds a cell: means are multiples of 1/40)
-#: name parts of the readings that change the mapping's form (not a parameter of the softmax)
-FORM_CHANGES = frozenset({"argmax", "greed"})
+#: the PIPE settings that change the mapping's form (not a parameter of the softmax)
+FORM_CHANGES = frozenset({"action", "greediness"})
+
+
+def learner_settings(reading: str) -> dict:
+    """The ``learner`` overrides of ``conf/reading/<reading>.yaml`` (none for the default)."""
+    data = yaml.safe_load((READINGS / f"{reading}.yaml").read_text()) or {}
+    return data.get("learner") or {}
 
 
 def changed_settings(reading: str) -> int:
@@ -45,19 +51,20 @@ def changed_settings(reading: str) -> int:
     def leaves(node) -> int:
         return sum(leaves(v) for v in node.values()) if isinstance(node, dict) else 1
 
-    data = yaml.safe_load((READINGS / f"{reading}.yaml").read_text()) or {}
-    return leaves(data.get("learner") or {})
+    return leaves(learner_settings(reading))
 
 
 def changes_form(reading: str) -> bool:
     """Does ``reading`` change the output mapping's form (argmax, a greediness tree), not only a
     parameter of the default's softmax?"""
-    return not FORM_CHANGES.isdisjoint(reading.split("_"))
+    return not FORM_CHANGES.isdisjoint(learner_settings(reading))
 
 
-def finals(rows: list[dict], reading: str) -> dict[float, object]:
-    """Opponent Pr -> the PIPE cell of ``reading`` (one protocol and team size in the file)."""
-    grid = cells([r for r in rows if r["reading"] == reading and r["learner"] == "pipe"])
+def finals(rows: list[dict], reading: str, team_size: int | None = None) -> dict[float, object]:
+    """Opponent Pr -> the PIPE cell of ``reading`` (of ``team_size``; None: the file's one team
+    size, and one protocol)."""
+    grid = cells([r for r in rows if r["reading"] == reading and r["learner"] == "pipe"
+                  and team_size in (None, r["team_size"])])
     keys = {(p, ts) for p, ts, _, _ in grid}
     if len(keys) != 1:
         raise ValueError(f"reading {reading!r}: one protocol and team size expected, found {sorted(keys)}")
@@ -136,19 +143,16 @@ def versus_default(rows: list[dict], reading: str) -> str:
     lines = ["| team | opponents | " + f"`{reading}` | default | difference [95% stratified] | best phase: "
              f"`{reading}` / default |", "|---|---|---|---|---|---|"]
     for ts in sorted({r["team_size"] for r in rows}):
-        grid, best = {}, {}
-        for name in (reading, "default"):
-            got = cells([r for r in rows if r["reading"] == name and r["learner"] == "pipe" and r["team_size"] == ts])
-            grid[name] = {pr: cell.points[:, -1] for (_, _, _, pr), cell in got.items()}
-            best[name] = {pr: tables.best_phase(cell) for (_, _, _, pr), cell in got.items()}
+        grid = {name: finals(rows, name, ts) for name in (reading, "default")}
         for prs, label in VERSUS:
             if not all(pr in grid[reading] and pr in grid["default"] for pr in prs):
                 continue  # an opponent set the file does not cover
-            a, b = [grid[reading][pr] for pr in prs], [grid["default"][pr] for pr in prs]
+            a, b = ([grid[name][pr].points[:, -1] for pr in prs] for name in (reading, "default"))
             d, lo, hi = stats.stratified_difference_interval(a, b, 0, 2)
             ma, mb = stats.stratified_mean_interval(a, 0, 2)[0], stats.stratified_mean_interval(b, 0, 2)[0]
-            phases = (" / ".join(tables.score_text(best[n][prs[0]]["goals_for"], best[n][prs[0]]["goals_against"])
-                                 for n in (reading, "default")) if len(prs) == 1 else "")
+            phases = (" / ".join(tables.score_text(x["goals_for"], x["goals_against"])
+                                 for x in (tables.best_phase(grid[n][prs[0]]) for n in (reading, "default")))
+                      if len(prs) == 1 else "")
             lines.append(f"| {ts} | {label} | {ma:.2f} | {mb:.2f} | {d:+.2f} [{lo:+.2f}, {hi:+.2f}] | {phases} |")
     return "\n".join(lines) + "\n"
 

@@ -18,7 +18,7 @@ from omegaconf import OmegaConf
 
 from learners import _pipe as PK
 from learners import pipe as P
-from orchestration.config import compose
+from orchestration.config import compose, validate
 from orchestration.trial import run_trial
 from soccer import Match, Opponent
 from soccer import _kernels as SK
@@ -586,8 +586,6 @@ PIPE_READINGS = sorted(p.stem for p in (ROOT / "conf" / "reading").glob("pipe_*.
 def test_each_pipe_reading_composes_and_runs_deterministically(reading):
     """Every PIPE reading (conf/reading/pipe_*.yaml) composes, validates, changes at least one
     PIPE setting, and runs a smoke trial that its seed decides bit for bit."""
-    from orchestration.config import validate
-
     c = compose(["learner=pipe", f"reading={reading}", "protocol=smoke"])
     validate(c)
     assert c.reading == reading
@@ -599,6 +597,4 @@ def test_each_pipe_reading_composes_and_runs_deterministically(reading):
 
 def test_pipe_readings_are_refused_with_another_learner():
     with pytest.raises(ValueError, match="learner.inv_temp"):
-        from orchestration.config import validate
-
         validate(compose(["learner=cmac_model", "reading=pipe_beta3"]))

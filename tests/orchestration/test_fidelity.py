@@ -281,8 +281,8 @@ def test_the_pipe_study_rule_picks_the_smaller_departure_among_near_equals(tmp_p
                                      + pipe_rows("two", 0.75, [2, 2, 1, 1]))
     assert "`one`" in verdict.split("(")[0]
     # equal means and settings: the reading that keeps the softmax (a parameter) before one that changes its form
-    for name in ("pipe_argmax", "pipe_beta10"):
-        (tmp_path / f"{name}.yaml").write_text("learner: {inv_temp: 10.0}\n")
+    (tmp_path / "pipe_argmax.yaml").write_text("learner: {action: argmax}\n")
+    (tmp_path / "pipe_beta10.yaml").write_text("learner: {inv_temp: 10.0}\n")
     same = [pipe_rows(name, 1.0, [2, 2, 2, 1]) + pipe_rows(name, 0.75, [2, 2, 1, 1]) for name in ("pipe_argmax", "pipe_beta10")]
     _, verdict = study.study_rows(base + same[0] + same[1])
     assert verdict.startswith("The winner by the declared rule: `pipe_beta10`") and "tied with `pipe_argmax`" in verdict
