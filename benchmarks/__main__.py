@@ -1,6 +1,6 @@
 """``python -m benchmarks [--json PATH] [--only PREFIX ...] [--quick] [--list]``.
 
-Imports every benchmark module of the package (:func:`benchmarks.registry.discover`), runs the
+Imports the benchmark modules (:data:`benchmarks.registry.MODULES`), runs the
 registered benchmarks (those whose id starts with an ``--only`` prefix, if given), prints a
 table and writes the same figures, with machine facts, as one flat JSON dict.
 Exit status 1 if a benchmark failed; a missed target is shown but is not a failure.
@@ -14,7 +14,8 @@ import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
-from benchmarks.registry import REGISTRY, Report, discover, machine_facts
+from benchmarks.measure import machine_facts
+from benchmarks.registry import REGISTRY, Report, load
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -95,7 +96,7 @@ def _caption(facts: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    discover()
+    load()
     only = [p.strip() for arg in args.only for p in arg.split(",") if p.strip()]
     if args.list:
         for b in REGISTRY:

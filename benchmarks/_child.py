@@ -1,4 +1,4 @@
-"""Entry point of :func:`benchmarks.registry.run_in_subprocess`.
+"""Entry point of :func:`benchmarks.measure.run_in_subprocess`.
 
 ``python -m benchmarks._child package.module:function '{"kwarg": ...}'`` calls the function
 and prints its dict as JSON on a line starting with ``RESULT_MARK``. Only the standard library
@@ -9,7 +9,7 @@ import importlib
 import json
 import sys
 
-from benchmarks.registry import RESULT_MARK
+from benchmarks.measure import RESULT_MARK
 
 
 def main(argv: list[str]) -> int:

@@ -19,7 +19,8 @@ games so that compile time is excluded and the tables are no longer all zero):
 from __future__ import annotations
 
 
-from benchmarks.registry import at_most, benchmark, best_and_median, timed
+from benchmarks.measure import best_and_median, timed
+from benchmarks.registry import at_most, benchmark
 
 PR = 0.5
 SEED = 4242

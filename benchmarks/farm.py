@@ -9,7 +9,7 @@ The farm has a fixed cost of some seconds (starting Ray, importing Ray and MLflo
 store, one interpreter per worker), so a grid of a few seconds of trials measures that fixed
 cost rather than the farm; the split into ``driver``/``workers``/``system`` below shows it.
 It runs the grid three times, each in a fresh interpreter
-(:func:`benchmarks.registry.run_in_subprocess`), then ``plain`` and ``ray2`` once more on the
+(:func:`benchmarks.measure.run_in_subprocess`), then ``plain`` and ``ray2`` once more on the
 near-empty ``QUICK_BASE`` grid (for the fixed cost):
 
 * ``plain``: the trials one after another with :func:`orchestration.trial.run_trial` in one
@@ -67,7 +67,8 @@ import os
 import resource
 import time
 
-from benchmarks.registry import at_least, at_most, benchmark, run_in_subprocess
+from benchmarks.measure import run_in_subprocess
+from benchmarks.registry import at_least, at_most, benchmark
 
 GRID_PRS = (1.0, 0.5)
 SEEDS = 10

@@ -19,7 +19,8 @@ Figures (``L`` is ``1v1`` or ``3v3``; the PIPE team plays west against ``Opponen
 from __future__ import annotations
 
 
-from benchmarks.registry import at_most, benchmark, best_and_median, timed
+from benchmarks.measure import best_and_median, timed
+from benchmarks.registry import at_most, benchmark
 
 PR = 0.5
 SEED = 2024

@@ -32,7 +32,8 @@ import sys
 import tempfile
 import time
 
-from benchmarks.registry import at_least, at_most, benchmark, best_and_median, run_in_subprocess
+from benchmarks.measure import best_and_median, run_in_subprocess
+from benchmarks.registry import at_least, at_most, benchmark
 
 PR = 0.5  # both teams are Opponent(0.5)
 SEED = 12345

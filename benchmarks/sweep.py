@@ -56,7 +56,8 @@ import statistics
 import sys
 import time
 
-from benchmarks.registry import at_most, benchmark, best_and_median
+from benchmarks.measure import best_and_median
+from benchmarks.registry import at_most, benchmark
 
 PR = 1.0
 TEAM_SIZE = 3

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.registry import REGISTRY, Registry, at_least, at_most, discover, run_in_subprocess
+from benchmarks.measure import run_in_subprocess
+from benchmarks.registry import MODULES, REGISTRY, Registry, at_least, at_most, load
 
 pytestmark = pytest.mark.xdist_group("benchmarks-quick-run")  # the modules reading quick_run (conftest.py)
 
@@ -66,14 +67,22 @@ def test_registry_runs_selects_and_records_errors():
     json.dumps(flat)
 
 
-def test_discover_registers_the_sim_benchmarks():
-    assert "sim" in discover()
+def test_the_listed_modules_are_the_benchmark_modules():
+    """Every module of the package that registers a benchmark is in MODULES, and only those."""
+    import pkgutil
+
+    import benchmarks
+
+    assert load() == MODULES
     assert {"sim.1v1", "sim.3v3", "sim.compile"} <= {b.id for b in REGISTRY}
+    registering = {b.func.__module__.rpartition(".")[2] for b in REGISTRY}
+    assert registering == set(MODULES)
+    assert set(MODULES) <= {m.name for m in pkgutil.iter_modules(benchmarks.__path__)}
 
 
 def test_subprocess_failure_is_reported():
     with pytest.raises(RuntimeError, match="failed"):
-        run_in_subprocess("benchmarks.registry:no_such_function")
+        run_in_subprocess("benchmarks.measure:no_such_function")
 
 
 def test_cli_quick_writes_every_key(quick_run):

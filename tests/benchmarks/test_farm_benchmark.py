@@ -9,7 +9,7 @@ import time
 import pytest
 
 from benchmarks import farm as F
-from benchmarks.registry import run_in_subprocess
+from benchmarks.measure import run_in_subprocess
 
 
 def tree_cpu_with_a_spinning_child() -> dict:

@@ -63,7 +63,7 @@ def test_a_changed_result_fails_the_benchmark(monkeypatch):
 def test_the_replay_without_jit_ends_on_the_same_bits():
     """The quick workload recorded and replayed with NUMBA_DISABLE_JIT=1 (about a minute): the
     compiled kernels' final Q, V, Delta hash."""
-    from benchmarks.registry import run_in_subprocess
+    from benchmarks.measure import run_in_subprocess
 
     out = run_in_subprocess("benchmarks.sweep:nojit_hash", {}, env={"NUMBA_DISABLE_JIT": "1"})
     expected = S.EXPECTED.get((BEHAVIOUR, platform.machine(), "quick"))

@@ -123,7 +123,7 @@ def compare_without_jit() -> dict:
 
 @pytest.mark.slow
 def test_sweep_equals_the_reference_without_jit():
-    from benchmarks.registry import run_in_subprocess
+    from benchmarks.measure import run_in_subprocess
 
     out = run_in_subprocess("tests.learners.test_sweep_reference:compare_without_jit", {},
                             env={"NUMBA_DISABLE_JIT": "1"}, timeout=1800)
