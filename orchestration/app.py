@@ -25,16 +25,14 @@ def _app(cfg: DictConfig) -> None:
 
 
 def main() -> None:
-    """The command line (``sys.argv``): checked first (bad input: one line, exit 2); a plain run
-    then runs the configuration the check composed, a sweep (and Hydra's own flags) goes to Hydra."""
+    """The command line (``sys.argv``): checked first (bad input: one line, exit 2), then handed
+    to Hydra, which runs a plain run through :func:`_app` and a sweep through the farm's sweeper
+    and launcher (``hydra_plugins.soccer_farm``); both end in :func:`~orchestration.cli.run_configs`."""
     # MLflow draws a progress bar on stderr for every artifact it downloads where tqdm is installed
     # (the optuna extra brings it): the stages' errors stay one line
     os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
-    cfg = precheck(sys.argv[1:])
-    if cfg is None:
-        _app()
-    else:
-        main_task(cfg)
+    precheck(sys.argv[1:])
+    _app()
 
 
 if __name__ == "__main__":

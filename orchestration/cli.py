@@ -44,36 +44,32 @@ def command_line(argv: list[str]):
     return args
 
 
-def precheck(argv: list[str]) -> DictConfig | None:
+def precheck(argv: list[str]) -> None:
     """Check the command line before Hydra starts (Hydra's own errors are several lines): every
     override read by Hydra's grammar, every config group value (each value of a sweep: ``a,b``,
-    ``choice``, ``range``, ``glob``) checked, and what Hydra composes first composed: a run's
-    configuration, returned (the app runs it: composed once, validated once, by
-    :func:`run_configs`), or a sweep's base (its overrides that are not sweeps; the farm
-    launcher composes and validates each job). With Hydra's own flags (``--cfg``, ``--help``,
-    ...) the configuration is validated and None returned (Hydra shows its page). One line and
-    exit 2 on the first error."""
+    ``choice``, ``range``, ``glob``) checked, and what Hydra composes first composed (a run's
+    configuration, or a sweep's base: its overrides that are not sweeps), so that a bad type or
+    key is one line. The values are validated where every run ends, :func:`run_configs` (the
+    farm launcher's jobs too), and with Hydra's ``--cfg`` here, before Hydra prints them. One
+    line and exit 2 on the first error; Hydra's own pages (``--help``, ...) are left alone."""
     args = command_line(argv)
     if args.help or args.hydra_help or args.info or args.shell_completion or args.config_path \
             or args.config_name or args.config_dir or args.experimental_rerun:
-        return None  # Hydra's own pages and other configurations: nothing of ours to check
+        return  # Hydra's own pages and other configurations: nothing of ours to check
     try:
         check_group_overrides(args.overrides, multirun=args.multirun)
-        if args.multirun:
-            compose([ov for ov, p in zip(args.overrides, parse_overrides(args.overrides))
-                     if not p.is_sweep_override()])
-            return None
-        cfg = compose(args.overrides)
-        if args.cfg:
+        overrides = args.overrides
+        if args.multirun:  # the sweep's base
+            overrides = [ov for ov, p in zip(overrides, parse_overrides(overrides)) if not p.is_sweep_override()]
+        cfg = compose(overrides)
+        if args.cfg and not args.multirun:
             validate(cfg)
-            return None
-        return cfg
     except ValueError as exc:
         fail(str(exc))
 
 
 def main_task(cfg: DictConfig) -> None:
-    """The app without ``-m``: one configuration."""
+    """Hydra's task for a run without ``-m``: one configuration."""
     run_configs([cfg])
 
 

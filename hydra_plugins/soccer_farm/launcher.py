@@ -60,7 +60,10 @@ class FarmLauncher(Launcher):
                 del full["hydra"]
             cfgs.append(OmegaConf.create(OmegaConf.to_container(full, resolve=True)))
             overrides.append(list(ov))
-        values = run_configs(cfgs)
-        return [JobReturn(overrides=ov, cfg=c, hydra_cfg=self.config, working_dir=".", task_name="soccer-farm",
-                          status=JobStatus.COMPLETED, _return_value=v)
-                for ov, c, v in zip(overrides, cfgs, values)]
+        returns = []
+        for ov, c, value in zip(overrides, cfgs, run_configs(cfgs)):
+            ret = JobReturn(overrides=ov, cfg=c, hydra_cfg=self.config, working_dir=".", task_name="soccer-farm",
+                            status=JobStatus.COMPLETED)
+            ret.return_value = value
+            returns.append(ret)
+        return returns

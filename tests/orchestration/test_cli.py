@@ -160,3 +160,50 @@ def test_the_command_line_reads_as_hydras_parser_reads_it():
         for name in ("overrides", "multirun", "help", "hydra_help", "info", "shell_completion", "config_path",
                      "config_name", "config_dir", "experimental_rerun", "cfg"):
             assert getattr(ours, name) == getattr(theirs, name), (argv, name)
+
+
+# ---- one Hydra path: a plain run and a sweep both through ``hydra.main``, on public APIs where Hydra has them
+def test_a_plain_run_and_a_sweep_both_run_inside_hydra(tmp_path, app_in_process, monkeypatch):
+    """Both modes reach :func:`orchestration.cli.run_configs` from inside Hydra's app (Hydra
+    initialised; a run as Hydra's run job, a sweep from the farm's launcher), each configuration
+    with its value (its mean final points, what a sweeper reads from the job's return)."""
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.core.hydra_config import HydraConfig
+
+    from orchestration import cli
+
+    seen, returned = [], []
+    real_run = cli.run_configs
+
+    def run_configs(cfgs):
+        seen.append((GlobalHydra.instance().is_initialized(), HydraConfig.initialized(), len(cfgs)))
+        values = real_run(cfgs)
+        returned.append(values)
+        return values
+
+    monkeypatch.setattr(cli, "run_configs", run_configs)
+    common = ["learner=random", "protocol=smoke", "seeds=1", "ray.num_cpus=1", f"mlflow.tracking_uri=sqlite:///{tmp_path}/m.db"]
+    code, _, err = app_in_process(common, tmp_path)
+    assert code == 0, err
+    code, _, err = app_in_process(["-m", "opponent.pr=0,1", *common], tmp_path)
+    assert code == 0, err
+    assert seen == [(True, True, 1), (True, False, 2)]
+    assert [len(v) for v in returned] == [1, 2] and all(0 <= x <= 2 for v in returned for x in v)
+
+
+def test_hydras_private_sweeper_is_pinned():
+    """The farm's sweeper is Hydra's basic sweeper (its grammar and cross product) without its
+    check that composes every job: it rests on ``hydra._internal``, which Hydra does not promise
+    to keep. This fails on an upgrade that moves the class or stops calling the check from
+    ``sweep`` (then every job would be composed twice and a bad one reported in Hydra's words)."""
+    import inspect
+
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.plugins.sweeper import Sweeper
+
+    from hydra_plugins.soccer_farm.sweeper import FarmSweeper
+
+    assert issubclass(FarmSweeper, BasicSweeper) and issubclass(BasicSweeper, Sweeper)
+    assert "self.validate_batch_is_legal(batch)" in inspect.getsource(BasicSweeper.sweep)
+    # the check is the public Sweeper's method, which the override keeps the shape of
+    assert list(inspect.signature(Sweeper.validate_batch_is_legal).parameters) == ["self", "batch"]
