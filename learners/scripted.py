@@ -30,10 +30,9 @@ class ScriptedTeam(Learner):
 
     def _play(self, match, opponent, U, traj=None):
         me: Scripted = self.team()
-        if self.side == 0:
-            return match.play_scripted(me, opponent, U, traj=traj)
-        west, east = match.play_scripted(opponent, me, U, traj=traj)
-        return east, west
+        west, east = (me, opponent) if self.side == 0 else (opponent, me)
+        match.play_scripted(west, east, U, traj=traj)
+        return match.score_of(self.side)
 
     def train_game(self, match, opponent, U):
         self.games_trained += 1

@@ -98,8 +98,7 @@ def replay_run(client, run_id: str, out_dir: Path, phase: int | None = None, gam
         trial_cfg = OmegaConf.load(cfg_path)
         policy = unpack_policy(Path(pol_path).read_bytes())
     match = Match(int(trial_cfg.team.size), sim_for(trial_cfg))
-    side = 0 if trial_cfg.sim.learner_side == "west" else 1
-    learner = make_learner(trial_cfg.learner, match, side, np.random.default_rng(0), 1)
+    learner = make_learner(trial_cfg.learner, match, match.learner_side, np.random.default_rng(0), 1)
     learner.load_policy_state(policy)
     opponent = Opponent(float(trial_cfg.opponent.pr))
     rng = np.random.default_rng(int(seed))
@@ -115,7 +114,7 @@ def replay_run(client, run_id: str, out_dir: Path, phase: int | None = None, gam
     title = (f"{trial_cfg.learner.name} (blue, seed {run.data.tags.get('seed')}, {when}) vs "
              f"Opponent({trial_cfg.opponent.pr:g}) (red), {trial_cfg.team.size} player(s); "
              f"score {', '.join(f'{a}-{b}' for a, b in scores)}")
-    render(trajs, int(trial_cfg.team.size), trial_cfg.sim, gif, int(frame_every), int(fps), title, side)
+    render(trajs, int(trial_cfg.team.size), trial_cfg.sim, gif, int(frame_every), int(fps), title, match.learner_side)
     if log:
         client.log_artifact(run.info.run_id, str(gif), "replays")
         if gif.with_suffix(".mp4").exists():

@@ -43,7 +43,6 @@ def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None
     t0 = time.perf_counter()
     sched = schedule(cfg)
     match = Match(int(cfg.team.size), sim_for(cfg))
-    side = 0 if cfg.sim.learner_side == "west" else 1
     opponent = Opponent(float(cfg.opponent.pr))
     train_ss, test_ss, learner_ss = np.random.SeedSequence(int(seed)).spawn(3)
     train_rng = np.random.default_rng(train_ss)
@@ -51,7 +50,7 @@ def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None
     every = int(sched.test_every)
     n_phases = n_train // every + (1 if cfg.protocol.test_at_start else 0)
     phase_seeds = iter(test_ss.spawn(n_phases))
-    learner = make_learner(cfg.learner, match, side, np.random.default_rng(learner_ss), n_train)
+    learner = make_learner(cfg.learner, match, match.learner_side, np.random.default_rng(learner_ss), n_train)
     key = trial_key(cfg, seed)
     phases: list[dict] = []
     policies: dict = {}

@@ -24,6 +24,9 @@ __all__ = ["SimConf", "TEAM_SIZES", "check_pr", "check_team_size", "home_positio
            "validate_sim"]
 
 
+#: the sides of the field, by their index in the kernels (0 west, 1 east; the score ``ist`` is west first)
+SIDES = ("west", "east")
+
 @dataclass
 class FieldConf:
     length: float = number(4.0, 0, lo_open=True, doc="default: x in [0, length]")
@@ -63,7 +66,7 @@ class SimConf:
     owned_ball: str = choice("front", ("front", "centre"), "where an owned ball sits")
     steal_on_touch: bool = flag(False, "an opponent touching an owned ball takes it")
     mates_block: bool = flag(True, "team-mates collide with each other")
-    learner_side: str = choice("west", ("west", "east"), "the side the learning team plays")
+    learner_side: str = choice("west", SIDES, "the side the learning team plays")
     dist_scale: str = choice("diagonal", ("diagonal", "length"),
                              "what distances are divided by (speed: by shot_speed)")
     ball_start_direction_deg: float = number(0.0, doc="default: direction a ball at rest has before anyone touched it")

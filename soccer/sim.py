@@ -16,7 +16,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from soccer import _kernels as K
-from soccer.config import check_team_size, home_positions, load_sim, sim_params
+from soccer.config import SIDES, check_team_size, home_positions, load_sim, sim_params
 
 
 class Match:
@@ -64,6 +64,16 @@ class Match:
     @property
     def score(self) -> tuple[int, int]:
         return int(self.ist[K.I_WEST]), int(self.ist[K.I_EAST])
+
+    @property
+    def learner_side(self) -> int:
+        """The learning team's side, ``sim.learner_side`` as the kernels count it: 0 west, 1 east."""
+        return SIDES.index(self.sim.learner_side)
+
+    def score_of(self, side: int) -> tuple[int, int]:
+        """(goals for, goals against) of the team ``side`` (0 west, 1 east)."""
+        west, east = self.score
+        return (west, east) if side == 0 else (east, west)
 
     @property
     def owner(self) -> int:

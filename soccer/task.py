@@ -74,7 +74,7 @@ class SoccerTask(MatchViews, gym.Env):
         self._match = m = Match(team_size, overrides or None)
         ts = m.team_size
         self.team_size = ts
-        self.side = 0 if m.sim.learner_side == "west" else 1
+        self.side = m.learner_side
         self._team = slice(self.side * ts, (self.side + 1) * ts)
         low, high = observation.bounds(ts)
         self.observation_space = spaces.Box(np.tile(low, (ts, 1)), np.tile(high, (ts, 1)), dtype=np.float32)
@@ -88,8 +88,8 @@ class SoccerTask(MatchViews, gym.Env):
 
     def _info(self) -> dict:
         m = self._match
-        score = m.score
-        return {"t": m.t, "goals_for": score[self.side], "goals_against": score[1 - self.side]}
+        goals_for, goals_against = m.score_of(self.side)
+        return {"t": m.t, "goals_for": goals_for, "goals_against": goals_against}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """A new game at kick-off: (observation float32 (team_size, dim), info)."""

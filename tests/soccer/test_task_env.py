@@ -211,3 +211,12 @@ def test_readme_example_runs_as_printed():
     with contextlib.redirect_stdout(out):
         exec(compile(code, "README.md", "exec"), {})
     assert out.getvalue().strip() == shown
+
+
+@pytest.mark.parametrize("side, index", [("west", 0), ("east", 1)])
+def test_the_learners_side_and_its_score(side, index):
+    """``sim.learner_side`` as the kernels count sides, and a side's (for, against) of the west-first score."""
+    m = Match(1, {"learner_side": side})
+    m.ist[K.I_WEST], m.ist[K.I_EAST] = 3, 1
+    assert m.learner_side == index
+    assert m.score_of(0) == (3, 1) and m.score_of(1) == (1, 3)
