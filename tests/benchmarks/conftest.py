@@ -1,7 +1,8 @@
 """The benchmarks' command line run once for the tests of several modules: ``python -m benchmarks
 --quick --json PATH``, every benchmark's real code path on its tiny sizes. The modules that read
 it share one pytest-xdist group (``pytestmark = pytest.mark.xdist_group("benchmarks-quick-run")``),
-so it runs once per test session."""
+so it runs once per test session. Those tests are marked slow: the run is a measurement (about
+half a minute), taken with the slow tests."""
 
 import json
 import subprocess

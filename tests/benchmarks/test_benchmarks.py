@@ -85,6 +85,7 @@ def test_subprocess_failure_is_reported():
         run_in_subprocess("benchmarks.measure:no_such_function")
 
 
+@pytest.mark.slow  # the benchmarks' --quick run: a measurement, run with the slow tests
 def test_cli_quick_writes_every_key(quick_run):
     assert quick_run.returncode == 0, quick_run.stderr[-3000:]
     assert "sim.1v1.env_steps_per_s" in quick_run.stdout  # the table

@@ -29,6 +29,7 @@ def test_the_warm_up_and_paper_trials_compose_for_every_learner():
         assert cfg.protocol.name == "paper" and f"opponent.pr={cfg.opponent.pr}" in job
 
 
+@pytest.mark.slow  # the benchmarks' --quick run: a measurement, run with the slow tests
 def test_quick_grid_measures_every_cell_and_adds_them_up(quick_run):
     """The grid's figures in ``python -m benchmarks --quick`` (which runs no full farm benchmark,
     so the farm figures are the README's)."""

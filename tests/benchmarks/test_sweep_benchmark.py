@@ -41,6 +41,7 @@ def test_the_recorded_game_is_the_learners_own_training_game():
     assert actions.shape == rewards.shape == terminal.shape == (S.TEAM_SIZE * t_end,)
 
 
+@pytest.mark.slow  # the benchmarks' --quick run: a measurement, run with the slow tests
 def test_quick_run_replays_bit_for_bit_and_matches_the_stored_hash(quick_run):
     """The sweep's figures in ``python -m benchmarks --quick`` (a replay that does not end on the
     recorded bits, or on the stored hash, fails the benchmark: an error, not a figure)."""
@@ -93,6 +94,7 @@ def quick_workload():
     return S.record(S.QUICK["t_end"], S.QUICK["warmup_games"], S.QUICK["seed"])
 
 
+@pytest.mark.slow  # the benchmarks' --quick run: a measurement, run with the slow tests
 def test_quick_run_reports_the_side_by_side_ratios_or_says_why_not(quick_run):
     """With the reference beside the checkout and a C compiler, ``--quick`` reports the ratios to
     the C reference (its replays ended on the project's bits, or the benchmark would have failed);

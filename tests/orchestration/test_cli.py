@@ -163,7 +163,7 @@ def test_the_command_line_reads_as_hydras_parser_reads_it():
 
 
 # ---- one Hydra path: a plain run and a sweep both through ``hydra.main``, on public APIs where Hydra has them
-def test_a_plain_run_and_a_sweep_both_run_inside_hydra(tmp_path, app_in_process, monkeypatch):
+def test_a_plain_run_and_a_sweep_both_run_inside_hydra(tmp_path, app_in_process, monkeypatch, ray_local):
     """Both modes reach :func:`orchestration.cli.run_configs` from inside Hydra's app (Hydra
     initialised; a run as Hydra's run job, a sweep from the farm's launcher), each configuration
     with its value (its mean final points, what a sweeper reads from the job's return)."""
@@ -182,7 +182,8 @@ def test_a_plain_run_and_a_sweep_both_run_inside_hydra(tmp_path, app_in_process,
         return values
 
     monkeypatch.setattr(cli, "run_configs", run_configs)
-    common = ["learner=random", "protocol=smoke", "seeds=1", "ray.num_cpus=1", f"mlflow.tracking_uri=sqlite:///{tmp_path}/m.db"]
+    common = ["learner=random", "protocol=smoke", "seeds=1", "protocol.t_end=100", "ray.num_cpus=1",
+              f"mlflow.tracking_uri=sqlite:///{tmp_path}/m.db"]
     code, _, err = app_in_process(common, tmp_path)
     assert code == 0, err
     code, _, err = app_in_process(["-m", "opponent.pr=0,1", *common], tmp_path)
