@@ -109,25 +109,20 @@ def finished_trials(uri: str) -> list[tuple[str, float, str]]:
     return sorted((r.data.tags["learner"], float(r.data.tags["opponent_pr"]), r.data.tags["reading"]) for r in found)
 
 
-@pytest.mark.parametrize("sweep,want,in_process", [
+@pytest.mark.parametrize("sweep,want", [
     (["learner=glob([r*,s*])", "opponent.pr=range(0,1.01,0.5)"],
-     [(ln, pr, "default") for ln in ("random", "still") for pr in (0.0, 0.5, 1.0)], False),
+     [(ln, pr, "default") for ln in ("random", "still") for pr in (0.0, 0.5, 1.0)]),
     # a scripted team takes a reading's sim.* keys and ignores its learner.* keys (paper_fit: n_c)
     (["learner=choice(forward,random)", "opponent.pr=choice(0,1)", "reading=paper_fit"],
-     [(ln, pr, "paper_fit") for ln in ("forward", "random") for pr in (0.0, 1.0)], True),
+     [(ln, pr, "paper_fit") for ln in ("forward", "random") for pr in (0.0, 1.0)]),
 ])
-def test_hydras_sweep_grammar_runs_every_job(tmp_path, request, sweep, want, in_process):
-    """One sweep in a real ``launch.py`` process (its own Ray and MLflow), one through the same
-    entry point in this process on the test run's shared Ray (ray_local)."""
+def test_hydras_sweep_grammar_runs_every_job(tmp_path, app_in_process, ray_local, sweep, want):
+    """Each sweep through the app's entry point in this process, on the test run's shared Ray
+    (a real ``launch.py`` sweep: tests/test_readme.py and the farm's signal tests)."""
     uri = f"sqlite:///{tmp_path}/m.db"
     args = ["-m", *sweep, "protocol=smoke", "seeds=1", "protocol.t_end=100", "ray.num_cpus=1",
             f"mlflow.tracking_uri={uri}", "mlflow.experiment=sweep"]
-    if in_process:
-        request.getfixturevalue("ray_local")
-        code, _, err = request.getfixturevalue("app_in_process")(args, tmp_path)
-    else:
-        res = launch(args, tmp_path)
-        code, err = res.returncode, res.stderr
+    code, _, err = app_in_process(args, tmp_path)
     assert code == 0, err
     assert finished_trials(uri) == want
 
