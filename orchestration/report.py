@@ -43,6 +43,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 import learners  # the registry only (no learner module, no numba): the report's roles
 from orchestration import claims as claims_
+from orchestration import verdicts
 from orchestration.collect import RESULT_COLUMNS, cells, collect, load_reference, method, read_results, side_by_side
 from orchestration.figures import FIGURE_NUMBER, aggregate_figure, figure
 from orchestration.tables import TABLE_COLUMNS, TABLE_NUMBER, html_table, markdown_table, points_rows, table_rows, write_csv
@@ -132,7 +133,7 @@ def build(rows: list[dict], out: Path, seed: int, n_boot: int, readings: list[st
         crows = claims_.judge([r for r in rows if r["protocol"] == protocol],
                               [x for x in readings if any(r["reading"] == x for r in rows)], seed, n_boot)
         summary["claims"][f"claims{suffix}"] = crows
-        claims_.write(crows, out, suffix)
+        verdicts.write(crows, out, suffix)
     return summary
 
 
@@ -219,13 +220,13 @@ def write_html(summary: dict, rows: list[dict], cfg: DictConfig, out: Path, sour
 
 
 def _claims_html(crows: list[dict], numbers: bool = False) -> str:
-    readings, pivoted = claims_.pivot(crows)
+    readings, pivoted = verdicts.pivot(crows)
     table = []
     for first, per in pivoted:
         row = {"claim": f"{first['id']}: {first['cite']}", "team": first["team_size"], "judged by": first["rule"]}
         for x in readings:
             r = per.get(x)
-            said = claims_.both_verdicts(r) if r is not None else "—"
+            said = verdicts.both_verdicts(r) if r is not None else "—"
             row[x] = "—" if r is None else (f"{said}: {r['numbers']}" if numbers else said)
         table.append(row)
     return html_table(table, ("claim", "team", "judged by", *readings))

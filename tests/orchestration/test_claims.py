@@ -1,4 +1,4 @@
-"""The claims rules (orchestration/claims.py, declared in docs/statistics.md) on small synthetic
+"""The claims (orchestration/claims.yaml, their rules orchestration/claim_rules.py, declared in docs/statistics.md) on small synthetic
 results CSVs whose verdicts are worked out by hand: a 20-of-20 cell, a comparison that is not
 significant, the equivalence rule, shares, restarts and the held-out score differences; a
 3-player grid where pooling the opponents and stratifying by them disagree; the paired rule,
@@ -11,9 +11,11 @@ import csv
 import numpy as np
 import pytest
 
-from orchestration import claims
+from orchestration import claim_rules, claims
 from orchestration import statistics as stats
 from orchestration.collect import PAPER_PRS, RESULT_COLUMNS, read_results
+from orchestration.verdicts import VERDICTS
+from orchestration.verdicts import write as write_verdicts
 
 SEEDS = 20
 PHASES = (10, 20, 30)
@@ -162,7 +164,7 @@ def test_score_differences_use_the_held_out_best(verdicts):
 
 def test_markdown_and_csv(tmp_path, verdicts):
     rows = list(verdicts.values())
-    claims.write(rows, tmp_path)
+    write_verdicts(rows, tmp_path)
     text = (tmp_path / "claims.md").read_text()
     assert "## Headline" in text and "| claim (paper, section) | team | judged by | default | joint |" in text
     with open(tmp_path / "claims.csv", newline="") as f:
@@ -178,7 +180,7 @@ def test_markdown_and_csv(tmp_path, verdicts):
     for reading in ("default", "joint"):
         for key, label in (("verdict", "at 95%"), ("familywise", "family-wise")):
             mine = [r for r in rows if r["reading"] == reading]
-            n = {v: sum(r[key] == v for r in mine) for v in claims.VERDICTS}
+            n = {v: sum(r[key] == v for r in mine) for v in VERDICTS}
             assert (f"| `{reading}` | {label} | {len(mine)} | {n['yes']} | {n['no']} | {n['not shown']} | "
                     f"{n['n/a']} |") in counts
 
@@ -206,7 +208,7 @@ def test_two_operationalisations_of_often_cannot_score(verdicts):
     assert verdicts[("S1b", "default")]["verdict"] == "no"
     r = verdicts[("S1b-alt", "default")]
     lo, _ = stats.wilson(20, 20)
-    assert r["verdict"] == "yes" and 1 - np.sqrt(2 * (0.5 * (1 - lo)) ** 2) > claims.OFTEN
+    assert r["verdict"] == "yes" and 1 - np.sqrt(2 * (0.5 * (1 - lo)) ** 2) > claim_rules.OFTEN
     assert "mean over Pr 0, 0.25: 100% [89%, 100%]" in r["numbers"]
 
 
@@ -235,7 +237,7 @@ def test_the_family_wise_verdict_is_bonferroni_over_the_interval_rows(verdicts):
     z = NormalDist().inv_cdf(0.5 + level / 2)
     p, n = 18 / 20, 20
     low = (p + z * z / (2 * n) - z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))) / (1 + z * z / n)
-    assert low > claims.OFTEN and verdicts[("R1c", "default")]["familywise"] == "yes"
+    assert low > claim_rules.OFTEN and verdicts[("R1c", "default")]["familywise"] == "yes"
     # R1i: PIPE's 19 wins of 20 vs Pr 1, mean points 1.90; at the family's z its lower end
     p = 1.9 / 2
     low = 2 * (p + z * z / (2 * n) - z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))) / (1 + z * z / n)
@@ -285,7 +287,7 @@ def test_wins_kept_and_kept_beyond_independence(three):
     # wins kept after 20 games: only vs Pr 1 (5 seeds each keeping its one win; no win elsewhere): Wilson(5, 5)
     lo, hi = stats.wilson(5, 5)
     r = three["D3a"]
-    assert lo < claims.HARDLY and r["verdict"] == "not shown"
+    assert lo < claim_rules.HARDLY and r["verdict"] == "not shown"
     assert f"100% [{100 * lo:.0f}%, 100%]" in r["numbers"] and "no seed with a steady win vs Pr 0, 0.25, 0.5, 0.75" in r["numbers"]
     # beyond independence: vs Pr 1 the ends are 1/4 wins, 3/4 losses: winners keep 1 - 1/4, losers
     # 1 - 3/4 -> mean 0.375; vs Pr 0, 78 of 80 ends tie: 18 seeds keep 1 - 0.975, two keep half
@@ -316,9 +318,23 @@ def test_continually_losing_restarts_and_bad_policies(three):
     # the upper end is sqrt(5 (u/5)^2) = u / sqrt(5), above 1/20, so "almost never" is not
     # shown, though PIPE is below the CMAC model (0.75 of phases)
     _, u = stats.wilson(0, 20)
-    assert u / np.sqrt(5) > claims.ALMOST_NEVER
+    assert u / np.sqrt(5) > claim_rules.ALMOST_NEVER
     r = three["S3g"]
     assert r["verdict"] == "not shown" and f"PIPE 0% [0%, {100 * u / np.sqrt(5):.0f}%]" in r["numbers"]
     assert "the CMAC model 75% [" in r["numbers"]
     # PIPE's same problems with 3 players: loses on average vs Pr 0.5, 0.25 and 0
     assert three["R3h"]["verdict"] == "yes"
+
+
+def test_the_claims_table_names_only_rules_events_and_arguments_the_rules_have():
+    """A claims table with a rule, an argument or an event the rules lack is refused with the
+    claim's id; the published table loads (every claim once, its team size 0, 1 or 3)."""
+    ids = [c.id for c in claims.CLAIMS]
+    assert len(ids) == len(set(ids)) and {c.team_size for c in claims.CLAIMS} <= {0, 1, 3}
+    entry = ("- id: X1\n  team_size: 1\n  sources: [[S, words]]\n  rule: in words\n  test: {rule: %s}\n")
+    assert claims.load_claims(entry % "wins_on_average, learner: pipe, prs: [1.0]")[0].tests == (
+        {"rule": "wins_on_average", "learner": "pipe", "prs": [1.0]},)
+    for bad in ("no_such_rule", "wins_on_average, learner: pipe, prs: [1.0], margin: 2",
+                "share_rule, learner: pipe, prs: [1.0], event: lucky, what: w, threshold: 0.5"):
+        with pytest.raises(ValueError, match="X1"):
+            claims.load_claims(entry % bad)

@@ -30,9 +30,12 @@ def test_the_registry_and_its_derived_lists_agree():
 def test_the_learners_the_report_names_are_registered_in_their_roles():
     """The claims name the paper's methods they are about, the fidelity study the learner it
     studies and the fact teams of F4: each a registry entry of that role."""
-    from orchestration import claims, fidelity
+    from orchestration import claim_rules, claims, fidelity
 
-    assert (claims.CM, claims.CQ, claims.PIPE) == learners.paper_methods()
+    assert (claim_rules.CM, claim_rules.CQ, claim_rules.PIPE) == learners.paper_methods()
+    named = {v for c in claims.CLAIMS for t in c.tests for k, v in t.items() if k in ("a", "b", "learner")}
+    named |= {ln for c in claims.CLAIMS for t in c.tests for ln in t.get("others", ())}
+    assert named == set(learners.paper_methods())
     assert fidelity.STUDIED in learners.paper_methods()
     assert {fidelity.STILL, fidelity.FORWARD} <= set(learners.fact_teams())
     assert all(learners.entry(n).title for n in learners.order())  # named in prose by the report
