@@ -100,19 +100,17 @@ class CMACQ(Learner):
                                 nupd=np.zeros((z, C, A)), E=np.zeros((ts, z, C, A)), dl=np.zeros((ts, z, C)),
                                 Dl=np.zeros((ts, z)), atab=np.zeros(int(cfg.alpha_table)),
                                 tstate=np.zeros(QK.N_TS), lp=self.lp)
-        QK.alpha_table(float(cfg.alpha_c), float(cfg.beta), self.atab)
-        self.tstate[QK.TS_PHI] = 1.0
+        QK.alpha_table(float(cfg.alpha_c), float(cfg.beta), self.tables.atab)
+        self.tables.tstate[QK.TS_PHI] = 1.0
         self.filter_table = self.filters.table()
         self.work = CL.Work(np.zeros((ts, z), np.int64), np.zeros((ts, z), np.int64), np.zeros(A))
         self.loaded_p_max: float | None = None  # set by load_policy_state (replays)
         self._no_rec = self._record(0)
 
-    def __getattr__(self, name):
-        """The learner's arrays by name (``self.Q`` is ``self.tables.Q``, ...)."""
-        tables = self.__dict__.get("tables")
-        if tables is not None and name in QK.Tables._fields:
-            return getattr(tables, name)
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+    @property
+    def Q(self) -> np.ndarray:
+        """The action values Q, float64 (z, C, A): filter, cell, action (``self.tables.Q``)."""
+        return self.tables.Q
 
     def _record(self, T: int) -> QK.Record:
         """Buffers of a recorded stream of T steps (T = 0: no recording)."""
@@ -162,23 +160,23 @@ class CMACQ(Learner):
         QK.replay(self.mode if mode is None else mode, QK.Record(**stream), self.tables)
 
     def reset(self) -> None:
-        self.Q.fill(self.q_init)
-        for a in (self.alpha, self.nupd, self.E, self.dl, self.Dl, self.tstate):
+        self.tables.Q.fill(self.q_init)
+        for a in (self.tables.alpha, self.tables.nupd, self.tables.E, self.tables.dl, self.tables.Dl, self.tables.tstate):
             a.fill(0.0)
-        self.tstate[QK.TS_PHI] = 1.0
+        self.tables.tstate[QK.TS_PHI] = 1.0
 
     @property
     def rescales(self) -> int:
         """Rescaling events of the fast form so far."""
-        return int(self.tstate[QK.TS_RESCALES])
+        return int(self.tables.tstate[QK.TS_RESCALES])
 
     def policy_state(self):
         """Q and the exploration rule of the test games (alpha and counts for completeness)."""
-        return {"Q": self.Q.copy(), "alpha": self.alpha.copy(), "nupd": self.nupd.copy(),
+        return {"Q": self.Q.copy(), "alpha": self.tables.alpha.copy(), "nupd": self.tables.nupd.copy(),
                 "p_max": np.array(self.test_p_max())}
 
     def load_policy_state(self, state):
         self.Q[:] = state["Q"]
-        self.alpha[:] = state["alpha"]
-        self.nupd[:] = state["nupd"]
+        self.tables.alpha[:] = state["alpha"]
+        self.tables.nupd[:] = state["nupd"]
         self.loaded_p_max = float(state["p_max"])

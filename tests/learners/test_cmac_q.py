@@ -149,8 +149,8 @@ def replayed(team_size, streams, mode, **over):
 
 def assert_same_tables(a, b, atol):
     np.testing.assert_allclose(a.Q, b.Q, rtol=0, atol=atol)
-    np.testing.assert_allclose(a.alpha, b.alpha, rtol=0, atol=atol)
-    np.testing.assert_array_equal(a.nupd, b.nupd)
+    np.testing.assert_allclose(a.tables.alpha, b.tables.alpha, rtol=0, atol=atol)
+    np.testing.assert_array_equal(a.tables.nupd, b.tables.nupd)
 
 
 @pytest.mark.parametrize("team_size,pr", [(1, 0.0), (3, 0.25)])
@@ -217,7 +217,7 @@ def test_config_values_and_team_size_lambda():
     l1, _ = learner(1, t_end=50)
     l3, _ = learner(3, t_end=50)
     assert l1.lam == 0.8 and l3.lam == 0.5
-    assert l1.Q.shape == (32, 11, 4) and l3.Q.shape == (48, 11, 4) and l3.E.shape == (3, 48, 11, 4)
+    assert l1.Q.shape == (32, 11, 4) and l3.Q.shape == (48, 11, 4) and l3.tables.E.shape == (3, 48, 11, 4)
     with pytest.raises(ValueError, match="learner.traces"):
         learner(1, t_end=50, traces="slow")
 
@@ -239,18 +239,18 @@ def test_training_learns_and_test_games_do_not():
     lrn, m = learner(1, t_end=1000)
     rng = np.random.default_rng(5)
     lrn.test_game(m, Opponent(0.0), m.uniforms(rng))
-    assert not lrn.Q.any() and not lrn.nupd.any()
+    assert not lrn.Q.any() and not lrn.tables.nupd.any()
     lrn.train_game(m, Opponent(0.0), m.uniforms(rng))
-    assert lrn.nupd.sum() == 1000 * 32  # one e'-update per filter per step
-    assert lrn.Q.any() and not lrn.E.any()  # the game's end flushed and cleared the traces
+    assert lrn.tables.nupd.sum() == 1000 * 32  # one e'-update per filter per step
+    assert lrn.Q.any() and not lrn.tables.E.any()  # the game's end flushed and cleared the traces
     q = lrn.Q.copy()
     lrn.test_game(m, Opponent(0.0), m.uniforms(rng))
     np.testing.assert_array_equal(q, lrn.Q)
     l3, m3 = learner(3, t_end=100)
     l3.train_game(m3, Opponent(1.0), m3.uniforms(rng))
-    assert l3.nupd.sum() == 100 * 3 * 48  # every player's transition, shared tables
+    assert l3.tables.nupd.sum() == 100 * 3 * 48  # every player's transition, shared tables
     l3.reset()
-    assert not l3.Q.any() and not l3.nupd.any() and l3.tstate[QK.TS_PHI] == 1.0
+    assert not l3.Q.any() and not l3.tables.nupd.any() and l3.tables.tstate[QK.TS_PHI] == 1.0
 
 
 def test_same_seed_same_q():
