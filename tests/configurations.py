@@ -7,8 +7,9 @@ every distinct configuration apart from those values, and every value at least o
 
 from __future__ import annotations
 
-#: override keys whose values a sweep varies over one configuration (a number the schema checks)
-VARYING = ("opponent.pr",)
+#: override keys whose values a script varies over one configuration: each a value the schema
+#: checks on its own (a number, a name), whose composition and check no other key changes
+VARYING = ("opponent.pr", "mlflow.experiment", "seeds", "seed_base")
 
 
 def covering(jobs: list[list[str]], varying: tuple[str, ...] = VARYING) -> list[list[str]]:

@@ -31,10 +31,36 @@ def ray_local():
     ray.shutdown()
 
 
+@pytest.fixture(scope="session")
+def new_store(tmp_path_factory):
+    """``new_store(folder, name="mlflow.db")``: the tracking URI of a new, empty MLflow SQLite
+    store at ``folder/name``. MLflow creates and migrates a store's tables on its first open
+    (several seconds); that is done once per test process, and each new store is a copy of the
+    result: the same file a first open writes. (A store that does not exist yet, its creation
+    and its concurrent first opens: tests/orchestration/test_concurrent_start.py.)"""
+    import shutil
+    from pathlib import Path
+
+    template = tmp_path_factory.mktemp("empty-store") / "mlflow.db"
+    made = []
+
+    def make(folder, name: str = "mlflow.db") -> str:
+        if not made:
+            from mlflow.tracking import MlflowClient
+
+            MlflowClient(f"sqlite:///{template}").search_experiments()
+            made.append(template)
+        path = Path(folder) / name
+        shutil.copyfile(template, path)
+        return f"sqlite:///{path}"
+
+    return make
+
+
 @pytest.fixture
-def mlflow_uri(tmp_path):
-    """A tracking URI of a fresh SQLite store in the test's temp folder."""
-    return f"sqlite:///{tmp_path}/mlflow.db"
+def mlflow_uri(tmp_path, new_store):
+    """A tracking URI of a new, empty SQLite store in the test's temp folder (:func:`new_store`)."""
+    return new_store(tmp_path)
 
 
 @pytest.fixture

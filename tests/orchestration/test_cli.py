@@ -116,10 +116,10 @@ def finished_trials(uri: str) -> list[tuple[str, float, str]]:
     (["learner=choice(forward,random)", "opponent.pr=choice(0,1)", "reading=paper_fit"],
      [(ln, pr, "paper_fit") for ln in ("forward", "random") for pr in (0.0, 1.0)]),
 ])
-def test_hydras_sweep_grammar_runs_every_job(tmp_path, app_in_process, ray_local, sweep, want):
+def test_hydras_sweep_grammar_runs_every_job(tmp_path, app_in_process, ray_local, mlflow_uri, sweep, want):
     """Each sweep through the app's entry point in this process, on the test run's shared Ray
     (a real ``launch.py`` sweep: tests/test_readme.py and the farm's signal tests)."""
-    uri = f"sqlite:///{tmp_path}/m.db"
+    uri = mlflow_uri
     args = ["-m", *sweep, "protocol=smoke", "seeds=1", "protocol.t_end=100", "ray.num_cpus=1",
             f"mlflow.tracking_uri={uri}", "mlflow.experiment=sweep"]
     code, _, err = app_in_process(args, tmp_path)
@@ -158,7 +158,7 @@ def test_the_command_line_reads_as_hydras_parser_reads_it():
 
 
 # ---- one Hydra path: a plain run and a sweep both through ``hydra.main``, on public APIs where Hydra has them
-def test_a_plain_run_and_a_sweep_both_run_inside_hydra(tmp_path, app_in_process, monkeypatch, ray_local):
+def test_a_plain_run_and_a_sweep_both_run_inside_hydra(tmp_path, app_in_process, monkeypatch, ray_local, mlflow_uri):
     """Both modes reach :func:`orchestration.cli.run_configs` from inside Hydra's app (Hydra
     initialised; a run as Hydra's run job, a sweep from the farm's launcher), each configuration
     with its value (its mean final points, what a sweeper reads from the job's return)."""
@@ -178,7 +178,7 @@ def test_a_plain_run_and_a_sweep_both_run_inside_hydra(tmp_path, app_in_process,
 
     monkeypatch.setattr(cli, "run_configs", run_configs)
     common = ["learner=random", "protocol=smoke", "seeds=1", "protocol.t_end=100", "ray.num_cpus=1",
-              f"mlflow.tracking_uri=sqlite:///{tmp_path}/m.db"]
+              f"mlflow.tracking_uri={mlflow_uri}"]
     code, _, err = app_in_process(common, tmp_path)
     assert code == 0, err
     code, _, err = app_in_process(["-m", "opponent.pr=0,1", *common], tmp_path)

@@ -55,12 +55,12 @@ def as_tuple(row):
 
 
 @pytest.fixture(scope="module")
-def smoke_store(tmp_path_factory, ray_local):
+def smoke_store(tmp_path_factory, ray_local, new_store):
     """A real smoke grid (cmac_model, random x Opponent(0), (1), 2 seeds) through the farm into a
     fresh SQLite store, plus runs export must leave out (an older behaviour's finished trial, an
     unfinished one) and one hand-made finished trial of known numbers."""
     folder = tmp_path_factory.mktemp("export")
-    uri = f"sqlite:///{folder}/mlflow.db"
+    uri = new_store(folder)
     cfgs = []
     for learner, pr in GRID:
         cfg = compose(["protocol=smoke", f"learner={learner}", f"opponent.pr={pr}", f"seeds={SEEDS}",

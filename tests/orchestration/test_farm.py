@@ -137,7 +137,7 @@ def test_results_match_plain_process_on_any_worker(ray_local, mlflow_uri):
     assert [r["phases"] for r in again.records[0]] == [r["phases"] for r in result.records[0]]
 
 
-def test_resume_runs_only_missing_trials_and_fails_stale_runs(ray_local, mlflow_uri, tmp_path):
+def test_resume_runs_only_missing_trials_and_fails_stale_runs(ray_local, mlflow_uri, tmp_path, new_store):
     grid = [["learner=cmac_model", "opponent.pr=1"]]
     run_sweep(configs(mlflow_uri, grid, "seeds=2"), progress=False)
     # a driver killed mid-trial leaves a RUNNING child behind
@@ -152,7 +152,7 @@ def test_resume_runs_only_missing_trials_and_fails_stale_runs(ray_local, mlflow_
     assert c.get_run(stale.info.run_id).info.status == "FAILED"
     assert not runs(mlflow_uri, status="RUNNING")
     # an uninterrupted sweep of 4 seeds gives the same numbers
-    other = f"sqlite:///{tmp_path}/other.db"
+    other = new_store(tmp_path, "other.db")
     whole = run_sweep(configs(other, grid, "seeds=4"), progress=False)
     by_seed = {r.data.tags["seed"]: r.data.metrics for r in runs(mlflow_uri, "trial", "FINISHED")}
     for s, rec in enumerate(whole.records[0]):

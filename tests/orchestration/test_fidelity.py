@@ -217,7 +217,7 @@ def test_the_grid_script_runs_only_valid_configurations():
     # random team under joint
     assert len(sweeps) == 2 * (4 * 5 + 2 * 5 + 5) + 1
     # each run job's (learner, reading, team size) from its configuration (composed once for all
-    # its opponents: opponent.pr is the only key covering() varies), with the job's own Pr
+    # its opponents: of the keys covering() varies only opponent.pr names a cell), with the job's own Pr
     cell = {}
     for overrides in covering(jobs):
         cfg = compose(overrides)

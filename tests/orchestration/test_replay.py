@@ -88,9 +88,9 @@ def test_cmac_model_loaded_policy_differs_from_all_zero_q():
 
 
 @pytest.fixture(scope="module")
-def smoke_store(tmp_path_factory, ray_local):
+def smoke_store(tmp_path_factory, ray_local, new_store):
     folder = tmp_path_factory.mktemp("replay")
-    uri = f"sqlite:///{folder}/mlflow.db"
+    uri = new_store(folder)
     cfgs = []
     for name in ("cmac_model", "pipe"):
         cfg = compose([f"learner={name}", "protocol=smoke", "seeds=1", f"mlflow.tracking_uri={uri}",

@@ -18,9 +18,9 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
-def smoke_grid(tmp_path_factory, ray_local):
+def smoke_grid(tmp_path_factory, ray_local, new_store):
     folder = tmp_path_factory.mktemp("sources")
-    uri = f"sqlite:///{folder}/mlflow.db"
+    uri = new_store(folder)
     cfgs = []
     for learner in ("cmac_model", "cmac_q", "random"):
         for pr in (0, 1):
