@@ -82,12 +82,11 @@ QUICK_BASE = ["protocol=smoke", "learner=cmac_model", "team.size=1", "protocol.t
 
 
 def _configs(overrides: list[str], extra: list[str]):
+    """The grid's configurations and their checked trial specs."""
     from orchestration.config import compose, validate
 
     cfgs = [compose(overrides + [f"opponent.pr={pr}"] + extra) for pr in GRID_PRS]
-    for c in cfgs:
-        validate(c)
-    return cfgs
+    return cfgs, [validate(c) for c in cfgs]
 
 
 def _proc_table() -> dict[int, tuple[int, float, str]]:
@@ -136,13 +135,13 @@ def plain_worker(overrides: list[str]) -> dict:
     """The grid's trials one after another in this process (run in a fresh subprocess)."""
     from orchestration.trial import run_trial
 
-    cfgs = _configs(overrides, [])
+    cfgs, specs = _configs(overrides, [])
     t0 = time.perf_counter()
     c0 = time.process_time()
     n = 0
-    for c in cfgs:
-        for s in range(int(c.seeds)):
-            run_trial(c, int(c.seed_base) + s)
+    for c, spec in zip(cfgs, specs):
+        for s in range(c.seeds):
+            run_trial(spec, c.seed_base + s)
             n += 1
     wall = time.perf_counter() - t0
     trials_cpu = time.process_time() - c0
@@ -162,13 +161,13 @@ def ray_worker(overrides: list[str], num_cpus: int) -> dict:
 
     store = tempfile.mkdtemp(prefix="benchmarks-farm-mlflow-")
     try:
-        cfgs = _configs(overrides, [f"ray.num_cpus={num_cpus}", "ray.address=local",
+        cfgs, specs = _configs(overrides, [f"ray.num_cpus={num_cpus}", "ray.address=local",
                                     f"mlflow.tracking_uri=sqlite:///{store}/mlflow.db",
                                     "mlflow.experiment=benchmark"])
         t0 = time.perf_counter()
         connect_ray(cfgs[0].ray)
         start = time.perf_counter() - t0
-        result = run_sweep(cfgs, progress=False)
+        result = run_sweep(cfgs, specs, progress=False)
         cpu = _tree_cpu_s(os.getpid())  # before shutdown: the workers and daemons still exist
         ray.shutdown()
     finally:

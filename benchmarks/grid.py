@@ -100,8 +100,7 @@ def _warm() -> None:
     for learner in LEARNERS:
         for team_size in TEAM_SIZES:
             cfg = compose(warm_overrides(learner, team_size))
-            validate(cfg)
-            run_trial(cfg, 0)
+            run_trial(validate(cfg), 0)
 
 
 def measure_trial(overrides: list[str], seed: int) -> dict:
@@ -109,10 +108,9 @@ def measure_trial(overrides: list[str], seed: int) -> dict:
     from orchestration.config import compose, validate
     from orchestration.trial import run_trial
 
-    cfg = compose(overrides)
-    validate(cfg)
+    spec = validate(compose(overrides))
     c0, t0 = time.process_time(), time.perf_counter()
-    record = run_trial(cfg, seed)
+    record = run_trial(spec, seed)
     return {"cpu_s": time.process_time() - c0, "wall_s": time.perf_counter() - t0, "restarts": record["restarts"]}
 
 

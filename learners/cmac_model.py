@@ -77,7 +77,7 @@ class CMACModel(Learner):
         super().__init__(cfg, match, side, rng, train_games)
         cfg = self.cfg
         ts = match.team_size
-        self.filters = make_filters(ts, cfg.n_c, cfg.filters, float(match.params[SK.P_DIST_SCALE]))
+        self.filters = make_filters(ts, cfg.n_c, cfg.filters, SK.distance_unit(match.sim))
         self.q_init = float(cfg.q_init)
         z = self.filters.z
         C = self.filters.max_cells + 1  # + the terminal cell of goal transitions

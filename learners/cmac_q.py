@@ -84,7 +84,7 @@ class CMACQ(Learner):
         super().__init__(cfg, match, side, rng, train_games)
         cfg = self.cfg
         ts = match.team_size
-        self.filters = make_filters(ts, cfg.n_c, cfg.filters, float(match.params[SK.P_DIST_SCALE]))
+        self.filters = make_filters(ts, cfg.n_c, cfg.filters, SK.distance_unit(match.sim))
         z = self.filters.z
         C = self.filters.max_cells
         A = SK.N_ACTIONS
@@ -141,7 +141,7 @@ class CMACQ(Learner):
         the stream dict ``cells`` int64 (t_end + 1, P, z), ``actions`` int64 (t_end, P),
         ``rewards`` float64 (t_end,), ``goals`` bool (t_end,)."""
         self.lp[QK.LP_PMAX] = p_max
-        rec = self._record(int(match.params[SK.P_T_END])) if record else self._no_rec
+        rec = self._record(match.sim.t_end) if record else self._no_rec
         gf, ga = QK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), learn,
                               self.mode, self.filter_table, self.tables, self.work, rec)
         score = (int(gf), int(ga))

@@ -9,7 +9,7 @@ from omegaconf import DictConfig
 from rich.console import Console
 from rich.table import Table
 
-from orchestration.config import check_group_overrides, compose, parse_overrides, validate
+from orchestration.config import check_group_overrides, compose, validate
 from orchestration.statistics import seed_mean
 
 console = Console(stderr=True)
@@ -58,12 +58,11 @@ def precheck(argv: list[str]) -> DictConfig | None:
             or args.config_name or args.config_dir or args.experimental_rerun:
         return None  # Hydra's own pages and other configurations: nothing of ours to check
     try:
-        check_group_overrides(args.overrides, multirun=args.multirun)
+        parsed = check_group_overrides(args.overrides, multirun=args.multirun)
         if args.multirun:
-            compose([ov for ov, p in zip(args.overrides, parse_overrides(args.overrides))
-                     if not p.is_sweep_override()])
+            compose([ov for ov, p in zip(args.overrides, parsed) if not p.is_sweep_override()], checked=True)
             return None
-        cfg = compose(args.overrides)
+        cfg = compose(args.overrides, checked=True)
         if args.cfg:
             validate(cfg)
             return None
@@ -82,8 +81,7 @@ def run_configs(cfgs: list[DictConfig]) -> list:
     value per configuration: a sweep's mean final points (:func:`configuration_value`), None for
     the other stages."""
     try:
-        for cfg in cfgs:
-            validate(cfg)
+        specs = [validate(cfg) for cfg in cfgs]
     except ValueError as exc:
         fail(str(exc))
     stages = {c.stage for c in cfgs}
@@ -105,7 +103,7 @@ def run_configs(cfgs: list[DictConfig]) -> list:
     from orchestration.farm import run_sweep
 
     try:
-        result = run_sweep(cfgs)
+        result = run_sweep(cfgs, specs)
     except ValueError as exc:
         fail(str(exc))
     except KeyboardInterrupt:

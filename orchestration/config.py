@@ -15,6 +15,7 @@ work starts.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.resources
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +25,8 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 import learners
+from orchestration.identity import identity
+from orchestration.spec import TrialSpec
 from soccer.config import TEAM_SIZES, SimConf
 from soccer.schema import (Rule, allowed, check, choice, flag, integer, keys, node, number, optional, section,
                            setting, text)
@@ -214,9 +217,10 @@ def override_values(ov) -> list[str]:
     return values
 
 
-def check_group_overrides(overrides: list[str], multirun: bool = True) -> None:
+def check_group_overrides(overrides: list[str], multirun: bool = True) -> list:
     """Reject, before Hydra composes, an unparsable override, an unknown choice of a config group
-    (every value of a sweep checked) and, without ``multirun``, a sweep (one line each). The
+    (every value of a sweep checked) and, without ``multirun``, a sweep (one line each); returns
+    the parsed overrides (:func:`parse_overrides`). The
     farm's sweeper enumerates its sweeps, so an interval is an error with it; another sweeper
     (``hydra/sweeper=optuna``) samples intervals itself, and each job it launches is validated
     by the farm's launcher."""
@@ -230,6 +234,7 @@ def check_group_overrides(overrides: list[str], multirun: bool = True) -> None:
             override_values(ov)  # an interval, an empty sweep
         if ov.key_or_group in GROUPS and not ov.is_delete():
             check_group_values(ov)
+    return parsed
 
 
 def check_group_values(ov) -> None:
@@ -249,14 +254,16 @@ def check_group_values(ov) -> None:
                              f"{key}='\"{value}\"'{hint})")
 
 
-def compose(overrides: list[str] | None = None) -> DictConfig:
+def compose(overrides: list[str] | None = None, checked: bool = False) -> DictConfig:
     """The resolved configuration for command-line style ``overrides`` (no sweeps), as Hydra
-    composes it for a run. ValueError: one line naming the key (a bad type or key)."""
+    composes it for a run. ValueError: one line naming the key (a bad type or key).
+    ``checked``: the overrides already passed :func:`check_group_overrides` (not parsed again)."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_module
 
     overrides = list(overrides or [])
-    check_group_overrides(overrides, multirun=False)
+    if not checked:
+        check_group_overrides(overrides, multirun=False)
     try:
         with initialize_config_module(config_module="orchestration.conf", version_base="1.3"):
             return hydra_compose(config_name="config", overrides=overrides)
@@ -319,16 +326,23 @@ def reading_learner_keys(reading: str) -> tuple[str, ...]:
     return tuple(keys)
 
 
-def validate(cfg: DictConfig) -> None:
+def validate(cfg: DictConfig) -> TrialSpec:
     """Every section of ``cfg`` checked by its schema (:func:`soccer.schema.check`), the learner's
     by its own (a reading's learner keys that a scripted team lacks are dropped), and the
-    learner's schedule present: ValueError with one line naming the key and the allowed values."""
+    learner's schedule present: the configuration's :class:`~orchestration.spec.TrialSpec`, or
+    ValueError with one line naming the key and the allowed values."""
     learners.entry(cfg.learner.name)
     data = OmegaConf.to_container(cfg, resolve=True)
     data.pop("hydra", None)
-    check(Config, data)
-    learners.settings(cfg.learner, str(cfg.reading), reading_learner_keys(str(cfg.reading)))
+    config = check(Config, data)
+    learner = learners.settings(cfg.learner, str(cfg.reading), reading_learner_keys(str(cfg.reading)))
     schedule(cfg)
+    protocol = config.protocol
+    sim = config.sim if protocol.t_end is None else dataclasses.replace(config.sim, t_end=protocol.t_end)
+    return TrialSpec(sim=sim, learner=learner, team_size=config.team.size, opponent_pr=config.opponent.pr,
+                     schedule=protocol.schedules[schedule_name(cfg)], test_games=protocol.test_games,
+                     test_at_start=protocol.test_at_start, protocol=protocol.name, reading=config.reading,
+                     identity=identity(cfg))
 
 
 def schedule_name(cfg: DictConfig) -> str:
@@ -345,11 +359,3 @@ def schedule(cfg: DictConfig) -> ScheduleConf:
         raise ValueError(f"protocol.schedules.{name}: missing in protocol {cfg.protocol.name!r}, learner "
                          f"{cfg.learner.name!r} trains by it (allowed: {' | '.join(cfg.protocol.schedules)})")
     return cfg.protocol.schedules[name]
-
-
-def sim_for(cfg: DictConfig) -> DictConfig:
-    """The trial's sim config: ``cfg.sim`` with the protocol's game length, if it sets one."""
-    sim = cfg.sim
-    if cfg.protocol.t_end is not None:
-        sim = OmegaConf.merge(sim, {"t_end": int(cfg.protocol.t_end)})
-    return sim

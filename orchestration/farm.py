@@ -26,8 +26,8 @@ from omegaconf import DictConfig, OmegaConf
 from orchestration.inbox import Inbox
 from orchestration.progress import Progress
 from orchestration.signals import Stop, deferred_stop
+from orchestration.spec import TrialSpec
 from orchestration.tracking import FAILED, FINISHED, KILLED, SUMMARY_KEYS, Tracker, check_tracking_uri, trial_summary
-from orchestration.identity import trial_key
 
 
 @dataclass
@@ -58,9 +58,10 @@ class SweepResult:
     experiment_id: str = ""  # the MLflow experiment the sweep wrote to
 
 
-def _worker_trial(cfg_container: dict, seed: int, queue, keep_policies: str = "none"
+def _worker_trial(spec: TrialSpec, seed: int, key: str, queue, keep_policies: str = "none"
                   ) -> tuple[str, dict, tuple[float, float]]:
-    """Body of a Ray task: announce the attempt, run the trial, stream its test phases.
+    """Body of a Ray task: announce the attempt of trial ``key`` (``spec`` and ``seed``, as the
+    driver checked them), run the trial, stream its test phases.
 
     Events are sent without waiting for the queue actor: a task blocked in ``ray.get`` lends
     its CPU to the scheduler, which would start more trials than there are cores. Actor calls
@@ -69,8 +70,6 @@ def _worker_trial(cfg_container: dict, seed: int, queue, keep_policies: str = "n
     # here, not at the top: the driver imports this module without numba and the learners
     from orchestration.trial import run_trial
 
-    cfg = OmegaConf.create(cfg_container)
-    key = trial_key(cfg, seed)
     attempt = uuid.uuid4().hex[:12]
 
     def send(event) -> None:
@@ -78,7 +77,7 @@ def _worker_trial(cfg_container: dict, seed: int, queue, keep_policies: str = "n
 
     started = time.time()
     send(("start", key, attempt, os.getpid()))
-    record = run_trial(cfg, seed, lambda phase: send(("phase", key, attempt, phase)), keep_policies)
+    record = run_trial(spec, seed, lambda phase: send(("phase", key, attempt, phase)), keep_policies)
     return attempt, record, (started, time.time())
 
 
@@ -127,18 +126,21 @@ def check_sweep(cfgs: list[DictConfig]) -> None:
                 raise ValueError(f"{key}: all configurations of one sweep must use the same {key} settings")
 
 
-def run_sweep(cfgs: list[DictConfig], progress: bool = True) -> SweepResult:
+def run_sweep(cfgs: list[DictConfig], specs: list[TrialSpec], progress: bool = True) -> SweepResult:
     """Run every trial of every configuration through one Ray queue, tracked in MLflow.
 
-    ``cfgs`` must be validated (:func:`orchestration.config.validate`). Raises ValueError
-    (one line) for an unreachable ``ray.address`` or an unusable ``mlflow.tracking_uri``
-    before anything is written."""
+    ``specs``: each configuration of ``cfgs`` as :func:`orchestration.config.validate` checked
+    it (what the workers run; ``cfgs`` give the driver its seeds, Ray and MLflow settings and
+    the runs' parameters). Raises ValueError (one line) for an unreachable ``ray.address`` or an
+    unusable ``mlflow.tracking_uri`` before anything is written."""
+    if len(specs) != len(cfgs):
+        raise ValueError(f"run_sweep: {len(cfgs)} configurations but {len(specs)} trial specs")
     check_sweep(cfgs)
     first = cfgs[0]
     check_tracking_uri(first.mlflow.tracking_uri)
     connect_ray(first.ray)
     with deferred_stop() as stop:
-        return _SweepRun(cfgs, stop, progress).run()
+        return _SweepRun(cfgs, specs, stop, progress).run()
 
 
 class _SweepRun:
@@ -148,11 +150,11 @@ class _SweepRun:
     of :meth:`_loop`; :meth:`_stop_cleanly` then cancels the queue and ends every run the
     tracker opened."""
 
-    def __init__(self, cfgs: list[DictConfig], stop: Stop, progress: bool):
+    def __init__(self, cfgs: list[DictConfig], specs: list[TrialSpec], stop: Stop, progress: bool):
         import ray
 
         self.ray = ray
-        self.cfgs, self.stop, self.progress = cfgs, stop, progress
+        self.cfgs, self.specs, self.stop, self.progress = cfgs, specs, stop, progress
         self.first = cfgs[0]
         self.t0 = time.perf_counter()
         self.tracker = Tracker(self.first.mlflow.tracking_uri, self.first.mlflow.experiment)
@@ -192,7 +194,7 @@ class _SweepRun:
         for i, c in enumerate(cfgs):
             for s in range(int(c.seeds)):
                 seed = int(c.seed_base) + s
-                self.trials.append(Trial(i, seed, trial_key(c, seed)))
+                self.trials.append(Trial(i, seed, self.specs[i].trial_key(seed)))
         for t in self.trials:
             if t.key in finished:
                 t.state = "skipped"
@@ -203,7 +205,8 @@ class _SweepRun:
                 self.by_key[t.key] = t
             if t.index not in self.parents:
                 self._take_stop()  # (resuming a large store takes a while here)
-                self.parents[t.index] = tracker.parent_run(cfgs[t.index])
+                self.parents[t.index] = tracker.parent_run(
+                    cfgs[t.index], {u.key for u in self.trials if u.index == t.index})
         self.result.skipped = sum(t.state == "skipped" for t in self.trials)
 
         ray = self.ray
@@ -213,7 +216,7 @@ class _SweepRun:
         task = ray.remote(_worker_trial).options(num_cpus=1, max_retries=int(self.first.ray.max_retries),
                                                 retry_exceptions=False)
         keep = str(self.first.mlflow.policies)
-        self.pending = {task.remote(self.containers[t.index], t.seed, self.queue, keep): t
+        self.pending = {task.remote(self.specs[t.index], t.seed, t.key, self.queue, keep): t
                         for t in self.by_key.values()}
         self.display = Progress(len(self.trials), self.result.skipped, enabled=self.progress)
 

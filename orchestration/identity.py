@@ -51,7 +51,20 @@ def trial_config(cfg: DictConfig) -> dict:
     return out
 
 
+def identity(cfg: DictConfig) -> str:
+    """:func:`trial_config` as canonical JSON (sorted keys): what a trial key hashes besides the
+    seed, computed once per configuration (a trial spec holds it)."""
+    return json.dumps(trial_config(cfg), sort_keys=True)
+
+
+def key_of(config_json: str, seed: int) -> str:
+    """The trial key of the configuration whose :func:`identity` is ``config_json`` and ``seed``.
+    The hashed text is ``json.dumps({"config": config, "seed": seed}, sort_keys=True)`` written
+    out ("config" sorts before "seed"), so stored trials keep their keys."""
+    blob = f'{{"config": {config_json}, "seed": {int(seed)}}}'
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
 def trial_key(cfg: DictConfig, seed: int) -> str:
     """A hash of the resolved configuration and the seed (docs/reading.md §4.2): 16 hex digits."""
-    blob = json.dumps({"config": trial_config(cfg), "seed": int(seed)}, sort_keys=True)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+    return key_of(identity(cfg), seed)

@@ -77,7 +77,7 @@ def replay_run(client, run_id: str, out_dir: Path, phase: int | None = None, gam
     from mlflow.exceptions import MlflowException
 
     from learners import make_learner
-    from orchestration.config import sim_for
+    from orchestration.config import validate
     from soccer.opponents import Opponent
     from soccer.sim import Match
 
@@ -97,11 +97,12 @@ def replay_run(client, run_id: str, out_dir: Path, phase: int | None = None, gam
             raise ValueError(f"replay.run_id: run {run_id} has no {name} (artifacts: {', '.join(have) or 'none'})") from None
         trial_cfg = OmegaConf.load(cfg_path)
         policy = unpack_policy(Path(pol_path).read_bytes())
-    match = Match(int(trial_cfg.team.size), sim_for(trial_cfg))
-    side = 0 if trial_cfg.sim.learner_side == "west" else 1
-    learner = make_learner(trial_cfg.learner, match, side, np.random.default_rng(0), 1)
+    spec = validate(trial_cfg)
+    match = Match(spec.team_size, spec.sim)
+    side = spec.side
+    learner = make_learner(spec.learner, match, side, np.random.default_rng(0), 1)
     learner.load_policy_state(policy)
-    opponent = Opponent(float(trial_cfg.opponent.pr))
+    opponent = Opponent(spec.opponent_pr)
     rng = np.random.default_rng(int(seed))
     trajs, scores = [], []
     for _ in range(int(games)):
@@ -112,10 +113,10 @@ def replay_run(client, run_id: str, out_dir: Path, phase: int | None = None, gam
     out_dir.mkdir(parents=True, exist_ok=True)
     when = "final" if phase is None else f"after {phase} games"
     gif = out_dir / f"replay_{run_id[:8]}_{'final' if phase is None else phase}_seed{seed}.gif"
-    title = (f"{trial_cfg.learner.name} (blue, seed {run.data.tags.get('seed')}, {when}) vs "
-             f"Opponent({trial_cfg.opponent.pr:g}) (red), {trial_cfg.team.size} player(s); "
+    title = (f"{spec.learner.name} (blue, seed {run.data.tags.get('seed')}, {when}) vs "
+             f"Opponent({spec.opponent_pr:g}) (red), {spec.team_size} player(s); "
              f"score {', '.join(f'{a}-{b}' for a, b in scores)}")
-    render(trajs, int(trial_cfg.team.size), trial_cfg.sim, gif, int(frame_every), int(fps), title, side)
+    render(trajs, spec.team_size, spec.sim, gif, int(frame_every), int(fps), title, side)
     if log:
         client.log_artifact(run.info.run_id, str(gif), "replays")
         if gif.with_suffix(".mp4").exists():

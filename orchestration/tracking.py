@@ -28,7 +28,7 @@ from urllib.parse import urlparse
 
 from omegaconf import DictConfig, OmegaConf
 
-from orchestration.identity import BEHAVIOUR, trial_config, trial_key
+from orchestration.identity import BEHAVIOUR, trial_config
 from orchestration.locks import store_lock, take_lease
 
 FINISHED, FAILED, KILLED, RUNNING = "FINISHED", "FAILED", "KILLED", "RUNNING"
@@ -203,10 +203,11 @@ class Tracker:
         return len(stale)
 
     # ---- runs ------------------------------------------------------------------------------
-    def parent_run(self, cfg: DictConfig) -> str:
-        """The configuration's parent run (reused on resume), status RUNNING."""
+    def parent_run(self, cfg: DictConfig, keys: set[str]) -> str:
+        """The configuration's parent run (reused on resume), status RUNNING; ``keys``: the trial
+        keys of its seeds (its mean points are logged once all of them finished)."""
         run_id = self._parent_run(cfg)
-        self._expected[run_id] = {trial_key(cfg, int(cfg.seed_base) + s) for s in range(int(cfg.seeds))}
+        self._expected[run_id] = set(keys)
         return run_id
 
     def _parent_run(self, cfg: DictConfig) -> str:

@@ -1,7 +1,7 @@
 """One trial: one seed of one configuration, trained and tested (paper section 4; docs/reading.md §3).
 
-:func:`run_trial` is pure: (resolved config, seed) -> result record, the same bit for bit on
-any worker. It imports neither Ray nor MLflow; it reports each test phase through a callback.
+:func:`run_trial` is pure: (trial spec, seed) -> result record, the same bit for bit on any
+worker. It imports neither Ray nor MLflow; it reports each test phase through a callback.
 Streams: ``SeedSequence(seed).spawn(3)`` -> training games, test games (one child per test
 phase), learner.
 """
@@ -12,12 +12,10 @@ import time
 from typing import Callable, Optional
 
 import numpy as np
-from omegaconf import DictConfig
-
 from learners import make_learner
 from learners.base import pack_policy
-from orchestration.config import schedule, sim_for
-from orchestration.identity import BEHAVIOUR, trial_key
+from orchestration.identity import BEHAVIOUR
+from orchestration.spec import TrialSpec
 from soccer.opponents import Opponent
 from soccer.sim import Match
 
@@ -27,9 +25,10 @@ def points(goals_for: int, goals_against: int) -> int:
     return 2 if goals_for > goals_against else (1 if goals_for == goals_against else 0)
 
 
-def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None]] = None,
+def run_trial(spec: TrialSpec, seed: int, report: Optional[Callable[[dict], None]] = None,
               keep_policies: str = "none") -> dict:
-    """Train and test one team; returns the result record.
+    """Train and test one team of ``spec`` (a checked configuration,
+    :func:`orchestration.config.validate`) with ``seed``; returns the result record.
 
     Record: ``seed``, ``behaviour`` (:data:`BEHAVIOUR`), ``learner``, ``opponent_pr``,
     ``team_size``, ``trial_key``, ``phases`` (one dict per test phase: ``games`` trained so
@@ -41,18 +40,16 @@ def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None
     test phase played), "every_phase" one entry per test phase (keyed by games), "none" nothing.
     """
     t0 = time.perf_counter()
-    sched = schedule(cfg)
-    match = Match(int(cfg.team.size), sim_for(cfg))
-    side = 0 if cfg.sim.learner_side == "west" else 1
-    opponent = Opponent(float(cfg.opponent.pr))
-    train_ss, test_ss, learner_ss = np.random.SeedSequence(int(seed)).spawn(3)
+    seed = int(seed)  # (a numpy integer would not go into the record's JSON)
+    match = Match(spec.team_size, spec.sim)
+    opponent = Opponent(spec.opponent_pr)
+    train_ss, test_ss, learner_ss = np.random.SeedSequence(seed).spawn(3)
     train_rng = np.random.default_rng(train_ss)
-    n_train = int(sched.train_games)
-    every = int(sched.test_every)
-    n_phases = n_train // every + (1 if cfg.protocol.test_at_start else 0)
+    n_train, every = spec.schedule.train_games, spec.schedule.test_every
+    n_phases = n_train // every + (1 if spec.test_at_start else 0)
     phase_seeds = iter(test_ss.spawn(n_phases))
-    learner = make_learner(cfg.learner, match, side, np.random.default_rng(learner_ss), n_train)
-    key = trial_key(cfg, seed)
+    learner = make_learner(spec.learner, match, spec.side, np.random.default_rng(learner_ss), n_train)
+    key = spec.trial_key(seed)
     phases: list[dict] = []
     policies: dict = {}
     train_for: list[int] = []
@@ -61,7 +58,7 @@ def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None
     def test_phase(games: int) -> None:
         rng = np.random.default_rng(next(phase_seeds))
         gf = ga = 0
-        for _ in range(int(cfg.protocol.test_games)):
+        for _ in range(spec.test_games):
             f, a = learner.test_game(match, opponent, match.uniforms(rng))
             gf += f
             ga += a
@@ -71,9 +68,9 @@ def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None
         if keep_policies == "every_phase":
             policies[games] = pack_policy(learner.policy_state())
         if report is not None:
-            report(dict(phase, trial_key=key, seed=int(seed)))
+            report(dict(phase, trial_key=key, seed=seed))
 
-    if cfg.protocol.test_at_start:
+    if spec.test_at_start:
         test_phase(0)
     for game in range(1, n_train + 1):
         f, a = learner.train_game(match, opponent, match.uniforms(train_rng))
@@ -84,12 +81,12 @@ def run_trial(cfg: DictConfig, seed: int, report: Optional[Callable[[dict], None
     if keep_policies == "final":
         policies["final"] = pack_policy(learner.policy_state())
     return {
-        "seed": int(seed),
+        "seed": seed,
         "trial_key": key,
         "behaviour": BEHAVIOUR,
-        "learner": cfg.learner.name,
-        "opponent_pr": float(cfg.opponent.pr),
-        "team_size": int(cfg.team.size),
+        "learner": spec.learner.name,
+        "opponent_pr": spec.opponent_pr,
+        "team_size": spec.team_size,
         "phases": phases,
         "train": {"goals_for": train_for, "goals_against": train_against},
         "restarts": learner.restarts,

@@ -87,9 +87,15 @@ P_OWNED = PARAMS.slot("owned_ball")  # 0 front, 1 centre
 P_STEAL = PARAMS.slot("steal_on_touch")  # 0/1: an opponent touching an owned ball takes it
 P_MATES_BLOCK = PARAMS.slot("mates_block")  # 0/1: team-mates collide with each other
 P_T_END = PARAMS.slot("t_end")
-# distances are divided by this: the field's diagonal (dist_scale=diagonal) or its length
-P_DIST_SCALE = PARAMS.slot("dist_scale", lambda sim: math.hypot(sim.field.length, sim.field.width)
-                           if sim.dist_scale == "diagonal" else sim.field.length)
+
+
+def distance_unit(sim) -> float:
+    """What distances are divided by, from the typed ``sim`` (:class:`soccer.config.SimConf`):
+    the field's diagonal (``sim.dist_scale=diagonal``) or its length."""
+    return math.hypot(sim.field.length, sim.field.width) if sim.dist_scale == "diagonal" else sim.field.length
+
+
+P_DIST_SCALE = PARAMS.slot("dist_scale", distance_unit)
 P_SPEED_SCALE = PARAMS.slot("speed_scale", lambda sim: sim.shot_speed)  # ball speed is divided by this
 N_PARAMS = PARAMS.size
 

@@ -15,12 +15,12 @@ from dataclasses import dataclass
 from typing import Any, List
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from soccer import _kernels as K
 from soccer.schema import TEAM_SIZES, Rule, SettingError, check, choice, flag, integer, number, pack, section, setting
 
-__all__ = ["SimConf", "TEAM_SIZES", "check_pr", "check_team_size", "home_positions", "load_sim", "sim_params",
+__all__ = ["SimConf", "TEAM_SIZES", "check_pr", "check_team_size", "home_positions", "sim_conf", "sim_params",
            "validate_sim"]
 
 
@@ -87,20 +87,23 @@ class SimConf:
             raise SettingError("start.ball", self.start.ball, _points(None).text)
 
 
-def load_sim(overrides: dict | DictConfig | None = None) -> DictConfig:
-    """The ``sim`` settings: the defaults merged with ``overrides`` (nested dict or dotted keys,
-    with or without ``sim.``), checked (ValueError: one line naming the key)."""
-    if isinstance(overrides, DictConfig):
-        return OmegaConf.structured(validate_sim(overrides))
+def sim_conf(sim=None) -> SimConf:
+    """The typed ``sim`` settings: ``sim`` itself if it is a :class:`SimConf`, else the defaults
+    merged with ``sim`` (a ``DictConfig``, a nested dict or dotted keys, with or without
+    ``sim.``), checked (ValueError: one line naming the key)."""
+    if isinstance(sim, SimConf):
+        return sim
+    if isinstance(sim, DictConfig):
+        return validate_sim(sim)
     nested: dict = {}
-    for key, value in dict(overrides or {}).items():
+    for key, value in dict(sim or {}).items():
         key = key[4:] if key.startswith("sim.") else key
         node = nested
         parts = key.split(".")
         for p in parts[:-1]:
             node = node.setdefault(p, {})
         node[parts[-1]] = value
-    return OmegaConf.structured(validate_sim(nested))
+    return validate_sim(nested)
 
 
 def validate_sim(sim) -> SimConf:
@@ -126,15 +129,16 @@ def check_pr(pr: float) -> float:
 
 def sim_params(sim) -> np.ndarray:
     """The compiled step's parameter vector, float64 (N_PARAMS,), packed by
-    :data:`soccer._kernels.PARAMS` from ``sim`` (checked)."""
-    return pack(K.PARAMS, validate_sim(sim))
+    :data:`soccer._kernels.PARAMS` from ``sim`` (a :class:`SimConf`, or settings it checks)."""
+    return pack(K.PARAMS, sim_conf(sim))
 
 
 def home_positions(sim, team_size: int) -> np.ndarray:
     """Kick-off x, y, orientation of the west players, the east players (mirrored), then the
-    ball: float64 (2 * team_size + 1, 3). Everyone faces the opponent's goal."""
+    ball: float64 (2 * team_size + 1, 3), from the typed ``sim`` (:class:`SimConf`). Everyone
+    faces the opponent's goal."""
     check_team_size(team_size)
-    west = np.asarray(sim.start[f"team{team_size}"], np.float64)
+    west = np.asarray(getattr(sim.start, f"team{team_size}"), np.float64)
     L = sim.field.length
     home = np.zeros((2 * team_size + 1, 3), np.float64)
     home[:team_size, :2] = west

@@ -12,11 +12,13 @@ types fastest (a namedtuple argument costs about 1 us more per call).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
-from omegaconf import DictConfig
 
 from soccer import _kernels as K
-from soccer.config import check_team_size, home_positions, load_sim, sim_params
+from soccer.config import SimConf, check_team_size, home_positions, sim_conf
+from soccer.schema import pack
 
 
 class Match:
@@ -26,16 +28,21 @@ class Match:
     ``pos`` (n, 2), ``ori`` (n,), ``ball`` (4,) = x, y, direction, speed,
     ``ist`` int64 (4,) = owner, t, west goals, east goals, ``home`` (n + 1, 3),
     ``params`` (N_PARAMS,), ``obs`` (n, obs_dim). ``state`` and ``scratch`` bundle them for
-    the kernels (the same arrays: they are only ever changed in place).
+    the kernels (the same arrays: they are only ever changed in place). ``sim``: the typed
+    settings (:class:`~soccer.config.SimConf`) the arrays were built from; what a learner needs
+    of the simulator it reads there.
+
+    ``sim``: a :class:`~soccer.config.SimConf` (a trial's, checked once by the driver), or
+    ``sim.*`` overrides of the defaults (a mapping, checked here), or None (the defaults).
     """
 
-    def __init__(self, team_size: int = 1, sim: DictConfig | dict | None = None):
+    def __init__(self, team_size: int = 1, sim: SimConf | Mapping | None = None):
         self.team_size = check_team_size(team_size)
-        self.sim = sim if isinstance(sim, DictConfig) else load_sim(sim)
+        self.sim = sim_conf(sim)
         self.n = 2 * self.team_size
-        self.params = sim_params(self.sim)
+        self.params = pack(K.PARAMS, self.sim)
         self.home = home_positions(self.sim, self.team_size)
-        self.t_end = int(self.sim.t_end)
+        self.t_end = self.sim.t_end
         self.obs_dim = K.obs_dim(self.team_size)
         self.pos = np.zeros((self.n, 2))
         self.ori = np.zeros(self.n)

@@ -538,7 +538,7 @@ def test_greediness_adds_a_fifth_tree():
 
 def test_trial_runs_with_pipe():
     c = compose(["learner=pipe", "protocol=smoke", "team.size=3"])
-    r = run_trial(c, 0)
+    r = run_trial(validate(c), 0)
     assert [p["games"] for p in r["phases"]] == [10, 20]
     assert len(r["train"]["goals_for"]) == 20
 
@@ -591,7 +591,7 @@ def test_each_pipe_reading_composes_and_runs_deterministically(reading):
     assert c.reading == reading
     default = compose(["learner=pipe", "protocol=smoke"])
     assert OmegaConf.to_container(c.learner) != OmegaConf.to_container(default.learner)
-    a, b = run_trial(c, 1), run_trial(c, 1)
+    a, b = run_trial(validate(c), 1), run_trial(validate(c), 1)
     assert (a["phases"], a["train"]) == (b["phases"], b["train"])
 
 

@@ -21,9 +21,9 @@ cluster.wait_for_nodes()
 ray.init(address=cluster.address, logging_level="ERROR", log_to_driver=False)
 cfg = compose(["protocol=smoke", "seeds=6", "protocol.t_end=1500", "protocol.schedules.default.train_games=6",
                f"mlflow.tracking_uri={uri}", "mlflow.experiment=cluster"])
-validate(cfg)
+spec = validate(cfg)
 out = {}
-th = threading.Thread(target=lambda: out.setdefault("result", run_sweep([cfg], progress=False)))
+th = threading.Thread(target=lambda: out.setdefault("result", run_sweep([cfg], [spec], progress=False)))
 th.start()
 client = None
 removed_at = None

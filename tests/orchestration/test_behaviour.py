@@ -42,8 +42,7 @@ FINGERPRINTS = {
 
 def fingerprint(learner: str, team: int, t_end: int = 1000) -> str:
     cfg = compose(["protocol=smoke", f"protocol.t_end={t_end}", f"learner={learner}", f"team.size={team}"])
-    validate(cfg)
-    record = run_trial(cfg, 3, keep_policies="final")
+    record = run_trial(validate(cfg), 3, keep_policies="final")
     h = hashlib.sha256(json.dumps({"phases": record["phases"], "train": record["train"],
                                    "restarts": record["restarts"]}, sort_keys=True).encode())
     for name, arr in sorted(unpack_policy(record["policies"]["final"]).items()):

@@ -65,9 +65,8 @@ def smoke_store(tmp_path_factory, ray_local):
     for learner, pr in GRID:
         cfg = compose(["protocol=smoke", f"learner={learner}", f"opponent.pr={pr}", f"seeds={SEEDS}",
                        f"mlflow.tracking_uri={uri}", "mlflow.experiment=grid"])
-        validate(cfg)
         cfgs.append(cfg)
-    result = run_sweep(cfgs, progress=False)
+    result = run_sweep(cfgs, [validate(c) for c in cfgs], progress=False)
     assert result.done == len(GRID) * SEEDS and result.failed == 0
     c = MlflowClient(uri)
     eid = c.get_experiment_by_name("grid").experiment_id

@@ -24,12 +24,16 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def configs(uri, grid, *extra):
-    out = []
-    for g in grid:
-        cfg = compose(["protocol=smoke", f"mlflow.tracking_uri={uri}", "mlflow.experiment=t", *g, *extra])
-        validate(cfg)
-        out.append(cfg)
-    return out
+    return [compose(["protocol=smoke", f"mlflow.tracking_uri={uri}", "mlflow.experiment=t", *g, *extra]) for g in grid]
+
+
+def sweep(cfgs, stop=None):
+    """``cfgs`` checked as the app checks them, then run as one sweep (or a :class:`_SweepRun`
+    with ``stop``)."""
+    specs = [validate(c) for c in cfgs]
+    if stop is not None:
+        return _SweepRun(cfgs, specs, stop, progress=False).run()
+    return run_sweep(cfgs, specs, progress=False)
 
 
 def runs(uri, kind=None, status=None):
@@ -43,7 +47,7 @@ def runs(uri, kind=None, status=None):
 def test_sweep_records(ray_local, mlflow_uri):
     grid = [["learner=cmac_model", "opponent.pr=0"], ["learner=random", "opponent.pr=1"]]
     cfgs = configs(mlflow_uri, grid, "seeds=2")
-    result = run_sweep(cfgs, progress=False)
+    result = sweep(cfgs)
     assert result.done == 4 and result.failed == 0
     parents = runs(mlflow_uri, "config")
     children = runs(mlflow_uri, "trial")
@@ -80,7 +84,7 @@ def test_points_mean_one_value_per_step(ray_local, mlflow_uri, monkeypatch):
     zigzag of partial means): the mean over its seeds, written when the last one finishes, or
     over the seeds finished by then when the parent ends early (a stop)."""
     c = MlflowClient(mlflow_uri)
-    run_sweep(configs(mlflow_uri, [["learner=cmac_model", "opponent.pr=1"]], "seeds=3"), progress=False)
+    sweep(configs(mlflow_uri, [["learner=cmac_model", "opponent.pr=1"]], "seeds=3"))
     (parent,) = runs(mlflow_uri, "config")
     hist = [(m.step, m.value) for m in c.get_metric_history(parent.info.run_id, "points_mean")]
     assert sorted(hist) == mean_per_step(c, runs(mlflow_uri, "trial", "FINISHED")) and len(hist) > 1
@@ -96,7 +100,7 @@ def test_points_mean_one_value_per_step(ray_local, mlflow_uri, monkeypatch):
 
     monkeypatch.setattr(Tracker, "finish_child", finish_then_stop)
     with pytest.raises(KeyboardInterrupt):
-        _SweepRun(cfgs, stop, progress=False).run()
+        sweep(cfgs, stop)
     exp = c.get_experiment_by_name("t3").experiment_id
     (parent,) = c.search_runs([exp], "tags.kind = 'config'")
     finished = c.search_runs([exp], "tags.kind = 'trial' and attributes.status = 'FINISHED'")
@@ -126,26 +130,26 @@ def test_summary_prints_the_runs_chart_url_of_the_experiment(ray_local, mlflow_u
 def test_results_match_plain_process_on_any_worker(ray_local, mlflow_uri):
     """The same trial on Ray workers gives the metrics of an in-process run."""
     cfgs = configs(mlflow_uri, [["learner=cmac_model", "opponent.pr=0.5"]], "seeds=2")
-    result = run_sweep(cfgs, progress=False)
+    result = sweep(cfgs)
     for seed in (0, 1):
-        plain = run_trial(cfgs[0], seed)
+        plain = run_trial(validate(cfgs[0]), seed)
         farm = result.records[0][seed]
         assert farm["phases"] == plain["phases"] and farm["train"] == plain["train"]
     # and again in a second sweep (other worker processes) into another experiment
-    again = run_sweep(configs(mlflow_uri, [["learner=cmac_model", "opponent.pr=0.5"]], "seeds=2",
-                              "mlflow.experiment=t2"), progress=False)
+    again = sweep(configs(mlflow_uri, [["learner=cmac_model", "opponent.pr=0.5"]], "seeds=2",
+                          "mlflow.experiment=t2"))
     assert [r["phases"] for r in again.records[0]] == [r["phases"] for r in result.records[0]]
 
 
 def test_resume_runs_only_missing_trials_and_fails_stale_runs(ray_local, mlflow_uri, tmp_path):
     grid = [["learner=cmac_model", "opponent.pr=1"]]
-    run_sweep(configs(mlflow_uri, grid, "seeds=2"), progress=False)
+    sweep(configs(mlflow_uri, grid, "seeds=2"))
     # a driver killed mid-trial leaves a RUNNING child behind
     c = MlflowClient(mlflow_uri)
     exp = c.get_experiment_by_name("t")
     stale = c.create_run(exp.experiment_id, tags={"kind": "trial", "trial_key": "dead", "seed": "9"})
     before = {r.info.run_id for r in runs(mlflow_uri, "trial")}
-    result = run_sweep(configs(mlflow_uri, grid, "seeds=4"), progress=False)
+    result = sweep(configs(mlflow_uri, grid, "seeds=4"))
     assert result.skipped == 2 and result.done == 2
     new = [r for r in runs(mlflow_uri, "trial") if r.info.run_id not in before]
     assert len(new) == 2 and {r.data.tags["seed"] for r in new} == {"2", "3"}
@@ -153,7 +157,7 @@ def test_resume_runs_only_missing_trials_and_fails_stale_runs(ray_local, mlflow_
     assert not runs(mlflow_uri, status="RUNNING")
     # an uninterrupted sweep of 4 seeds gives the same numbers
     other = f"sqlite:///{tmp_path}/other.db"
-    whole = run_sweep(configs(other, grid, "seeds=4"), progress=False)
+    whole = sweep(configs(other, grid, "seeds=4"))
     by_seed = {r.data.tags["seed"]: r.data.metrics for r in runs(mlflow_uri, "trial", "FINISHED")}
     for s, rec in enumerate(whole.records[0]):
         assert by_seed[str(s)]["final_points"] == rec["phases"][-1]["points"]
@@ -163,12 +167,12 @@ def test_resume_reruns_trials_of_an_older_behaviour(ray_local, mlflow_uri):
     """A trial finished by older code (tag behaviour < BEHAVIOUR) runs again; the report
     counts only the newer record of it."""
     grid = [["learner=random", "opponent.pr=1"]]
-    run_sweep(configs(mlflow_uri, grid, "seeds=2"), progress=False)
+    sweep(configs(mlflow_uri, grid, "seeds=2"))
     c = MlflowClient(mlflow_uri)
     old = next(r for r in runs(mlflow_uri, "trial") if r.data.tags["seed"] == "0")
     assert old.data.tags["behaviour"] == str(BEHAVIOUR)
     c.set_tag(old.info.run_id, "behaviour", str(BEHAVIOUR - 1))
-    result = run_sweep(configs(mlflow_uri, grid, "seeds=2"), progress=False)
+    result = sweep(configs(mlflow_uri, grid, "seeds=2"))
     assert result.done == 1 and result.skipped == 1
     seed0 = [r for r in runs(mlflow_uri, "trial", "FINISHED") if r.data.tags["seed"] == "0"]
     assert len(seed0) == 2
@@ -184,7 +188,7 @@ def test_phases_stream_while_trial_runs(ray_local, mlflow_uri):
                    "protocol.schedules.default.train_games=40", "protocol.schedules.default.test_every=1",
                    "protocol.test_games=1", "mlflow.flush_s=0.5", "ray.poll_s=0.2")
     out = {}
-    th = threading.Thread(target=lambda: out.setdefault("r", run_sweep(cfgs, progress=False)))
+    th = threading.Thread(target=lambda: out.setdefault("r", sweep(cfgs)))
     th.start()
     seen_while_running = False
     c = None
@@ -215,7 +219,7 @@ def test_streaming_never_oversubscribes_the_cores(ray_local, mlflow_uri):
     cfgs = configs(mlflow_uri, [["learner=random"]], "seeds=6", "protocol.t_end=1000",
                    "protocol.schedules.default.train_games=30", "protocol.schedules.default.test_every=1",
                    "protocol.test_games=1")
-    result = run_sweep(cfgs, progress=False)
+    result = sweep(cfgs)
     assert result.done == 6
     assert 1 <= result.max_running <= ray_local.cluster_resources()["CPU"]
 
@@ -244,7 +248,7 @@ def test_stop_while_a_trial_run_is_being_created_leaves_nothing_running(ray_loca
     configuration whose trials are all done (resumed), which stays FINISHED; a rerun
     completes the sweep."""
     done = configs(mlflow_uri, [["learner=random", "opponent.pr=1"]], "seeds=2")
-    run_sweep(done, progress=False)
+    sweep(done)
     cfgs = done + configs(mlflow_uri, [["learner=random", "opponent.pr=0"]], "seeds=3")
     stop = Stop()
     create = Tracker.start_child
@@ -256,13 +260,13 @@ def test_stop_while_a_trial_run_is_being_created_leaves_nothing_running(ray_loca
 
     monkeypatch.setattr(Tracker, "start_child", start_child_then_stop)
     with pytest.raises(KeyboardInterrupt):
-        _SweepRun(cfgs, stop, progress=False).run()
+        sweep(cfgs, stop)
     # (the trial whose run was being created may have finished within the same poll: kept)
     assert len(runs(mlflow_uri, "trial")) > 2 and not runs(mlflow_uri, status="RUNNING")
     status = {r.data.tags["opponent_pr"]: r.info.status for r in runs(mlflow_uri, "config")}
     assert status == {"1": "FINISHED", "0": "KILLED"}
     monkeypatch.undo()
-    result = run_sweep(cfgs, progress=False)
+    result = sweep(cfgs)
     assert result.done + result.skipped == 5
     assert len(runs(mlflow_uri, "trial", "FINISHED")) == 5 and not runs(mlflow_uri, status="RUNNING")
 
@@ -283,7 +287,7 @@ def test_stop_while_the_last_trial_is_recorded_keeps_it_and_still_stops(ray_loca
 
     monkeypatch.setattr(Tracker, "finish_child", finish_then_stop)
     with pytest.raises(KeyboardInterrupt):
-        _SweepRun(cfgs, stop, progress=False).run()
+        sweep(cfgs, stop)
     assert len(runs(mlflow_uri, "trial", "FINISHED")) == 2 and not runs(mlflow_uri, status="RUNNING")
     assert {r.info.status for r in runs(mlflow_uri, "config")} == {"FINISHED"}
 

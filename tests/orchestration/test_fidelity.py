@@ -103,11 +103,12 @@ def track(uri, overrides, finals, first_seed=0):
     tags, metrics, record): one per seed from ``first_seed``, each with one test phase after 4
     training games scoring ``finals[i]`` = (goals for, goals against)."""
     cfg = compose([f"mlflow.tracking_uri={uri}", "mlflow.experiment=fid", *overrides])
-    validate(cfg)
+    spec = validate(cfg)
     tracker = Tracker(uri, "fid")
-    parent = tracker.parent_run(cfg)
-    for seed, (gf, ga) in enumerate(finals, first_seed):
-        key = trial_key(cfg, seed)
+    seeds = range(first_seed, first_seed + len(finals))
+    parent = tracker.parent_run(cfg, {spec.trial_key(s) for s in seeds})
+    for seed, (gf, ga) in zip(seeds, finals):
+        key = spec.trial_key(seed)
         run = tracker.start_child(parent, cfg, seed, key, "attempt")
         phase = {"games": 4, "goals_for": gf, "goals_against": ga, "points": points(gf, ga), "restarts": 0}
         tracker.log_phase(run, phase)

@@ -2,6 +2,7 @@
 farm's driver, the report and the fidelity table import neither numba nor any learner or
 simulator module; tracking and replay import each other in one direction only."""
 
+import pickle
 import subprocess
 import sys
 from pathlib import Path
@@ -11,7 +12,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from orchestration import identity
-from orchestration.config import compose
+from orchestration.config import compose, validate
 
 REPO = Path(__file__).resolve().parents[2]
 LIGHT = ("orchestration.identity", "orchestration.tracking", "orchestration.statistics", "orchestration.collect",
@@ -92,6 +93,8 @@ def test_stored_trials_keep_their_keys(overrides, seed, stored):
     new trial."""
     cfg = compose(overrides)
     assert identity.trial_key(cfg, seed) == stored
+    spec = validate(cfg)  # the key a sweep gives the trial: the checked spec's, also after the trip to a worker
+    assert spec.trial_key(seed) == pickle.loads(pickle.dumps(spec)).trial_key(seed) == stored
     assert "q_floor" not in identity.trial_config(cfg)["learner"] and cfg.learner.q_floor == 0.0
     floored = compose(overrides + ["learner.q_floor=1e-200"])
     assert identity.trial_key(floored, seed) != stored
@@ -104,7 +107,7 @@ def test_stored_pipe_trials_keep_their_keys(setting, departure):
     """A published PIPE trial (docs/paper/results.csv: pipe, default, Pr 0, 1 player, seed 0) keeps
     its key with PIPE's departures off; each one on names a new trial."""
     cfg = compose(["learner=pipe", "opponent.pr=0", "team.size=1"])
-    assert identity.trial_key(cfg, 0) == "cc247589fda2058e"
+    assert identity.trial_key(cfg, 0) == validate(cfg).trial_key(0) == "cc247589fda2058e"
     assert setting not in identity.trial_config(cfg)["learner"]
     changed = compose(["learner=pipe", "opponent.pr=0", "team.size=1", f"learner.{setting}={departure}"])
     assert identity.trial_key(changed, 0) != "cc247589fda2058e"

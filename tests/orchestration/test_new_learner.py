@@ -63,10 +63,11 @@ def trials_into_mlflow(uri: str, names: list[str], prs=(1.0, 0.0)) -> None:
             for pr in prs:
                 cfg = compose([f"learner={name}", f"opponent.pr={pr}", "protocol=smoke", "protocol.t_end=200",
                                "protocol.test_games=2", f"mlflow.tracking_uri={uri}", "mlflow.experiment=new"])
-                validate(cfg)
-                parent = tracker.parent_run(cfg)
-                for seed in range(int(cfg.seeds)):
-                    record = run_trial(cfg, seed)
+                spec = validate(cfg)
+                seeds = range(cfg.seeds)
+                parent = tracker.parent_run(cfg, {f"{name}-{pr}-{seed}" for seed in seeds})
+                for seed in seeds:
+                    record = run_trial(spec, seed)
                     run_id = tracker.start_child(parent, cfg, seed, f"{name}-{pr}-{seed}", "a")
                     for phase in record["phases"]:
                         tracker.log_phase(run_id, phase)

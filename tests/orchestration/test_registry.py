@@ -66,8 +66,7 @@ def record(name: str, seed: int) -> dict:
     cfg = compose([f"learner={name}", "protocol=smoke", "protocol.t_end=200", "protocol.test_games=1",
                    f"protocol.schedules.{learners.entry(name).schedule}.train_games=2",
                    f"protocol.schedules.{learners.entry(name).schedule}.test_every=1"])
-    validate(cfg)
-    rec = run_trial(cfg, seed, keep_policies="final")
+    rec = run_trial(validate(cfg), seed, keep_policies="final")
     rec.pop("wall_s")
     return rec
 

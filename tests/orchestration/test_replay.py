@@ -13,7 +13,7 @@ from mlflow.tracking import MlflowClient
 import learners
 from learners import make_learner
 from learners.base import pack_policy, unpack_policy
-from orchestration.config import compose, sim_for, validate
+from orchestration.config import compose, validate
 from orchestration.farm import run_sweep
 from orchestration.replay import gif_frame_count, run_replay, split_frames
 from soccer import Match, Opponent
@@ -24,8 +24,9 @@ LEARNERS = learners.order()  # the learners and the baseline (registry)
 
 def trained(name, team_size=1, games=None, seed=0):
     cfg = compose([f"learner={name}", f"team.size={team_size}", "protocol=smoke"])
-    m = Match(team_size, sim_for(cfg))
-    lrn = make_learner(cfg.learner, m, 0, np.random.default_rng(seed), 20)
+    spec = validate(cfg)
+    m = Match(team_size, spec.sim)
+    lrn = make_learner(spec.learner, m, 0, np.random.default_rng(seed), 20)
     rng = np.random.default_rng(seed + 1)
     for _ in range(games if games is not None else (10 if name == "pipe" else 3)):
         lrn.train_game(m, Opponent(0.5), m.uniforms(rng))
@@ -91,13 +92,9 @@ def test_cmac_model_loaded_policy_differs_from_all_zero_q():
 def smoke_store(tmp_path_factory, ray_local):
     folder = tmp_path_factory.mktemp("replay")
     uri = f"sqlite:///{folder}/mlflow.db"
-    cfgs = []
-    for name in ("cmac_model", "pipe"):
-        cfg = compose([f"learner={name}", "protocol=smoke", "seeds=1", f"mlflow.tracking_uri={uri}",
-                       "mlflow.experiment=r", "opponent.pr=0.5"])
-        validate(cfg)
-        cfgs.append(cfg)
-    run_sweep(cfgs, progress=False)
+    cfgs = [compose([f"learner={name}", "protocol=smoke", "seeds=1", f"mlflow.tracking_uri={uri}",
+                     "mlflow.experiment=r", "opponent.pr=0.5"]) for name in ("cmac_model", "pipe")]
+    run_sweep(cfgs, [validate(c) for c in cfgs], progress=False)
     client = MlflowClient(uri)
     runs = client.search_runs([client.get_experiment_by_name("r").experiment_id], "tags.kind = 'trial'")
     return folder, uri, {r.data.tags["learner"]: r.info.run_id for r in runs}

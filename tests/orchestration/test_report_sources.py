@@ -26,9 +26,8 @@ def smoke_grid(tmp_path_factory, ray_local):
         for pr in (0, 1):
             cfg = compose(["protocol=smoke", f"learner={learner}", f"opponent.pr={pr}", "seeds=3",
                            f"mlflow.tracking_uri={uri}", "mlflow.experiment=grid"])
-            validate(cfg)
             cfgs.append(cfg)
-    result = run_sweep(cfgs, progress=False)
+    result = run_sweep(cfgs, [validate(c) for c in cfgs], progress=False)
     assert result.failed == 0
     return folder, uri
 

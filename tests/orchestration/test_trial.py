@@ -3,15 +3,12 @@
 import numpy as np
 import pytest
 
-from orchestration.config import compose, schedule, validate
-from orchestration.identity import trial_key
+from orchestration.config import compose, validate
 from orchestration.trial import points, run_trial
 
 
 def smoke(*extra):
-    cfg = compose(["protocol=smoke", *extra])
-    validate(cfg)
-    return cfg
+    return validate(compose(["protocol=smoke", *extra]))
 
 
 def test_points():
@@ -22,7 +19,7 @@ def test_record_and_callback():
     cfg = smoke("learner=cmac_model")
     seen = []
     rec = run_trial(cfg, 7, seen.append)
-    sched = schedule(cfg)
+    sched = cfg.schedule
     assert [p["games"] for p in rec["phases"]] == list(range(sched.test_every, sched.train_games + 1, sched.test_every))
     assert [p["games"] for p in seen] == [p["games"] for p in rec["phases"]]
     assert all(p["trial_key"] == rec["trial_key"] for p in seen)
@@ -36,8 +33,8 @@ def test_same_seed_same_record_and_key():
     a, b = run_trial(cfg, 3), run_trial(cfg, 3)
     a.pop("wall_s"), b.pop("wall_s")
     assert a == b
-    assert trial_key(cfg, 3) != trial_key(cfg, 4)
-    assert trial_key(cfg, 3) != trial_key(smoke("learner=cmac_model", "opponent.pr=0.25"), 3)
+    assert a["trial_key"] == cfg.trial_key(3) != cfg.trial_key(4)
+    assert cfg.trial_key(3) != smoke("learner=cmac_model", "opponent.pr=0.25").trial_key(3)
 
 
 def test_different_seeds_differ():
