@@ -66,12 +66,12 @@ def _speed(team_size: int, quick: bool) -> dict[str, float]:
     fast_s, plain_s = [], []
     for _ in range(cfg["plain_repeats"]):
         U = match.uniforms(rng)
-        for mode, out in ((QK.MODE_FAST, fast_s), (QK.MODE_PLAIN, plain_s)):
+        for mode, out in ((QK.Traces.fast.value, fast_s), (QK.Traces.plain.value, plain_s)):
             for a, b in zip(learner.tables, state):
                 a[...] = b
             learner.mode = mode
             out.append(timed(lambda: learner.play(match, opp, U, True, learner.p_max())))
-    learner.mode = QK.MODE_FAST
+    learner.mode = QK.Traces.fast.value
     train_best, train_median = best_and_median(train_s)
     sens_best, _ = best_and_median(sens_s)
     return {

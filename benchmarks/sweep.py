@@ -169,8 +169,8 @@ def record_game(learner, match, game) -> tuple[list, int]:
             model = learner.model = WM.grown(model, ts)
         r = CL.team_step(m, s, game, t, layout, model.Q, model.n_ia, rule, cells, cells_next, work.qv)
         last = t == steps - 1
-        if not (last and last_rule == 2):
-            terminal = bool((r != 0.0 and not bootstrap_goals) or (last and last_rule == 1))
+        if not (last and last_rule == CL.LastStep.drop):
+            terminal = bool((r != 0.0 and not bootstrap_goals) or (last and last_rule == CL.LastStep.terminal))
             for p in range(ts):
                 a = int(s.actions[first + p])
                 rows.append((cells[p].copy(), a, float(r), cells_next[p].copy(), terminal))

@@ -12,6 +12,7 @@ prioritized sweep (:func:`learners._sweep.learn_transition`).
 """
 
 from collections import namedtuple
+from enum import IntEnum
 
 from numba import njit
 
@@ -20,6 +21,46 @@ from learners._cmac_cells import active_cells
 from learners._sweep import learn_transition
 from learners._world_model import LP_COMBINE, LP_GOAL, LP_LAST, LP_PMAX, LP_TIES, fits
 from soccer import _kernels as SK
+
+# ---- the CMAC model's choices (learner.*): each option's name is the setting's value, its value
+# the code its slot of the layout learners._world_model.LP holds
+class Ties(IntEnum):
+    """``learner.ties``: argmax ties broken uniformly at random, or the first maximal action."""
+
+    random = 0
+    first = 1
+
+
+class Combine(IntEnum):
+    """``learner.combine``: Q(x, a) the mean over all filters, or over the filters that tried (f_k, a)."""
+
+    mean = 0
+    tried = 1
+
+
+class VUntried(IntEnum):
+    """``learner.v_untried``: V_k(c) the max over all actions (untried: Q = 0), or over tried
+    actions only (the sweep, learners._sweep, reads the code: nonzero = exclude)."""
+
+    include = 0
+    exclude = 1
+
+
+class Goal(IntEnum):
+    """``learner.goal``: a goal transition is terminal, or bootstrapped from the kick-off state."""
+
+    terminal = 0
+    bootstrap = 1
+
+
+class LastStep(IntEnum):
+    """``learner.last_step``: the game's last transition is stored like any other, terminal, or
+    not stored."""
+
+    transition = 0
+    terminal = 1
+    drop = 2
+
 
 #: The learning team's cells in a game loop: ``cells``, ``cells_next`` int64 (P, z) (before /
 #: after the step; the loop swaps them) and ``qv`` float64 (A,) scratch of the action choice.
@@ -91,8 +132,9 @@ def play_game(m, s, game, learn, layout, model, work, t0):
     ts = m.pos.shape[0] // 2
     first = game.side * ts
     lp = model.lp
-    rule = (lp[LP_PMAX], lp[LP_TIES] != 0.0, lp[LP_COMBINE] != 0.0)
-    bootstrap_goals = lp[LP_GOAL] != 0.0
+    # (.value: numba compares a float with an int, not with an IntEnum member)
+    rule = (lp[LP_PMAX], lp[LP_TIES] == Ties.first.value, lp[LP_COMBINE] == Combine.tried.value)
+    bootstrap_goals = lp[LP_GOAL] == Goal.bootstrap.value
     last_rule = int(lp[LP_LAST])
     # step t reads its cells from work.cells when t is even (the loop swaps the two each step)
     cells = work.cells if t0 % 2 == 0 else work.cells_next
@@ -106,8 +148,8 @@ def play_game(m, s, game, learn, layout, model, work, t0):
             return 0, 0, updates, t
         r = team_step(m, s, game, t, layout, model.Q, model.n_ia, rule, cells, cells_next, work.qv)
         last = t == t_end - 1
-        if learn and not (last and last_rule == 2):
-            terminal = (r != 0.0 and not bootstrap_goals) or (last and last_rule == 1)
+        if learn and not (last and last_rule == LastStep.drop.value):
+            terminal = (r != 0.0 and not bootstrap_goals) or (last and last_rule == LastStep.terminal.value)
             for p in range(ts):
                 updates += learn_transition(cells[p], s.actions[first + p], r, cells_next[p], terminal, model)
         cells, cells_next = cells_next, cells

@@ -31,9 +31,9 @@ every live FCAP a new rate at every step, which no O(1) postponed update can rep
 
 Two implementations of the same update, on the same arrays:
 
-* ``MODE_PLAIN``: the reference; every trace is decayed and used at every step,
+* ``Traces.plain``: the reference; every trace is decayed and used at every step,
   O(players x filters x cells x actions) per transition. ``E`` holds the traces l.
-* ``MODE_FAST``: "fast online Q(lambda)" (Wiering & Schmidhuber, Machine Learning 33, 1998),
+* ``Traces.fast``: "fast online Q(lambda)" (Wiering & Schmidhuber, Machine Learning 33, 1998),
   O(players x filters x actions) per transition. A global factor phi = (gamma lambda)^t
   (per team: every player makes one transition per step), per player p and filter k the
   accumulated ``Dl[p, k]`` = sum_t e_t phi_t, per FCAP ``E[p] = l / phi`` (set to 1/phi_s at a
@@ -90,6 +90,7 @@ default because its cost does not grow with the live traces, as the paper's appe
 """
 
 from collections import namedtuple
+from enum import IntEnum
 
 import numpy as np
 from numba import njit
@@ -115,8 +116,14 @@ TS_RESCALES = 1  # rescaling events so far (diagnostic)
 TS_EPISODES = 2  # episode ends (goals and game ends) so far (diagnostic)
 N_TS = 3
 
-MODE_FAST = 0
-MODE_PLAIN = 1
+
+
+class Traces(IntEnum):
+    """``learner.traces``: the Q(lambda) form (module docstring), the kernels' ``mode``."""
+
+    fast = 0
+    plain = 1
+
 
 #: The learner's arrays (module docstring "Arrays") as the one structure the kernels take.
 Tables = namedtuple("Tables", ("Q", "alpha", "nupd", "E", "dl", "Dl", "atab", "tstate", "lp"))
@@ -312,7 +319,7 @@ def plain_step(cells, actions, r, cells_next, terminal, tab):
 @njit(**SK.NO_NRT)
 def end_episode(mode, tab):
     """A goal or the end of the game: apply what is postponed, clear every player's traces."""
-    if mode == MODE_FAST:
+    if mode == Traces.fast.value:  # (.value: numba compares an int with an int, not an IntEnum member)
         flush(tab)
     tab.E[:] = 0.0
     tab.dl[:] = 0.0
@@ -327,7 +334,7 @@ def learn_step(mode, cells, actions, r, cells_next, terminal, tab):
 
     cells, cells_next int64 (P, z): active cells before/after the step; actions int64 (P,);
     r float: the team's reward; terminal: a goal was scored (then the episode ends)."""
-    if mode == MODE_FAST:
+    if mode == Traces.fast.value:
         fast_step(cells, actions, r, cells_next, terminal, tab)
     else:
         plain_step(cells, actions, r, cells_next, terminal, tab)

@@ -43,6 +43,7 @@ games (:mod:`learners.pipe`).
 
 import math
 from collections import namedtuple
+from enum import IntEnum
 
 import numpy as np
 from numba import njit
@@ -76,11 +77,16 @@ EP_DIV_EPS = EP.slot("eval.div_eps")
 EP_LOG_EPS = EP.slot("eval.log_eps")
 EP_BOUND = EP.slot("eval.value_bound")
 EP_INV_TEMP = EP.slot("inv_temp")      # the softmax's inverse temperature beta
-EP_ARGMAX = EP.slot("action")          # 0: softmax (default), 1: argmax (ACTION_RULES order)
+EP_ACTION = EP.slot("action")          # an ActionRule code
 EP_GREEDINESS = EP.slot("greediness")  # 1: a fifth tree G scales beta by |G(x)|
 N_EP = EP.size
-#: the output -> action mappings, in the order of their kernel codes (``EP_ARGMAX``)
-ACTION_RULES = ("softmax", "argmax")
+
+
+class ActionRule(IntEnum):
+    """``learner.action``: the output -> action mapping (module docstring)."""
+
+    softmax = 0
+    argmax = 1
 
 
 #: A team program as the kernels take it: ``ops``, ``consts``, ``starts`` (above).
@@ -221,7 +227,7 @@ def pick_action(o, u_pick, ep, pmax):
     docstring), with the uniform u_pick; adds its largest action probability to pmax[0] and 1
     to pmax[1]."""
     pmax[1] += 1.0
-    if ep[EP_ARGMAX] != 0.0:
+    if ep[EP_ACTION] == ActionRule.argmax.value:  # (.value: numba compares a float with an int)
         pmax[0] += 1.0
         return argmax_pick(o, SK.N_ACTIONS)
     beta = ep[EP_INV_TEMP]

@@ -55,15 +55,13 @@ class CMACModelConf(CMACConf):
     non_pessimistic: Any = by_team_size({"team1": False, "team3": True}, flag(MISSING),
                                         "paper: non-pessimistic value functions only for 3-player teams")
     restart: RestartConf = section(RestartConf, "paper: multiple restarts")
-    ties: str = choice("random", ("random", "first"), "argmax ties: random | first")
-    combine: str = choice("mean", ("mean", "tried"),
+    ties: str = choice("random", CL.Ties, "argmax ties: random | first")
+    combine: str = choice("mean", CL.Combine,
                           "Q(x, a): mean over all filters (paper) | tried: over the filters that tried (f_k, a)")
-    v_untried: str = choice("include", ("include", "exclude"),
+    v_untried: str = choice("include", CL.VUntried,
                             "V_k(c) = max over all actions, untried Q = 0 | exclude: over tried actions")
-    goal: str = choice("terminal", ("terminal", "bootstrap"),
-                       "a goal transition: terminal | bootstrap (from the kick-off state)")
-    last_step: str = choice("transition", ("transition", "terminal", "drop"),
-                            "the game's last transition: transition | terminal | drop")
+    goal: str = choice("terminal", CL.Goal, "a goal transition: terminal | bootstrap (from the kick-off state)")
+    last_step: str = choice("transition", CL.LastStep, "the game's last transition: transition | terminal | drop")
     q_init: float = number(0.0, doc="paper: Q-values are initially zero (untried pairs keep it; > 0 = optimistic)")
     q_floor: float = number(0.0, 0, doc="ours: 0 = exact arithmetic | e.g. 1e-200: |Q| below it stored as 0 "
                                         "(long runs stay out of slow subnormal floats)")

@@ -36,8 +36,6 @@ from soccer.opponents import Scripted
 from soccer.schema import by_team_size, choice, integer, number, pack, per_team
 from soccer.sim import Match
 
-TRACE_MODES = {"fast": QK.MODE_FAST, "plain": QK.MODE_PLAIN}
-
 
 def p_max_schedule(game: int, train_games: int, start: float, end: float) -> float:
     """P_max of training game ``game`` (0-based) of ``train_games``: linear from start to end."""
@@ -62,7 +60,7 @@ class CMACQConf(CMACConf):
     p_max_start: float = number(0.7, 0, 1, doc="paper: Max-random P_max in the first training game ...")
     p_max_end: float = number(1.0, 0, 1, doc="paper: ... rising linearly to 1.0 in the last one (tests use the "
                                               "current value)")
-    traces: str = choice("fast", tuple(TRACE_MODES), "ours: fast (lazy fast online Q(lambda), Wiering & "
+    traces: str = choice("fast", QK.Traces, "ours: fast (lazy fast online Q(lambda), Wiering & "
                          "Schmidhuber 1998) | plain (reference, O(table) per step)")
     rescale_below: float = number(1.0e-6, 0, 1, lo_open=True, hi_open=True,
                                   doc="ours: fast form: fold (gamma lambda)^t into the traces before it falls "
@@ -88,7 +86,7 @@ class CMACQ(Learner):
         z = self.filters.z
         C = self.filters.max_cells
         A = SK.N_ACTIONS
-        self.mode = TRACE_MODES[cfg.traces]
+        self.mode = QK.Traces[cfg.traces].value
         self.lam = float(per_team(cfg.lambda_, ts))
         self.p_max_start = float(cfg.p_max_start)
         self.p_max_end = float(cfg.p_max_end)

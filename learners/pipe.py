@@ -132,7 +132,7 @@ class PIPEConf(LearnerConf):
                                               "ours: null = fitness measured from the elitist's (FIT - FIT(el) "
                                               ">= 0) in P_TARGET's ratio; a number c = use max(FIT + c, 0) "
                                               "(FIT = against - for)")
-    action: str = choice("softmax", PK.ACTION_RULES, "default: softmax = an action drawn from softmax(inv_temp * "
+    action: str = choice("softmax", PK.ActionRule, "default: softmax = an action drawn from softmax(inv_temp * "
                          "outputs); argmax = the largest output (a departure)")
     inv_temp: float = number(1.0, 0, lo_open=True, doc="default 1: the softmax's inverse temperature (other "
                              "values are a departure)")

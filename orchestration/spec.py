@@ -46,4 +46,4 @@ class TrialSpec:
     @property
     def side(self) -> int:
         """The learning team's side: 0 west, 1 east."""
-        return 0 if self.sim.learner_side == "west" else 1
+        return self.sim.side

@@ -47,6 +47,7 @@ per call; inside compiled code either form is free).
 
 import math
 from collections import namedtuple
+from enum import IntEnum
 
 from numba import njit
 
@@ -82,27 +83,53 @@ P_FRICTION = PARAMS.slot("friction")
 P_SHOT_NOISE = PARAMS.slot("shot_noise_deg", lambda sim: math.radians(sim.shot_noise_deg))
 # the good program's "facing" tolerance, radians
 P_FACING_TOL = PARAMS.slot("facing_tol_deg", lambda sim: math.radians(sim.facing_tol_deg))
-P_CATCH = PARAMS.slot("catch")  # 0 end_of_step, 1 swept
-P_OWNED = PARAMS.slot("owned_ball")  # 0 front, 1 centre
+P_CATCH = PARAMS.slot("catch")  # a Catch code
+P_OWNED = PARAMS.slot("owned_ball")  # an OwnedBall code
 P_STEAL = PARAMS.slot("steal_on_touch")  # 0/1: an opponent touching an owned ball takes it
 P_MATES_BLOCK = PARAMS.slot("mates_block")  # 0/1: team-mates collide with each other
 P_T_END = PARAMS.slot("t_end")
 
 
+# ---- the choices of sim.*: each option's name is the setting's value, its value the kernel's code
+class Catch(IntEnum):
+    """``sim.catch``: when a player gets a free ball (docs/reading.md §1.5)."""
+
+    end_of_step = 0
+    swept = 1
+
+
+class OwnedBall(IntEnum):
+    """``sim.owned_ball``: where an owned ball sits."""
+
+    front = 0
+    centre = 1
+
+
+class Side(IntEnum):
+    """``sim.learner_side``: the side the learning team plays (a kernel's ``side``)."""
+
+    west = 0
+    east = 1
+
+
+class DistScale(IntEnum):
+    """``sim.dist_scale``: what distances are divided by."""
+
+    diagonal = 0
+    length = 1
+
+
 def distance_unit(sim) -> float:
     """What distances are divided by, from the typed ``sim`` (:class:`soccer.config.SimConf`):
     the field's diagonal (``sim.dist_scale=diagonal``) or its length."""
-    return math.hypot(sim.field.length, sim.field.width) if sim.dist_scale == "diagonal" else sim.field.length
+    if DistScale[sim.dist_scale] is DistScale.diagonal:
+        return math.hypot(sim.field.length, sim.field.width)
+    return sim.field.length
 
 
 P_DIST_SCALE = PARAMS.slot("dist_scale", distance_unit)
 P_SPEED_SCALE = PARAMS.slot("speed_scale", lambda sim: sim.shot_speed)  # ball speed is divided by this
 N_PARAMS = PARAMS.size
-
-CATCH_END_OF_STEP = 0
-CATCH_SWEPT = 1
-OWNED_FRONT = 0
-OWNED_CENTRE = 1
 
 # ---- actions (docs/reading.md §1.3) -------------------------------------------------------
 GO_FORWARD = 0
@@ -238,7 +265,7 @@ def _place_owned_ball(pos, ori, ball, owner, params):
     """Put the owned ball where its owner carries it; return the goal code (+1/-1/0).
 
     A carried ball stays inside the field except through a goal mouth."""
-    if params[P_OWNED] == OWNED_CENTRE:
+    if params[P_OWNED] == OwnedBall.centre.value:  # (.value: numba compares a float with an int, not an IntEnum)
         ball[0] = pos[owner, 0]
         ball[1] = pos[owner, 1]
     else:
@@ -371,7 +398,7 @@ def _move_free_ball(pos, ball, ist, params, shooter):
     dy = speed * math.sin(ball[2])
     x0 = ball[0]
     y0 = ball[1]
-    if params[P_CATCH] == CATCH_SWEPT:
+    if params[P_CATCH] == Catch.swept.value:
         n = pos.shape[0]
         reach = params[P_PLAYER_R] + rb
         best = -1

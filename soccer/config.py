@@ -59,15 +59,20 @@ class SimConf:
     friction: float = number(0.005, 0, lo_open=True, doc="paper: speed lost per step (a free ball travels at most 1.5)")
     shot_noise_deg: float = number(5.0, 0, 180, doc="paper: shot direction += U[-5, 5] degrees")
     facing_tol_deg: float = number(1.0, 0, 180, doc="default: the good program 'faces' a target within 1 degree")
-    catch: str = choice("end_of_step", ("end_of_step", "swept"), "when a player gets a free ball (docs/reading.md §1.5)")
-    owned_ball: str = choice("front", ("front", "centre"), "where an owned ball sits")
+    catch: str = choice("end_of_step", K.Catch, "when a player gets a free ball (docs/reading.md §1.5)")
+    owned_ball: str = choice("front", K.OwnedBall, "where an owned ball sits")
     steal_on_touch: bool = flag(False, "an opponent touching an owned ball takes it")
     mates_block: bool = flag(True, "team-mates collide with each other")
-    learner_side: str = choice("west", ("west", "east"), "the side the learning team plays")
-    dist_scale: str = choice("diagonal", ("diagonal", "length"),
+    learner_side: str = choice("west", K.Side, "the side the learning team plays")
+    dist_scale: str = choice("diagonal", K.DistScale,
                              "what distances are divided by (speed: by shot_speed)")
     ball_start_direction_deg: float = number(0.0, doc="default: direction a ball at rest has before anyone touched it")
     start: StartConf = section(StartConf, "default kick-off positions")
+
+    @property
+    def side(self) -> int:
+        """The learning team's side as the kernels number it: 0 west, 1 east."""
+        return K.Side[self.learner_side].value
 
     def validate(self) -> None:
         """Checks across keys: the goal fits the field, the kick-off positions are inside it."""

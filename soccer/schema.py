@@ -25,6 +25,7 @@ import math
 import typing
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
+from enum import IntEnum
 from typing import Any
 
 import numpy as np
@@ -124,8 +125,15 @@ def integer(default: Any, lo: int | None = None, doc: str = "") -> Any:
     return setting(default, Rule(f"an integer >= {lo}", lambda v: is_int(v) and v >= lo), doc)
 
 
-def choice(default: Any, options: Sequence, doc: str = "") -> Any:
-    """One of ``options``; a kernel reads its index in ``options``."""
+def choice(default: Any, options: Sequence | type[IntEnum], doc: str = "") -> Any:
+    """One of ``options``: an ``IntEnum`` (its members' names are the values, a kernel reads the
+    member's value: the choice is declared once, where the kernel reads it) or a sequence of
+    values (read by Python only; a kernel would read the index)."""
+    if isinstance(options, type) and issubclass(options, IntEnum):
+        enum = options
+        names = tuple(m.name for m in enum)
+        return setting(default, Rule(" | ".join(names), lambda v: v in names,
+                                     lambda v, team_size=None: float(enum[v].value)), doc)
     options = tuple(options)
     return setting(default, Rule(" | ".join(map(str, options)), lambda v: v in options,
                                  lambda v, team_size=None: float(options.index(v))), doc)
@@ -360,7 +368,7 @@ def _rule(schema: type, dotted: str) -> Rule:
 def pack(layout: Layout, settings, team_size: int | None = None, **values) -> np.ndarray:
     """The float64 vector of ``layout``: each slot's setting of ``settings`` (a schema's object or
     a mapping of its values; ``values`` supply slots that are not settings) as its rule codes it
-    (a number as itself, a flag 0 / 1, a choice its option's index, a per-team-size value the
+    (a number as itself, a flag 0 / 1, a choice its member's value, a per-team-size value the
     ``team_size`` team's), or the slot's own function of ``settings``."""
     schema = type(settings) if dataclasses.is_dataclass(settings) else None
     out = np.zeros(layout.size, np.float64)

@@ -74,7 +74,7 @@ class SoccerTask(MatchViews, gym.Env):
         self._match = m = Match(team_size, overrides or None)
         ts = m.team_size
         self.team_size = ts
-        self.side = 0 if m.sim.learner_side == "west" else 1
+        self.side = m.sim.side
         self._team = slice(self.side * ts, (self.side + 1) * ts)
         low, high = observation.bounds(ts)
         self.observation_space = spaces.Box(np.tile(low, (ts, 1)), np.tile(high, (ts, 1)), dtype=np.float32)

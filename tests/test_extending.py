@@ -3,6 +3,7 @@ schema field (its default, allowed values and doc in one line) and a slot of the
 parameter layout; the one check and the packing need nothing else."""
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import pytest
 
@@ -23,8 +24,13 @@ P_WIND = WIND_PARAMS.slot("wind")  # place 2 (place 3: the kernel reading params
 
 
 @dataclass
+class Trace(IntEnum):  # (the kernel's module declares it)
+    off = 0
+    on = 1
+
+
 class TracedModel(CMACModelConf):
-    trace: str = choice("off", ("off", "on"), "ours: keep a trace")  # place 1
+    trace: str = choice("off", Trace, "ours: keep a trace")  # place 1
     eager: bool = flag(False, "ours: sweep eagerly")
 
 
@@ -49,7 +55,7 @@ def test_a_new_sim_switch_is_a_field_and_a_slot():
 def test_a_new_learner_setting_is_a_field_and_a_slot(team_size):
     cfg = TracedModel.typed({"name": "cmac_model", "trace": "on", "eager": True})
     lp = pack(TRACED_LP, cfg, team_size)
-    assert (lp[LP_TRACE], lp[LP_EAGER]) == (1.0, 1.0)  # a choice: its option's index; a flag: 0 / 1
+    assert (lp[LP_TRACE], lp[LP_EAGER]) == (Trace.on.value, 1.0)  # a choice: its member's value; a flag: 0 / 1
     assert lp[:WM.N_LP].tolist() == pack(WM.LP, CMACModelConf(), team_size).tolist()
     assert lp[WM.LP_NONPESS] == float(team_size == 3)  # a per-team-size value: the team's
     with pytest.raises(ValueError, match=r"^learner\.trace: 'maybe' is not allowed \(allowed: off \| on\)$"):

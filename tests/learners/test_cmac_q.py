@@ -20,7 +20,7 @@ from soccer.schema import node
 
 ROOT = Path(__file__).resolve().parents[2]
 GAMMA = 0.98
-MODES = {"fast": QK.MODE_FAST, "plain": QK.MODE_PLAIN}
+MODES = {m.name: m.value for m in QK.Traces}
 
 
 def cfg(**over):
