@@ -23,12 +23,12 @@ WIND_PARAMS = Layout(K.PARAMS)
 P_WIND = WIND_PARAMS.slot("wind")  # place 2 (place 3: the kernel reading params[P_WIND])
 
 
-@dataclass
 class Trace(IntEnum):  # (the kernel's module declares it)
     off = 0
     on = 1
 
 
+@dataclass
 class TracedModel(CMACModelConf):
     trace: str = choice("off", Trace, "ours: keep a trace")  # place 1
     eager: bool = flag(False, "ours: sweep eagerly")
