@@ -54,6 +54,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from learners._cmac_cells import FAC_BOOL, FAC_CIRC, FAC_CUTS, FAC_EQ, FAC_SCUTS, FilterTable, active_cells
 from soccer import observation
+from soccer.schema import MISSING, Rule, integer, number, setting
 
 #: the named designs ``learner.filters`` accepts as a string
 DESIGNS = ("single", "polar")
@@ -185,6 +186,8 @@ def _design(team_size: int, n_c: int, design: str) -> list[list[Factor]]:
 
 
 def _error(key: str, value: Any, allowed: str) -> ValueError:
+    # a ValueError, not a SettingError: its key is whole already (learner.filters...), and the
+    # learner's check puts "learner." before a SettingError's
     return ValueError(f"{key}: {value!r} is not allowed (allowed: {allowed})")
 
 
@@ -325,7 +328,6 @@ def reference_cell(filters: Filters, k: int, x: np.ndarray) -> int:
 
 
 # ---- the settings both CMAC learners share ------------------------------------------------------
-from soccer.schema import MISSING, Rule, integer, number, setting  # noqa: E402  (the schema helpers)
 from learners.base import LearnerConf  # noqa: E402
 
 

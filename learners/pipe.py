@@ -75,7 +75,7 @@ from learners import _pipe as PK
 from learners.base import Learner, LearnerConf
 from soccer import _kernels as SK
 from soccer.opponents import Scripted
-from soccer.schema import Rule, SettingError, choice, flag, integer, is_number, number, pack, section, setting
+from soccer.schema import MISSING, SettingError, choice, flag, integer, number, optional, pack, section
 from soccer.sim import Match
 
 ARITY = [int(a) for a in PK.ARITY]
@@ -128,10 +128,9 @@ class PIPEConf(LearnerConf):
     mr: float = number(0.2, 0, 1, doc="default: mutation rate (P += mr * (1 - P))")
     t_r: float = number(0.3, 0, 1, doc="default: a node reuses its constant R_{d,w} when P(R) > T_R")
     t_p: float = number(0.999999, 0, 1, doc="default: pruning threshold T_P")
-    fitness_offset: Optional[float] = setting(None, Rule("null | a number", lambda v: v is None or is_number(v)),
-                                              "ours: null = fitness measured from the elitist's (FIT - FIT(el) "
-                                              ">= 0) in P_TARGET's ratio; a number c = use max(FIT + c, 0) "
-                                              "(FIT = against - for)")
+    fitness_offset: Optional[float] = optional(None, number(MISSING), "ours: null = fitness measured from the "
+                                               "elitist's (FIT - FIT(el) >= 0) in P_TARGET's ratio; a number c = "
+                                               "use max(FIT + c, 0) (FIT = against - for)")
     action: str = choice("softmax", PK.ActionRule, "default: softmax = an action drawn from softmax(inv_temp * "
                          "outputs); argmax = the largest output (a departure)")
     inv_temp: float = number(1.0, 0, lo_open=True, doc="default 1: the softmax's inverse temperature (other "

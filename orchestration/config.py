@@ -19,16 +19,17 @@ import dataclasses
 import importlib.resources
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Optional
+from typing import Annotated, Any, Dict, Optional, Union
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
+from pydantic import Field, conlist
 
 import learners
 from orchestration.identity import identity
 from orchestration.spec import TrialSpec
-from soccer.config import TEAM_SIZES, SimConf
-from soccer.schema import (Rule, allowed, check, choice, flag, integer, keys, node, number, optional, section,
+from soccer.config import OpponentConf, SimConf, TeamConf
+from soccer.schema import (Rule, SettingError, allowed, check, choice, flag, integer, keys, node, number, optional, section,
                            setting, text)
 
 #: the folder of the package ``orchestration.conf`` (the repository's conf/: the value files)
@@ -36,6 +37,8 @@ CONF_DIR = Path(str(importlib.resources.files("orchestration.conf")))
 
 STAGES = ("run", "report", "replay", "fidelity", "export")
 POLICY_KEEP = ("final", "every_phase", "none")
+#: a reading's name (conf/reading/<name>.yaml, or one whose trials a store holds)
+READING = Annotated[str, Field(strict=True, min_length=1)]
 #: the config groups a command line chooses from
 GROUPS = ("learner", "protocol", "team", "opponent", "sim", "reading")
 
@@ -59,17 +62,6 @@ class ProtocolConf:
     #: registry entry (learners.LEARNERS)
     schedules: Dict[str, ScheduleConf] = setting({}, Rule("a mapping of schedules {train_games, test_every}"),
                                                  "per schedule: training games and test interval")
-
-
-@dataclass
-class OpponentConf:
-    pr: float = number(1.0, 0, 1, doc="Opponent(Pr): a random action with probability pr, else the good program "
-                                      "(paper section 4; the paper's grid: pr in {0, 0.25, 0.5, 0.75, 1})")
-
-
-@dataclass
-class TeamConf:
-    size: int = choice(1, TEAM_SIZES, "players per team (paper: 1 or 3)")
 
 
 @dataclass
@@ -104,7 +96,7 @@ class ReportConf:
     bootstrap: int = integer(10000, 1, "bootstrap resamples per interval of goals (points use closed-form "
                              "Wilson intervals)")
     replay: bool = flag(True, "replay the best trial into the report (replay.* settings)")
-    reading: Any = setting("default", Rule("a reading, or a list of them"),
+    reading: Any = setting("default", Rule("a reading name, or a list of them", Union[READING, conlist(READING, min_length=1)]),
                            "the reading (conf/reading/) whose trials the figures and tables show, or a list of "
                            "them side by side")
     results: Optional[str] = text(None, "a results CSV (stage=export's, e.g. docs/paper/results.csv): build "
@@ -204,12 +196,10 @@ def override_values(ov) -> list[str]:
         return [ov.get_value_element_as_str()]
     key, text = ov.key_or_group, ov.get_value_string()
     if not ov.is_discrete_sweep():
-        raise ValueError(f"{key}: {text!r} is not allowed "
-                         f"(allowed: a value, or a sweep a,b | choice(...) | range(...) | glob(...))")
+        raise SettingError(key, text, "a value, or a sweep a,b | choice(...) | range(...) | glob(...)")
     glob = ov.value_type is not None and ov.value_type.name == "GLOB_CHOICE_SWEEP"
     if glob and key not in GROUPS:
-        raise ValueError(f"{key}: {text!r} is not allowed (allowed: glob(...) over a config group: "
-                         f"{' | '.join(GROUPS)})")
+        raise SettingError(key, text, f"glob(...) over a config group: {' | '.join(GROUPS)}")
     values = list(ov.sweep_string_iterator())
     if not values:
         allowed = " | ".join(group_options(key)) if glob else "a sweep of at least one value"
@@ -247,7 +237,7 @@ def check_group_values(ov) -> None:
     for item in (ov.sweep_iterator() if ov.is_sweep_override() else [ov.value()]):
         value = item.text if isinstance(item, QuotedString) else item
         if str(value) not in options:
-            raise ValueError(f"{key}: {value!r} is not allowed (allowed: {' | '.join(options)})")
+            raise SettingError(key, value, " | ".join(options))
         if not isinstance(value, str):
             hint = f"; or {key}.size={value}" if key == "team" else ""
             raise ValueError(f"{key}: {value!r} is a number, not an option name (allowed: "
@@ -295,7 +285,7 @@ def composition_error(exc: BaseException, overrides: list[str]) -> str:
         name = _learner_name(parent, overrides)
         return f"{key}: learner {name!r} has no such setting{origin} (allowed: {', '.join(beside)})"
     if isinstance(cause, ValidationError):
-        return f"{key}: {cause.value!r} is not allowed (allowed: {allowed(cause.object_type, cause.key)})"
+        return str(SettingError(key, cause.value, allowed(cause.object_type, cause.key)))
     return f"{key}: {str(getattr(cause, 'msg', cause)).splitlines()[0]}"
 
 

@@ -39,7 +39,7 @@ import tempfile
 from collections import defaultdict
 from pathlib import Path
 
-from omegaconf import DictConfig, ListConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 import learners  # the registry only (no learner module, no numba): the report's roles
 from orchestration import claims as claims_
@@ -232,11 +232,9 @@ def _claims_html(crows: list[dict], numbers: bool = False) -> str:
 
 
 def report_readings(value) -> list[str]:
-    """``report.reading``: one reading name, or a list of them (side by side)."""
-    names = [value] if isinstance(value, str) else list(value) if isinstance(value, (list, ListConfig)) else None
-    if not names or not all(isinstance(n, str) and n for n in names):
-        raise ValueError(f"report.reading: {value!r} is not allowed (allowed: a reading name, or a list of them)")
-    return names
+    """``report.reading`` (checked by its schema, :class:`orchestration.config.ReportConf`): one
+    reading name, or a list of them (side by side), as a list."""
+    return [value] if isinstance(value, str) else list(value)
 
 
 def _store_name(uri: str) -> str:

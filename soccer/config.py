@@ -20,7 +20,7 @@ from omegaconf import DictConfig
 from soccer import _kernels as K
 from soccer.schema import TEAM_SIZES, Rule, SettingError, check, choice, flag, integer, number, pack, section, setting
 
-__all__ = ["SimConf", "TEAM_SIZES", "check_pr", "check_team_size", "home_positions", "sim_conf", "sim_params",
+__all__ = ["OpponentConf", "SimConf", "TEAM_SIZES", "TeamConf", "check_pr", "check_team_size", "home_positions", "sim_conf", "sim_params",
            "validate_sim"]
 
 
@@ -116,20 +116,29 @@ def validate_sim(sim) -> SimConf:
     return check(SimConf, sim, "sim.")
 
 
+@dataclass
+class OpponentConf:
+    """``opponent.*``: the scripted opponent (paper section 4)."""
+
+    pr: float = number(1.0, 0, 1, doc="Opponent(Pr): a random action with probability pr, else the good program "
+                                      "(paper section 4; the paper's grid: pr in {0, 0.25, 0.5, 0.75, 1})")
+
+
+@dataclass
+class TeamConf:
+    """``team.*``: the teams."""
+
+    size: int = choice(1, TEAM_SIZES, "players per team (paper: 1 or 3)")
+
+
 def check_team_size(team_size: int) -> int:
-    if team_size not in TEAM_SIZES:
-        raise ValueError(f"team.size: {team_size!r} is not allowed (allowed: {' | '.join(map(str, TEAM_SIZES))})")
-    return int(team_size)
+    """``team_size`` checked by :class:`TeamConf` (ValueError: one line, ``team.size: ...``)."""
+    return check(TeamConf, {"size": team_size}, "team.").size
 
 
 def check_pr(pr: float) -> float:
-    try:
-        value = float(pr)
-    except (TypeError, ValueError):
-        value = math.nan
-    if not 0.0 <= value <= 1.0:
-        raise ValueError(f"opponent.pr: {pr!r} is not allowed (allowed: a number in [0, 1])")
-    return value
+    """``pr`` checked by :class:`OpponentConf` (ValueError: one line, ``opponent.pr: ...``)."""
+    return check(OpponentConf, {"pr": pr}, "opponent.").pr
 
 
 def sim_params(sim) -> np.ndarray:

@@ -20,17 +20,19 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import keyword
 import math
 import typing
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import Any
+from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
-from omegaconf import MISSING, DictConfig, ListConfig, OmegaConf, open_dict
-from omegaconf.errors import MissingMandatoryValue, ValidationError
+from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
+from pydantic import AfterValidator, ConfigDict, Field, Strict, TypeAdapter, ValidationError
+from typing_extensions import TypedDict
 
 from soccer._layout import Layout
 
@@ -65,11 +67,13 @@ class UnknownSetting(SettingError):
 # ---- allowed values of a setting -------------------------------------------------------------
 @dataclass(frozen=True)
 class Rule:
-    """The allowed values of one setting: ``text`` for the error line, ``ok`` the test, ``code``
-    the value as a kernel reads it (a float; ``team_size`` for per-team-size values)."""
+    """The allowed values of one setting: ``text`` for the error line, ``type`` the pydantic
+    annotation that checks a value (``Any``: checked elsewhere, e.g. by the section's
+    ``validate()``), ``code`` the value as a kernel reads it (a float; ``team_size`` for
+    per-team-size values)."""
 
     text: str
-    ok: Callable[[Any], bool] = lambda value: True
+    type: Any = Any
     code: Callable[..., float] = lambda value, team_size=None: float(value)
 
 
@@ -92,37 +96,32 @@ def is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-def is_int(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+# strict: a Boolean is no number, a string no integer; a float setting takes an int (as a float)
+_STRICT = {"strict": True}
 
 
-def number_rule(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
-                hi_open: bool = False) -> Rule:
+def number(default: Any, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
+           hi_open: bool = False, doc: str = "") -> Any:
+    """A finite number in [lo, hi] (either end open or absent)."""
     if lo is not None and hi is not None:
         text = f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
     elif lo is not None:
         text = f"a number {'>' if lo_open else '>='} {lo:g}"
     else:
         text = "a number"
-
-    def ok(v) -> bool:
-        return (is_number(v) and (lo is None or (v > lo if lo_open else v >= lo))
-                and (hi is None or (v < hi if hi_open else v <= hi)))
-
-    return Rule(text, ok)
-
-
-def number(default: Any, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
-           hi_open: bool = False, doc: str = "") -> Any:
-    """A finite number in [lo, hi] (either end open or absent)."""
-    return setting(default, number_rule(lo, hi, lo_open=lo_open, hi_open=hi_open), doc)
+    bounds = {}
+    if lo is not None:
+        bounds["gt" if lo_open else "ge"] = lo
+    if hi is not None:
+        bounds["lt" if hi_open else "le"] = hi
+    return setting(default, Rule(text, Annotated[float, Field(allow_inf_nan=False, **_STRICT, **bounds)]), doc)
 
 
 def integer(default: Any, lo: int | None = None, doc: str = "") -> Any:
     """An integer >= lo (any integer if lo is None)."""
-    if lo is None:
-        return setting(default, Rule("an integer", is_int), doc)
-    return setting(default, Rule(f"an integer >= {lo}", lambda v: is_int(v) and v >= lo), doc)
+    bounds = {} if lo is None else {"ge": lo}
+    return setting(default, Rule("an integer" if lo is None else f"an integer >= {lo}",
+                                 Annotated[int, Field(**_STRICT, **bounds)]), doc)
 
 
 def choice(default: Any, options: Sequence | type[IntEnum], doc: str = "") -> Any:
@@ -132,29 +131,40 @@ def choice(default: Any, options: Sequence | type[IntEnum], doc: str = "") -> An
     if isinstance(options, type) and issubclass(options, IntEnum):
         enum = options
         names = tuple(m.name for m in enum)
-        return setting(default, Rule(" | ".join(names), lambda v: v in names,
+        return setting(default, Rule(" | ".join(names), Literal[names],
                                      lambda v, team_size=None: float(enum[v].value)), doc)
     options = tuple(options)
-    return setting(default, Rule(" | ".join(map(str, options)), lambda v: v in options,
+    # Literal compares by ==: True would pass for 1, so a value's type must be an option's too
+    kind = Annotated[Union[tuple({type(o) for o in options})], Strict()] if not all(
+        isinstance(o, str) for o in options) else str
+    return setting(default, Rule(" | ".join(map(str, options)), Annotated[kind, AfterValidator(_one_of(options))],
                                  lambda v, team_size=None: float(options.index(v))), doc)
+
+
+def _one_of(options: tuple) -> Callable:
+    def ok(value):
+        if value not in options:
+            raise ValueError("not an option")
+        return value
+    return ok
 
 
 def flag(default: Any, doc: str = "") -> Any:
     """A Boolean; a kernel reads 0 or 1."""
-    return setting(default, Rule("true | false", lambda v: isinstance(v, bool),
+    return setting(default, Rule("true | false", Annotated[bool, Field(**_STRICT)],
                                  lambda v, team_size=None: float(bool(v))), doc)
 
 
 def text(default: Any, doc: str = "", optional: bool = False) -> Any:
     """A string (or null, if ``optional``)."""
-    return setting(default, Rule("null | a string" if optional else "a string",
-                                 lambda v: (optional and v is None) or isinstance(v, str)), doc)
+    kind = Annotated[str, Field(**_STRICT)]
+    return setting(default, Rule("null | a string", Optional[kind]) if optional else Rule("a string", kind), doc)
 
 
 def optional(default: Any, inner: dataclasses.Field, doc: str = "") -> Any:
     """null, or a value allowed by the setting ``inner`` (e.g. ``integer(MISSING, 1)``)."""
     rule: Rule = inner.metadata["rule"]
-    return setting(default, Rule(f"null | {rule.text}", lambda v: v is None or rule.ok(v)), doc)
+    return setting(default, Rule(f"null | {rule.text}", Optional[rule.type]), doc)
 
 
 def per_team(value, team_size: int):
@@ -168,15 +178,10 @@ def by_team_size(default: Any, inner: dataclasses.Field, doc: str = "") -> Any:
     """A value allowed by the setting ``inner`` (e.g. ``flag(MISSING)``), or one per team size
     ``{team1: ..., team3: ...}`` (read with :func:`per_team`; a kernel reads the team's)."""
     rule: Rule = inner.metadata["rule"]
-    sizes = {f"team{n}" for n in TEAM_SIZES}
     keys = ", ".join(f"team{n}: ..." for n in TEAM_SIZES)
-
-    def ok(v) -> bool:
-        if isinstance(v, Mapping):
-            return set(v) == sizes and all(rule.ok(x) for x in v.values())
-        return rule.ok(v)
-
-    return setting(default, Rule(f"{rule.text}, or one per team size {{{keys}}}", ok,
+    per = TypedDict("PerTeamSize", {f"team{n}": rule.type for n in TEAM_SIZES})  # type: ignore[misc]
+    per.__pydantic_config__ = ConfigDict(extra="forbid")  # type: ignore[attr-defined]
+    return setting(default, Rule(f"{rule.text}, or one per team size {{{keys}}}", Union[rule.type, per],
                                  lambda v, team_size=None: rule.code(per_team(v, team_size))), doc)
 
 
@@ -233,7 +238,7 @@ def doc(schema: type, key: str) -> str:
     return _fields(owner)[parts[-1]].metadata.get("doc", "")
 
 
-# ---- the check ---------------------------------------------------------------------------------
+# ---- the check: pydantic's, over a dataclass of the rules' types -----------------------------------
 def _plain(data) -> dict:
     if isinstance(data, DictConfig):
         return OmegaConf.to_container(data, resolve=True)
@@ -242,48 +247,130 @@ def _plain(data) -> dict:
     return dict(data)
 
 
-def _check_keys(schema: type, data: Mapping, ignore, where: str) -> dict:
-    """``data`` with field names for keys; UnknownSetting for a key ``schema`` lacks (unless it is
-    in ``ignore``, dotted, or ``ignore is True``)."""
+def _drop(schema: type, data: dict, ignore) -> dict:
+    """``data`` without the keys ``schema`` lacks that ``ignore`` names (dotted; True: all)."""
+    if not ignore:
+        return data
     fields = _fields(schema)
     out = {}
     for key, value in data.items():
         f = fields.get(str(key))
-        if f is None:
-            if ignore is True or str(key) in ignore:
-                continue
-            raise UnknownSetting(str(key), keys(schema), where)
-        sub = _nested(f)
-        if sub is not None:
-            if not isinstance(value, Mapping):
-                raise SettingError(str(key), value, f"a mapping of {', '.join(keys(sub))}")
+        if f is None and (ignore is True or str(key) in ignore):
+            continue
+        sub = _nested(f) if f is not None else None
+        if sub is not None and isinstance(value, Mapping):
             inner = ignore if ignore is True else {k[len(key) + 1:] for k in ignore if k.startswith(f"{key}.")}
-            try:
-                value = _check_keys(sub, value, inner, where)
-            except SettingError as exc:
-                raise exc.under(f"{key}.") from None
-        out[f.name] = value
+            value = _drop(sub, dict(value), inner)
+        out[key] = value
     return out
 
 
-def _check_values(obj) -> None:
+class _Absent:
+    """The default of a checked field the data leaves out: the schema's own default applies."""
+
+    def __repr__(self) -> str:
+        return "<absent>"
+
+
+_ABSENT = _Absent()
+
+
+@functools.cache
+def _checked(schema: type) -> type:
+    """``schema`` as a dataclass pydantic checks: each field typed by its rule's annotation (a
+    section by its own checked dataclass, a ``Dict[str, X]`` by X's), keyed by its YAML key, a
+    field without a default (``MISSING``) required, an unknown key forbidden."""
+    out = []
+    for f in dataclasses.fields(schema):
+        sub, entry = _nested(f), _mapping_of(schema, f)
+        if sub is not None:  # a section left out: checked as an empty mapping (its MISSING fields: missing)
+            kind = Annotated[_checked(sub), Field(validate_default=True)]
+            default = dataclasses.field(default_factory=dict)
+        else:
+            rule = f.metadata.get("rule")  # none: a field a subclass sets (a learner's name)
+            kind = dict[str, _checked(entry)] if entry is not None else \
+                rule.type if rule is not None else typing.get_type_hints(schema)[f.name]
+            required = f.default == MISSING and f.default_factory is dataclasses.MISSING
+            default = dataclasses.MISSING if required else dataclasses.field(default=_ABSENT)
+        if key_name(f.name) != f.name:
+            kind = Annotated[kind, Field(alias=key_name(f.name))]
+        out.append((f.name, kind) if default is dataclasses.MISSING else (f.name, kind, default))
+    checked = dataclasses.make_dataclass(f"Checked{schema.__name__}", out)
+    checked.__pydantic_config__ = ConfigDict(extra="forbid")  # type: ignore[attr-defined]
+    return checked
+
+
+@functools.cache
+def _adapter(schema: type) -> TypeAdapter:
+    return TypeAdapter(_checked(schema))
+
+
+def _build(schema: type, checked):
+    """The ``schema`` object of a checked one (a field the data left out: its own default)."""
+    values = {}
+    for f in dataclasses.fields(schema):
+        value = getattr(checked, f.name)
+        if value is _ABSENT:
+            continue
+        sub, entry = _nested(f), _mapping_of(schema, f)
+        if sub is not None:
+            value = _build(sub, value)
+        elif entry is not None:
+            value = {k: _build(entry, v) for k, v in value.items()}
+        values[f.name] = value
+    return schema(**values)
+
+
+def _error(schema: type, data: Mapping, exc: ValidationError, where: str) -> SettingError:
+    """pydantic's first error (an unknown key before others) as one line: the setting's YAML key,
+    its value, and its rule's text."""
+    errors = exc.errors()
+    err = next((e for e in errors if e["type"] == "unexpected_keyword_argument"), errors[0])
+    owner: Any = schema  # a schema, ("entry", X) for the keys of a Dict[str, X], or None (a leaf)
+    parts: list[str] = []
+    value: Any = data
+    rule: Rule | None = None
+    for part in err["loc"]:
+        if owner is None:
+            break  # inside the setting's value (a union's member, a list's item): the setting is named
+        value = value.get(part) if isinstance(value, Mapping) else None
+        if isinstance(owner, tuple):
+            parts.append(str(part))
+            owner = owner[1]
+            continue
+        f = _fields(owner).get(str(part))
+        if f is None:
+            return UnknownSetting(".".join([*parts, str(part)]), keys(owner), where)
+        parts.append(str(part))
+        rule = f.metadata.get("rule")
+        sub, entry = _nested(f), _mapping_of(owner, f)
+        owner = sub if sub is not None else ("entry", entry) if entry is not None else None
+    key = ".".join(parts)
+    if dataclasses.is_dataclass(owner) and not isinstance(value, Mapping):
+        text = f"a mapping of {', '.join(keys(owner))}"
+    else:
+        text = rule.text if rule is not None else "?"
+    if err["type"] == "missing":
+        return SettingError(key, text=f"missing (allowed: {text})")
+    return SettingError(key, value if parts else err.get("input"), text)
+
+
+def _validate(obj) -> None:
+    """The checks across keys: every section's ``validate()``, the inner sections' first (an
+    error's key gets the section's key before it)."""
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
-        key = key_name(f.name)
+        entries = value.items() if _mapping_of(type(obj), f) is not None else ()
         try:
             if dataclasses.is_dataclass(value):
-                _check_values(value)
-            elif _mapping_of(type(obj), f) is not None:
-                for k, v in value.items():
-                    try:
-                        _check_values(v)
-                    except SettingError as exc:
-                        raise exc.under(f"{k}.") from None
-            elif "rule" in f.metadata and not f.metadata["rule"].ok(value):
-                raise SettingError("", value, f.metadata["rule"].text)
+                _validate(value)
+            for k, v in entries:
+                try:
+                    _validate(v)
+                except SettingError as exc:
+                    raise exc.under(f"{k}.") from None
         except SettingError as exc:
-            raise SettingError(f"{key}{'.' if exc.key else ''}{exc.key}", exc.value, exc.allowed,
-                               exc.text) if not isinstance(exc, UnknownSetting) else exc.under(f"{key}.") from None
+            raise exc.under(f"{key_name(f.name)}.") from None
     validate = getattr(obj, "validate", None)
     if validate is not None:
         validate()
@@ -292,48 +379,31 @@ def _check_values(obj) -> None:
 def check(schema: type, data, prefix: str = "", ignore: Collection[str] | bool = (),
           where: str = "no such key"):
     """``data`` (a mapping: a ``DictConfig``, a dict, or a dataclass object) as an object of
-    ``schema``, every key, type and value checked: SettingError (one line naming ``prefix`` +
-    the key and the allowed values) for the first bad one. ``ignore``: dotted keys to drop
-    although ``schema`` lacks them (True: every such key). ``where``: the words of an unknown
-    key's error."""
+    ``schema``, every key, type and value checked by pydantic against the fields' rules, then
+    the sections' ``validate()``: SettingError (one line naming ``prefix`` + the key and the
+    allowed values) for the first bad one. ``ignore``: dotted keys to drop although ``schema``
+    lacks them (True: every such key). ``where``: the words of an unknown key's error."""
     if type(data) is schema:
         return data
     try:
-        fields = _check_keys(schema, _plain(data), ignore, where)
+        plain = _drop(schema, _plain(data), ignore)
         try:
-            obj = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), fields))
-        except MissingMandatoryValue as exc:
-            raise SettingError(_yaml_key(exc.full_key), text=f"missing (allowed: "
-                               f"{allowed(_owner(schema, exc.full_key), _last(exc.full_key))})") from None
-        except ValidationError as exc:  # a value of the wrong type
-            raise SettingError(_yaml_key(exc.full_key), exc.value,
-                               allowed(_owner(schema, exc.full_key), _last(exc.full_key))) from None
-        _check_values(obj)
+            checked = _adapter(schema).validate_python(plain)
+        except ValidationError as exc:
+            raise _error(schema, plain, exc, where) from None
+        obj = _build(schema, checked)
+        _validate(obj)
     except SettingError as exc:
         raise exc.under(prefix) from None
     return obj
 
 
-def _yaml_key(dotted) -> str:
-    return ".".join(key_name(p) for p in str(dotted).split("."))
-
-
-def _last(dotted) -> str:
-    return key_name(str(dotted).split(".")[-1])
-
-
 def _owner(schema: type, dotted) -> type | None:
     """The dataclass holding the field at ``dotted`` (field names) of ``schema``."""
     owner: type | None = schema
-    entry = False  # the part is the key of a Dict[str, X] entry
     for part in str(dotted).split(".")[:-1]:
-        if entry:
-            entry = False
-            continue
         f = _fields(owner).get(key_name(part)) if owner else None
-        if f is None:
-            return None
-        owner, entry = (_nested(f), False) if _nested(f) else (_mapping_of(owner, f), True)
+        owner = _nested(f) if f is not None else None
         if owner is None:
             return None
     return owner
@@ -382,10 +452,6 @@ def pack(layout: Layout, settings, team_size: int | None = None, **values) -> np
         else:
             out[i] = float(_at(settings, key))
     return out
-
-
-def _is_list(value) -> bool:
-    return isinstance(value, (list, tuple, ListConfig))
 
 
 __all__ = ["MISSING", "Layout", "Rule", "SettingError", "UnknownSetting", "allowed", "by_team_size", "check",

@@ -45,7 +45,7 @@ def test_a_new_sim_switch_is_a_field_and_a_slot():
     assert params[P_WIND] == 0.25 and P_WIND == K.N_PARAMS
     assert params[:K.N_PARAMS].tolist() == sim_params({}).tolist()  # every other slot as before
     assert pack(WIND_PARAMS, check(WindySim, {}))[P_WIND] == 0.0  # its default
-    with pytest.raises(ValueError, match=r"^sim\.wind: 2\.0 is not allowed \(allowed: a number in \[0, 1\]\)$"):
+    with pytest.raises(ValueError, match=r"^sim\.wind: 2 is not allowed \(allowed: a number in \[0, 1\]\)$"):
         check(WindySim, {"wind": 2}, "sim.")
     with pytest.raises(ValueError, match=r"^sim\.wind: 'strong' is not allowed \(allowed: a number in \[0, 1\]\)$"):
         check(WindySim, {"wind": "strong"}, "sim.")

@@ -95,6 +95,7 @@ def wrong(f) -> str:
     return "no-such-value"
 
 
+@pytest.mark.slow  # (the check itself, for every key of every learner: tests/orchestration/test_every_key.py)
 @pytest.mark.parametrize("name,key,f", [pytest.param(n, k, f, id=f"{n}-{k}") for n in NAMES
                                         for k, f in leaves(learners.learner_class(n).Conf)])
 def test_every_setting_rejects_a_wrong_value_by_its_declared_rule(name, key, f):
