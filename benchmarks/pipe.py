@@ -18,7 +18,6 @@ Figures (``L`` is ``1v1`` or ``3v3``; the PIPE team plays west against ``Opponen
 
 from __future__ import annotations
 
-
 from benchmarks.registry import at_most, benchmark, best_and_median, timed
 
 PR = 0.5
@@ -30,6 +29,45 @@ TRAIN_GENERATIONS = 2
 
 FULL = dict(t_end=None, repeats=7, train_generations=TRAIN_GENERATIONS)
 QUICK = dict(t_end=200, repeats=1, train_generations=1)
+
+
+def random_tree(rng: np.random.Generator, n_inputs: int, size: int, p_function: float,
+                r_low: float, r_high: float) -> tuple[list[int], list[float]]:
+    """A random prefix tree of exactly ``size`` nodes (uniform instruction choice; a function
+    with probability ``p_function`` while it fits, forced while the tree would close early): the
+    programs these benchmarks time (and tests/learners/test_pipe.py evaluates)."""
+    from learners import _pipe as PK
+    from learners.ppt import ARITY
+
+    ops: list[int] = []
+    consts: list[float] = []
+    used, open_slots = 0, 1
+    op_r = PK.op_r(n_inputs)
+    while open_slots > 0:
+        room = size - used - open_slots
+        funcs = [f for f in range(PK.N_FUNCTIONS) if ARITY[f] <= room]
+        if funcs and (open_slots == 1 or rng.random() < p_function):
+            op = funcs[int(rng.integers(len(funcs)))]
+            ops.append(op)
+            consts.append(0.0)
+            used, open_slots = used + 1, open_slots + ARITY[op] - 1
+        else:
+            op = PK.FIRST_INPUT + int(rng.integers(n_inputs + 1))
+            ops.append(op)
+            consts.append(r_low + (r_high - r_low) * rng.random() if op == op_r else 0.0)
+            used, open_slots = used + 1, open_slots - 1
+    return ops, consts
+
+
+def random_program(rng: np.random.Generator, n_inputs: int, nodes_per_tree: int, p_function: float,
+                   r_low: float = 0.0, r_high: float = 1.0):
+    """A team program (:class:`learners.ppt.Program`) of 4 random trees of ``nodes_per_tree``
+    nodes each."""
+    from learners.ppt import make_program
+    from soccer import _kernels as SK
+
+    return make_program([random_tree(rng, n_inputs, nodes_per_tree, p_function, r_low, r_high)
+                         for _ in range(SK.N_ACTIONS)])
 
 
 def _speed(team_size: int, quick: bool) -> dict[str, float]:
@@ -44,8 +82,8 @@ def _speed(team_size: int, quick: bool) -> dict[str, float]:
     match = Match(team_size, {"t_end": cfg["t_end"]} if cfg["t_end"] else None)
     rng = np.random.default_rng(SEED)
     d = SK.obs_dim(team_size)
-    big = P.random_program(rng, d, NODES_PER_TREE, P_FUNCTION)
-    small = P.random_program(rng, d, SMALL_NODES_PER_TREE, P_FUNCTION)
+    big = random_program(rng, d, NODES_PER_TREE, P_FUNCTION)
+    small = random_program(rng, d, SMALL_NODES_PER_TREE, P_FUNCTION)
     learner = P.PIPE(P.PIPEConf(), match, 0, np.random.default_rng(SEED + 1), 1000)
     opp = Opponent(PR)
 
@@ -62,7 +100,7 @@ def _speed(team_size: int, quick: bool) -> dict[str, float]:
         big_s.append(timed(lambda: pipe_game(big)))
         small_s.append(timed(lambda: pipe_game(small)))
         sens_s.append(timed(sensing_game))
-    n_train = cfg["train_generations"] * learner.settings.population
+    n_train = cfg["train_generations"] * learner.cfg.population
     train_s = timed(lambda: [learner.train_game(match, opp, match.uniforms(rng)) for _ in range(n_train)])
     big_best, big_median = best_and_median(big_s)
     sens_best, _ = best_and_median(sens_s)

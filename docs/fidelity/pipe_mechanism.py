@@ -38,6 +38,7 @@ import numpy as np
 
 from learners import make_learner
 from learners import pipe as P
+from learners import ppt as PPT
 from orchestration.config import compose
 from soccer import Match, Opponent
 
@@ -48,7 +49,7 @@ OPPONENTS = (1.0, 0.75)
 MEASURES = ("size_best", "size_mean", "pmax", "age", "fit_el", "fit_b", "lr_eff")
 
 
-def replay(lrn: P.PIPE, prog: P.Program, m: Match, opp: Opponent, rng: np.random.Generator) -> float:
+def replay(lrn: P.PIPE, prog: PPT.Program, m: Match, opp: Opponent, rng: np.random.Generator) -> float:
     """Mean goal difference (for - against) of ``prog`` over REPLAY_GAMES games."""
     diffs = [gf - ga for gf, ga in (lrn.play(m, opp, m.uniforms(rng), prog) for _ in range(REPLAY_GAMES))]
     return float(np.mean(diffs))
@@ -60,7 +61,7 @@ def trace(reading: str, seed: int, pr: float = 1.0) -> dict[str, np.ndarray]:
     cfg = compose(["learner=pipe", f"reading={reading}", "team.size=1", f"opponent.pr={pr}"])
     m, opp = Match(1), Opponent(pr)
     lrn = make_learner(cfg.learner, m, 0, np.random.default_rng(seed), GAMES)
-    s = lrn.settings
+    s = lrn.setup
     train, rep = np.random.default_rng(1000 + seed), np.random.default_rng(10_000 + seed)
     checks = GAMES // CHECK_EVERY
     out = {k: np.full(checks, np.nan) for k in MEASURES + ("replay_el", "replay_b")}
@@ -75,7 +76,7 @@ def trace(reading: str, seed: int, pr: float = 1.0) -> dict[str, np.ndarray]:
             elitist = lrn.elitist
             row = {"size_best": best.size, "size_mean": np.mean([p.size for p in pop]), "pmax": np.mean(pmax),
                    "age": age, "fit_el": elitist.fitness, "fit_b": best.fitness,
-                   "lr_eff": s.lr * P.fitness_ratio(best.fitness, elitist.fitness, s)}
+                   "lr_eff": s.cfg.lr * PPT.fitness_ratio(best.fitness, elitist.fitness, s)}
             pmax, pop = [], list(lrn.population)
         if game % CHECK_EVERY == 0 and row is not None:
             c = game // CHECK_EVERY - 1

@@ -74,7 +74,7 @@ def pipe_rule(lrn):
     prog = lrn.test_program()
 
     def choose(x, u):
-        out = np.zeros(lrn.settings.n_trees)
+        out = np.zeros(lrn.setup.n_trees)
         PK.eval_program(prog.ops, prog.consts, prog.starts, x, np.zeros(prog.size), lrn.ep, out)
         return PK.pick_action(out, u[SK.U_PICK], lrn.ep, np.zeros(2))
     return choose

@@ -16,8 +16,10 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
+from benchmarks.pipe import random_tree
 from learners import _pipe as PK
 from learners import pipe as P
+from learners import ppt as PPT
 from orchestration.config import compose, validate
 from orchestration.trial import run_trial
 from soccer import Match, Opponent
@@ -36,9 +38,9 @@ def cfg(**over):
     return c
 
 
-def settings(**over) -> P.Settings:
-    s = P.Settings.from_cfg(cfg(), D)
-    return dataclasses.replace(s, **over)
+def setup(**over) -> PPT.Setup:
+    """The algorithm's setup of the schema's defaults with ``over`` (dotted keys), 1 player."""
+    return PPT.Setup(P.PIPEConf.typed(cfg(**over)), D)
 
 
 def vec(entries: dict) -> np.ndarray:
@@ -52,29 +54,30 @@ def vec(entries: dict) -> np.ndarray:
 
 # ---- PPT and sampling -------------------------------------------------------------------------
 def test_initial_vector_and_config_defaults():
-    s = settings()
-    assert (s.population, s.p_t, s.epsilon, s.lr, s.c_lr, s.p_el, s.p_m, s.mr, s.t_r, s.t_p) == \
+    s = setup()
+    c = s.cfg
+    assert (c.population, c.p_t, c.epsilon, c.lr, c.c_lr, c.p_el, c.p_m, c.mr, c.t_r, c.t_p) == \
         (10, 0.8, 1.0, 0.2, 0.1, 0.0, 0.1, 0.2, 0.3, 0.999999)
-    p = P.initial_vector(s)
+    p = PPT.initial_vector(s)
     assert p.shape == (PK.N_FUNCTIONS + D + 1,)
     assert math.isclose(p[: PK.N_FUNCTIONS].sum(), 0.2) and math.isclose(p[PK.N_FUNCTIONS:].sum(), 0.8)
     assert np.all(p[PK.N_FUNCTIONS:] == 0.8 / (D + 1))
     with pytest.raises(ValueError, match="learner.p_el"):
-        P.Settings.from_cfg(cfg(p_el=1.0), D)
+        setup(p_el=1.0)
     with pytest.raises(ValueError, match="learner.lr"):
-        P.Settings.from_cfg(cfg(lr=0.0), D)
+        setup(lr=0.0)
 
 
 def hand_ppt():
     """Root: + 0.3, sin 0.2, x0 0.25, x1 0.15, R 0.1 (< T_R: fresh constants).
     Child 0: x2 0.6, x3 0.4. Child 1: x4 0.5, R 0.5 (> T_R: its constant R = 0.625)."""
-    root = P.Node(vec({PK.OP_ADD: 0.3, PK.OP_SIN: 0.2, X: 0.25, X + 1: 0.15, OP_R: 0.1}), 0.5)
-    root.children = [P.Node(vec({X + 2: 0.6, X + 3: 0.4}), 0.1), P.Node(vec({X + 4: 0.5, OP_R: 0.5}), 0.625)]
+    root = PPT.Node(vec({PK.OP_ADD: 0.3, PK.OP_SIN: 0.2, X: 0.25, X + 1: 0.15, OP_R: 0.1}), 0.5)
+    root.children = [PPT.Node(vec({X + 2: 0.6, X + 3: 0.4}), 0.1), PPT.Node(vec({X + 4: 0.5, OP_R: 0.5}), 0.625)]
     return root
 
 
 def test_sampling_frequencies_match_node_vectors():
-    s = settings()
+    s = setup()
     rng = np.random.default_rng(7)
     root = hand_ppt()
     n = 20000
@@ -82,7 +85,7 @@ def test_sampling_frequencies_match_node_vectors():
     child0, child1 = {}, {}
     fresh = []
     for _ in range(n):
-        ops, consts = P.sample_tree(root, s, rng)
+        ops, consts = PPT.sample_tree(root, s, rng)
         counts[ops[0]] = counts.get(ops[0], 0) + 1
         if ops[0] in (PK.OP_ADD, PK.OP_SIN):
             child0[ops[1]] = child0.get(ops[1], 0) + 1
@@ -110,13 +113,13 @@ def test_sampling_frequencies_match_node_vectors():
 
 
 def test_ppt_grows_on_demand_and_guard_bounds_trees():
-    s = settings(p_t=0.0, max_depth=4, max_nodes=12)  # functions only, until the guard binds
+    s = setup(**{"p_t": 0.0, "guard.max_depth": 4, "guard.max_nodes": 12})  # functions only, until the guard binds
     rng = np.random.default_rng(3)
-    root = P.new_node(s, rng)
+    root = PPT.new_node(s, rng)
     assert root.children == []
     for _ in range(200):
-        ops, _ = P.sample_tree(root, s, rng)
-        assert len(ops) <= s.max_nodes
+        ops, _ = PPT.sample_tree(root, s, rng)
+        assert len(ops) <= s.cfg.guard.max_nodes
         # depth of every node in the prefix tree
         depth, stack = 0, []
         for op in ops:
@@ -124,15 +127,15 @@ def test_ppt_grows_on_demand_and_guard_bounds_trees():
             depth = max(depth, d)
             if op < PK.N_FUNCTIONS:
                 stack.extend([d + 1] * int(PK.ARITY[op]))
-        assert depth <= s.max_depth
-    assert P.ppt_size(root) > 1 and len(root.children) == PK.MAX_ARITY
+        assert depth <= s.cfg.guard.max_depth
+    assert PPT.ppt_size(root) > 1 and len(root.children) == PK.MAX_ARITY
 
 
 # ---- learning from the best program -----------------------------------------------------------
 def random_ppt(rng, s, depth=3):
     """A PPT with random vectors, 3 levels deep, for one action."""
     def node(d):
-        nd = P.Node(rng.dirichlet(np.ones(s.n_instructions)), rng.random())
+        nd = PPT.Node(rng.dirichlet(np.ones(s.n_instructions)), rng.random())
         if d < depth:
             nd.children = [node(d + 1) for _ in range(PK.MAX_ARITY)]
         return nd
@@ -141,25 +144,25 @@ def random_ppt(rng, s, depth=3):
 
 @pytest.mark.parametrize("fit_b, fit_el, offset", [(3.0, 1.0, None), (-2.0, -2.0, None), (4.0, -5.0, 10.0)])
 def test_learning_reaches_target_and_stops_within_one_increment(fit_b, fit_el, offset):
-    s = settings(fitness_offset=offset, max_depth=3)
+    s = setup(**{"fitness_offset": offset, "guard.max_depth": 3})
     rng = np.random.default_rng(11)
     ppt = [random_ppt(rng, s) for _ in range(SK.N_ACTIONS)]
-    prog = P.sample_program(ppt, s, rng)
+    prog = PPT.sample_program(ppt, s, rng)
     before = copy.deepcopy(ppt)
-    used0 = P.used_nodes(before, prog, s, rng)
-    p0 = P.probability(used0)
-    ratio = (s.epsilon + (0 if offset is None else fit_el + offset)) / \
-        (s.epsilon + (fit_b - fit_el if offset is None else fit_b + offset))
-    target = p0 + (1 - p0) * s.lr * ratio
-    assert math.isclose(P.target_probability(p0, fit_b, fit_el, s), target)
+    used0 = PPT.used_nodes(before, prog, s, rng)
+    p0 = PPT.probability(used0)
+    ratio = (s.cfg.epsilon + (0 if offset is None else fit_el + offset)) / \
+        (s.cfg.epsilon + (fit_b - fit_el if offset is None else fit_b + offset))
+    target = p0 + (1 - p0) * s.cfg.lr * ratio
+    assert math.isclose(PPT.target_probability(p0, fit_b, fit_el, s), target)
 
-    k = P.adapt(ppt, prog, fit_b, fit_el, s, rng)
+    k = PPT.adapt(ppt, prog, fit_b, fit_el, s, rng)
     assert k >= 1
-    used1 = P.used_nodes(ppt, prog, s, rng)
-    assert P.probability(used1) >= target
+    used1 = PPT.used_nodes(ppt, prog, s, rng)
+    assert PPT.probability(used1) >= target
     # replay by hand: k - 1 increments stay below the target, k reach it
     q = np.array([nd.p[op] for nd, op, _ in used0])
-    step = s.c_lr * s.lr
+    step = s.cfg.c_lr * s.cfg.lr
     for _ in range(k - 1):
         q = q + step * (1 - q)
     assert math.prod(q) < target
@@ -185,65 +188,66 @@ def test_learning_reaches_target_and_stops_within_one_increment(fit_b, fit_el, o
 
 
 def test_learning_terminates_when_probabilities_are_within_rounding_of_one():
-    s = settings(lr=1.0, c_lr=1e-3)  # target 1: reachable only up to rounding
+    s = setup(lr=1.0, c_lr=1e-3)  # target 1: reachable only up to rounding
     rng = np.random.default_rng(0)
     almost = np.nextafter(1.0, 0.0)
-    ppt = [P.Node(vec({X: almost, X + 1: 1.0 - almost}), 0.0) for _ in range(SK.N_ACTIONS)]
-    prog = P.make_program([([X], [0.0])] * SK.N_ACTIONS)
-    assert P.adapt(ppt, prog, 0.0, 0.0, s, rng) >= 0
+    ppt = [PPT.Node(vec({X: almost, X + 1: 1.0 - almost}), 0.0) for _ in range(SK.N_ACTIONS)]
+    prog = PPT.make_program([([X], [0.0])] * SK.N_ACTIONS)
+    assert PPT.adapt(ppt, prog, 0.0, 0.0, s, rng) >= 0
     assert all(math.isclose(n.p.sum(), 1.0) for n in ppt)
 
 
 # ---- mutation and pruning ----------------------------------------------------------------------
 def test_mutation_of_the_used_nodes():
-    s = settings()
+    s = setup()
     rng = np.random.default_rng(5)
     root = hand_ppt()
-    prog = P.make_program([([PK.OP_ADD, X + 2, OP_R], [0.0, 0.0, 0.625])] + [([X], [0.0])] * 3)
-    ppt = [root] + [P.Node(vec({X: 1.0}), 0.0) for _ in range(3)]
+    prog = PPT.make_program([([PK.OP_ADD, X + 2, OP_R], [0.0, 0.0, 0.625])] + [([X], [0.0])] * 3)
+    ppt = [root] + [PPT.Node(vec({X: 1.0}), 0.0) for _ in range(3)]
     assert prog.size == 6
     # probability 0: nothing changes
     before = copy.deepcopy(ppt)
-    assert P.mutate(ppt, prog, dataclasses.replace(s, p_m=0.0), rng) == 0
+    assert PPT.mutate(ppt, prog, setup(p_m=0.0), rng) == 0
     assert all(np.array_equal(a.p, b.p) for a, b in zip(before, ppt))
     # P_M / (|S| sqrt|b|) >= 1: every entry of every used node mutates, then renormalises
-    big = dataclasses.replace(s, p_m=s.n_instructions * math.sqrt(prog.size))
-    P.mutate(ppt, prog, big, rng)
+    # (past p_m's range [0, 1]: the formula's saturation, set on the checked object directly)
+    big = dataclasses.replace(s, cfg=dataclasses.replace(s.cfg, p_m=s.n_instructions * math.sqrt(prog.size)))
+    PPT.mutate(ppt, prog, big, rng)
     for old, new in [(before[0], root), (before[0].children[0], root.children[0]),
                      (before[0].children[1], root.children[1])] + list(zip(before[1:], ppt[1:])):
-        expect = old.p + s.mr * (1 - old.p)
+        expect = old.p + s.cfg.mr * (1 - old.p)
         np.testing.assert_allclose(new.p, expect / expect.sum(), rtol=1e-12)
     # the default probability: each entry mutates with P_M / (|S| sqrt|b|) (statistically)
-    prob = s.p_m / (s.n_instructions * math.sqrt(prog.size))
+    prob = s.cfg.p_m / (s.n_instructions * math.sqrt(prog.size))
     total = trials = 0
     for _ in range(4000):
-        total += P.mutate(copy.deepcopy(ppt), prog, s, rng)
+        total += PPT.mutate(copy.deepcopy(ppt), prog, s, rng)
         trials += prog.size * s.n_instructions
     assert abs(total / trials - prob) < 4 * math.sqrt(prob / trials)
 
 
 def test_pruning_drops_unneeded_subtrees():
-    s = settings()
-    t_p = s.t_p
+    s = setup()
+    t_p = s.cfg.t_p
     hi = t_p + (1 - t_p) / 2  # just above T_P
     rest = (1 - hi)
 
     def leafy(p):
-        n = P.Node(p, 0.0)
-        n.children = [P.Node(vec({X: 1.0}), 0.0) for _ in range(3)]
+        n = PPT.Node(p, 0.0)
+        n.children = [PPT.Node(vec({X: 1.0}), 0.0) for _ in range(3)]
         return n
 
     root = leafy(vec({PK.OP_ADD: hi, X: rest}))              # dominant binary: keep 2 children
     root.children[0] = leafy(vec({X + 1: hi, PK.OP_ADD: rest}))  # dominant terminal: drop all
     root.children[1] = leafy(vec({PK.OP_IFLTZ: 0.5, X: 0.5}))     # below T_P: untouched
     root.children[1].children[2] = leafy(vec({PK.OP_SIN: hi, X: rest}))  # dominant unary: keep 1
-    P.prune(root, s)
+    PPT.prune(root, s)
     assert len(root.children) == 2
     assert root.children[0].children == []
     assert len(root.children[1].children) == 3
     assert len(root.children[1].children[2].children) == 1
     exact = leafy(vec({X + 1: t_p, PK.OP_ADD: 1 - t_p}))  # not *above* T_P: untouched
-    P.prune(exact, s)
+    PPT.prune(exact, s)
     assert len(exact.children) == 3
 
 
@@ -302,7 +306,7 @@ def test_compiled_evaluation_equals_python_tree_walk():
     n_checked = 0
     for trial in range(300):
         size = int(rng.integers(1, 80))
-        ops, consts = P.random_tree(rng, D, size, p_function=0.6, r_low=-2.0, r_high=2.0)
+        ops, consts = random_tree(rng, D, size, p_function=0.6, r_low=-2.0, r_high=2.0)
         ops = np.asarray(ops, np.int64)
         consts = np.asarray(consts)
         for _ in range(5):
@@ -313,7 +317,7 @@ def test_compiled_evaluation_equals_python_tree_walk():
             got = PK.eval_tree(ops, consts, 0, len(ops), x, stack, ep)
             want = reference_eval(ops, consts, x, c)
             assert math.isfinite(got)
-            assert got == want or (got == 0.0 and want == 0.0), (P.tree_str(ops, consts, D), x, got, want)
+            assert got == want or (got == 0.0 and want == 0.0), (PPT.tree_str(ops, consts, D), x, got, want)
             n_checked += 1
     assert n_checked == 1500
 
@@ -401,7 +405,7 @@ def short_game(team_size, t_end, seed, nodes, over=None):
     c = cfg(**(over or {}))
     rng = np.random.default_rng(seed)
     trees = PK.n_trees(bool(c.greediness))
-    prog = P.make_program([P.random_tree(rng, SK.obs_dim(team_size), nodes, 0.5, 0.0, 1.0) for _ in range(trees)])
+    prog = PPT.make_program([random_tree(rng, SK.obs_dim(team_size), nodes, 0.5, 0.0, 1.0) for _ in range(trees)])
     U = m.uniforms(rng)
     stack = np.zeros(int(np.diff(prog.starts).max()))
     pmax = np.zeros(2)
@@ -440,7 +444,7 @@ def test_generations_and_test_program():
     first = L.population[0]
     assert L.test_program() is first  # before any game: the generation's first program
     scores = []
-    for g in range(L.settings.population):
+    for g in range(L.cfg.population):
         if g:
             played = L.population[:g]
             assert L.test_program() is min(played, key=lambda p: p.fitness)
@@ -570,7 +574,7 @@ def test_learns_against_random_opponent():
         later = []
         for g in range(1, 301):
             L.train_game(m, opp, m.uniforms(train))
-            if g == L.settings.population:
+            if g == L.cfg.population:
                 first = phase(L, m, opp, test)
             if g % 50 == 0:
                 later.append(phase(L, m, opp, test))
