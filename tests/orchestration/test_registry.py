@@ -4,7 +4,6 @@ again to the same record; every setting of its schema is checked by its declared
 type is one line naming the key and the allowed values the field declares). A new learner gets
 all of these by its registry entry alone."""
 
-import dataclasses
 
 import pytest
 
@@ -12,7 +11,7 @@ import learners
 from learners.base import LearnerConf
 from orchestration.config import compose, group_options, schedule, validate
 from orchestration.trial import run_trial
-from soccer import schema
+from tests.orchestration.test_every_key import leaves
 
 NAMES = tuple(learners.LEARNERS)
 PROTOCOLS = group_options("protocol")
@@ -79,17 +78,6 @@ def test_every_entry_runs_a_trial_deterministically(name):
     assert record(name, 5) == a
 
 
-def leaves(cls, prefix=""):
-    """(dotted YAML key, field) of every setting of a schema (sections walked)."""
-    for f in dataclasses.fields(cls):
-        key = f"{prefix}{schema.key_name(f.name)}"
-        sub = f.default_factory if f.default_factory is not dataclasses.MISSING else None
-        if sub is not None and dataclasses.is_dataclass(sub):
-            yield from leaves(sub, f"{key}.")
-        elif key != "name":
-            yield key, f
-
-
 def wrong(f) -> str:
     """A value no rule of the project allows for this field: a string that is no option."""
     return "no-such-value"
@@ -97,7 +85,7 @@ def wrong(f) -> str:
 
 @pytest.mark.slow  # (the check itself, for every key of every learner: tests/orchestration/test_every_key.py)
 @pytest.mark.parametrize("name,key,f", [pytest.param(n, k, f, id=f"{n}-{k}") for n in NAMES
-                                        for k, f in leaves(learners.learner_class(n).Conf)])
+                                        for k, f in leaves(learners.learner_class(n).Conf) if k != "name"])
 def test_every_setting_rejects_a_wrong_value_by_its_declared_rule(name, key, f):
     assert f.metadata.get("doc") is not None and "rule" in f.metadata, f"{name}: learner.{key} has no rule"
     with pytest.raises(ValueError) as err:
