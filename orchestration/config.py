@@ -29,8 +29,8 @@ import learners
 from orchestration.identity import identity
 from orchestration.spec import TrialSpec
 from soccer.config import OpponentConf, SimConf, TeamConf
-from soccer.schema import (Rule, SettingError, allowed, check, choice, flag, integer, keys, node, number, optional, section,
-                           setting, text)
+from soccer.schema import (Rule, SettingError, allowed, check, choice, flag, integer, keys, node, number, optional,
+                           section, setting, text)
 
 #: the folder of the package ``orchestration.conf`` (the repository's conf/: the value files)
 CONF_DIR = Path(str(importlib.resources.files("orchestration.conf")))
@@ -96,7 +96,8 @@ class ReportConf:
     bootstrap: int = integer(10000, 1, "bootstrap resamples per interval of goals (points use closed-form "
                              "Wilson intervals)")
     replay: bool = flag(True, "replay the best trial into the report (replay.* settings)")
-    reading: Any = setting("default", Rule("a reading name, or a list of them", Union[READING, conlist(READING, min_length=1)]),
+    reading: Any = setting("default", Rule("a reading name, or a list of them",
+                                           Union[READING, conlist(READING, min_length=1)]),
                            "the reading (conf/reading/) whose trials the figures and tables show, or a list of "
                            "them side by side")
     results: Optional[str] = text(None, "a results CSV (stage=export's, e.g. docs/paper/results.csv): build "

@@ -20,8 +20,8 @@ from omegaconf import DictConfig
 from soccer import _kernels as K
 from soccer.schema import TEAM_SIZES, Rule, SettingError, check, choice, flag, integer, number, pack, section, setting
 
-__all__ = ["OpponentConf", "SimConf", "TEAM_SIZES", "TeamConf", "check_pr", "check_team_size", "home_positions", "sim_conf", "sim_params",
-           "validate_sim"]
+__all__ = ["OpponentConf", "SimConf", "TEAM_SIZES", "TeamConf", "check_pr", "check_team_size", "home_positions",
+           "sim_conf", "sim_params", "validate_sim"]
 
 
 @dataclass

@@ -6,9 +6,13 @@ field carries its type, its default, its allowed values and its documentation, s
 
     gamma: float = number(0.98, 0, 1, doc="paper: the discount factor")
 
-:func:`check` turns a mapping (a composed ``DictConfig``, a dict) into the dataclass's object,
-checking every key, type and value, and raises :class:`SettingError`, one line naming the key
-and the allowed values (``learner.gamma: 1.5 is not allowed (allowed: a number in [0, 1])``).
+Each field's rule holds its allowed values twice over: as text for the error line and as the
+pydantic annotation that checks them (``Annotated[float, Field(strict=True, ge=0, le=1)]``, a
+``Literal`` of a choice's names, ...). :func:`check` turns a mapping (a composed ``DictConfig``,
+a dict) into the dataclass's object: pydantic v2 checks every key, type and value (a
+``TypeAdapter`` over a dataclass of the rules' types, made once per schema), and its first error
+becomes :class:`SettingError`, one line naming the key and the allowed values
+(``learner.gamma: 1.5 is not allowed (allowed: a number in [0, 1])``).
 Checks across fields are the dataclass's ``validate()`` method (raising SettingError with the
 key relative to the section). :func:`node` is the section as Hydra composes it (stored in its
 ConfigStore, so composition itself rejects a value of the wrong type; :func:`allowed` gives
