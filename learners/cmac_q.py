@@ -36,8 +36,6 @@ from soccer.opponents import Scripted
 from soccer.schema import by_team_size, choice, integer, number, pack, per_team
 from soccer.sim import Match
 
-TRACE_MODES = {"fast": QK.MODE_FAST, "plain": QK.MODE_PLAIN}
-
 
 def p_max_schedule(game: int, train_games: int, start: float, end: float) -> float:
     """P_max of training game ``game`` (0-based) of ``train_games``: linear from start to end."""
@@ -62,7 +60,7 @@ class CMACQConf(CMACConf):
     p_max_start: float = number(0.7, 0, 1, doc="paper: Max-random P_max in the first training game ...")
     p_max_end: float = number(1.0, 0, 1, doc="paper: ... rising linearly to 1.0 in the last one (tests use the "
                                               "current value)")
-    traces: str = choice("fast", tuple(TRACE_MODES), "ours: fast (lazy fast online Q(lambda), Wiering & "
+    traces: str = choice("fast", QK.Traces, "ours: fast (lazy fast online Q(lambda), Wiering & "
                          "Schmidhuber 1998) | plain (reference, O(table) per step)")
     rescale_below: float = number(1.0e-6, 0, 1, lo_open=True, hi_open=True,
                                   doc="ours: fast form: fold (gamma lambda)^t into the traces before it falls "
@@ -84,11 +82,11 @@ class CMACQ(Learner):
         super().__init__(cfg, match, side, rng, train_games)
         cfg = self.cfg
         ts = match.team_size
-        self.filters = make_filters(ts, cfg.n_c, cfg.filters, float(match.params[SK.P_DIST_SCALE]))
+        self.filters = make_filters(ts, cfg.n_c, cfg.filters, SK.distance_unit(match.sim))
         z = self.filters.z
         C = self.filters.max_cells
         A = SK.N_ACTIONS
-        self.mode = TRACE_MODES[cfg.traces]
+        self.mode = QK.Traces[cfg.traces].value
         self.lam = float(per_team(cfg.lambda_, ts))
         self.p_max_start = float(cfg.p_max_start)
         self.p_max_end = float(cfg.p_max_end)
@@ -139,7 +137,7 @@ class CMACQ(Learner):
         the stream dict ``cells`` int64 (t_end + 1, P, z), ``actions`` int64 (t_end, P),
         ``rewards`` float64 (t_end,), ``goals`` bool (t_end,)."""
         self.lp[QK.LP_PMAX] = p_max
-        rec = self._record(int(match.params[SK.P_T_END])) if record else self._no_rec
+        rec = self._record(match.sim.t_end) if record else self._no_rec
         gf, ga = QK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), learn,
                               self.mode, self.filter_table, self.tables, self.work, rec)
         score = (int(gf), int(ga))

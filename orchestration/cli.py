@@ -9,7 +9,7 @@ from omegaconf import DictConfig
 from rich.console import Console
 from rich.table import Table
 
-from orchestration.config import check_group_overrides, compose, parse_overrides, validate
+from orchestration.config import check_group_overrides, compose, validate
 from orchestration.statistics import seed_mean
 
 console = Console(stderr=True)
@@ -57,11 +57,11 @@ def precheck(argv: list[str]) -> None:
             or args.config_name or args.config_dir or args.experimental_rerun:
         return  # Hydra's own pages and other configurations: nothing of ours to check
     try:
-        check_group_overrides(args.overrides, multirun=args.multirun)
+        parsed = check_group_overrides(args.overrides, multirun=args.multirun)
         overrides = args.overrides
         if args.multirun:  # the sweep's base
-            overrides = [ov for ov, p in zip(overrides, parse_overrides(overrides)) if not p.is_sweep_override()]
-        cfg = compose(overrides)
+            overrides = [ov for ov, p in zip(overrides, parsed) if not p.is_sweep_override()]
+        cfg = compose(overrides, checked=True)
         if args.cfg and not args.multirun:
             validate(cfg)
     except ValueError as exc:
@@ -78,8 +78,7 @@ def run_configs(cfgs: list[DictConfig]) -> list:
     value per configuration: a sweep's mean final points (:func:`configuration_value`), None for
     the other stages."""
     try:
-        for cfg in cfgs:
-            validate(cfg)
+        specs = [validate(cfg) for cfg in cfgs]
     except ValueError as exc:
         fail(str(exc))
     stages = {c.stage for c in cfgs}
@@ -101,7 +100,7 @@ def run_configs(cfgs: list[DictConfig]) -> list:
     from orchestration.farm import run_sweep
 
     try:
-        result = run_sweep(cfgs)
+        result = run_sweep(cfgs, specs)
     except ValueError as exc:
         fail(str(exc))
     except KeyboardInterrupt:

@@ -15,24 +15,30 @@ work starts.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.resources
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Optional
+from typing import Annotated, Any, Dict, Optional, Union
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
+from pydantic import Field, conlist
 
 import learners
-from soccer.config import TEAM_SIZES, SimConf
-from soccer.schema import (Rule, allowed, check, choice, flag, integer, keys, node, number, optional, section,
-                           setting, text)
+from orchestration.identity import identity
+from orchestration.spec import TrialSpec
+from soccer.config import OpponentConf, SimConf, TeamConf
+from soccer.schema import (Rule, SettingError, allowed, check, choice, flag, integer, keys, node, number, optional,
+                           section, setting, text)
 
 #: the folder of the package ``orchestration.conf`` (the repository's conf/: the value files)
 CONF_DIR = Path(str(importlib.resources.files("orchestration.conf")))
 
 STAGES = ("run", "report", "replay", "fidelity", "export")
 POLICY_KEEP = ("final", "every_phase", "none")
+#: a reading's name (conf/reading/<name>.yaml, or one whose trials a store holds)
+READING = Annotated[str, Field(strict=True, min_length=1)]
 #: the config groups a command line chooses from
 GROUPS = ("learner", "protocol", "team", "opponent", "sim", "reading")
 
@@ -56,17 +62,6 @@ class ProtocolConf:
     #: registry entry (learners.LEARNERS)
     schedules: Dict[str, ScheduleConf] = setting({}, Rule("a mapping of schedules {train_games, test_every}"),
                                                  "per schedule: training games and test interval")
-
-
-@dataclass
-class OpponentConf:
-    pr: float = number(1.0, 0, 1, doc="Opponent(Pr): a random action with probability pr, else the good program "
-                                      "(paper section 4; the paper's grid: pr in {0, 0.25, 0.5, 0.75, 1})")
-
-
-@dataclass
-class TeamConf:
-    size: int = choice(1, TEAM_SIZES, "players per team (paper: 1 or 3)")
 
 
 @dataclass
@@ -101,7 +96,8 @@ class ReportConf:
     bootstrap: int = integer(10000, 1, "bootstrap resamples per interval of goals (points use closed-form "
                              "Wilson intervals)")
     replay: bool = flag(True, "replay the best trial into the report (replay.* settings)")
-    reading: Any = setting("default", Rule("a reading, or a list of them"),
+    reading: Any = setting("default", Rule("a reading name, or a list of them",
+                                           Union[READING, conlist(READING, min_length=1)]),
                            "the reading (conf/reading/) whose trials the figures and tables show, or a list of "
                            "them side by side")
     results: Optional[str] = text(None, "a results CSV (stage=export's, e.g. docs/paper/results.csv): build "
@@ -201,12 +197,10 @@ def override_values(ov) -> list[str]:
         return [ov.get_value_element_as_str()]
     key, text = ov.key_or_group, ov.get_value_string()
     if not ov.is_discrete_sweep():
-        raise ValueError(f"{key}: {text!r} is not allowed "
-                         f"(allowed: a value, or a sweep a,b | choice(...) | range(...) | glob(...))")
+        raise SettingError(key, text, "a value, or a sweep a,b | choice(...) | range(...) | glob(...)")
     glob = ov.value_type is not None and ov.value_type.name == "GLOB_CHOICE_SWEEP"
     if glob and key not in GROUPS:
-        raise ValueError(f"{key}: {text!r} is not allowed (allowed: glob(...) over a config group: "
-                         f"{' | '.join(GROUPS)})")
+        raise SettingError(key, text, f"glob(...) over a config group: {' | '.join(GROUPS)}")
     values = list(ov.sweep_string_iterator())
     if not values:
         allowed = " | ".join(group_options(key)) if glob else "a sweep of at least one value"
@@ -214,9 +208,10 @@ def override_values(ov) -> list[str]:
     return values
 
 
-def check_group_overrides(overrides: list[str], multirun: bool = True) -> None:
+def check_group_overrides(overrides: list[str], multirun: bool = True) -> list:
     """Reject, before Hydra composes, an unparsable override, an unknown choice of a config group
-    (every value of a sweep checked) and, without ``multirun``, a sweep (one line each). The
+    (every value of a sweep checked) and, without ``multirun``, a sweep (one line each); returns
+    the parsed overrides (:func:`parse_overrides`). The
     farm's sweeper enumerates its sweeps, so an interval is an error with it; another sweeper
     (``hydra/sweeper=optuna``) samples intervals itself, and each job it launches is validated
     by the farm's launcher."""
@@ -230,6 +225,7 @@ def check_group_overrides(overrides: list[str], multirun: bool = True) -> None:
             override_values(ov)  # an interval, an empty sweep
         if ov.key_or_group in GROUPS and not ov.is_delete():
             check_group_values(ov)
+    return parsed
 
 
 def check_group_values(ov) -> None:
@@ -242,21 +238,23 @@ def check_group_values(ov) -> None:
     for item in (ov.sweep_iterator() if ov.is_sweep_override() else [ov.value()]):
         value = item.text if isinstance(item, QuotedString) else item
         if str(value) not in options:
-            raise ValueError(f"{key}: {value!r} is not allowed (allowed: {' | '.join(options)})")
+            raise SettingError(key, value, " | ".join(options))
         if not isinstance(value, str):
             hint = f"; or {key}.size={value}" if key == "team" else ""
             raise ValueError(f"{key}: {value!r} is a number, not an option name (allowed: "
                              f"{key}='\"{value}\"'{hint})")
 
 
-def compose(overrides: list[str] | None = None) -> DictConfig:
+def compose(overrides: list[str] | None = None, checked: bool = False) -> DictConfig:
     """The resolved configuration for command-line style ``overrides`` (no sweeps), as Hydra
-    composes it for a run. ValueError: one line naming the key (a bad type or key)."""
+    composes it for a run. ValueError: one line naming the key (a bad type or key).
+    ``checked``: the overrides already passed :func:`check_group_overrides` (not parsed again)."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_module
 
     overrides = list(overrides or [])
-    check_group_overrides(overrides, multirun=False)
+    if not checked:
+        check_group_overrides(overrides, multirun=False)
     try:
         with initialize_config_module(config_module="orchestration.conf", version_base="1.3"):
             return hydra_compose(config_name="config", overrides=overrides)
@@ -288,7 +286,7 @@ def composition_error(exc: BaseException, overrides: list[str]) -> str:
         name = _learner_name(parent, overrides)
         return f"{key}: learner {name!r} has no such setting{origin} (allowed: {', '.join(beside)})"
     if isinstance(cause, ValidationError):
-        return f"{key}: {cause.value!r} is not allowed (allowed: {allowed(cause.object_type, cause.key)})"
+        return str(SettingError(key, cause.value, allowed(cause.object_type, cause.key)))
     return f"{key}: {str(getattr(cause, 'msg', cause)).splitlines()[0]}"
 
 
@@ -319,16 +317,23 @@ def reading_learner_keys(reading: str) -> tuple[str, ...]:
     return tuple(keys)
 
 
-def validate(cfg: DictConfig) -> None:
+def validate(cfg: DictConfig) -> TrialSpec:
     """Every section of ``cfg`` checked by its schema (:func:`soccer.schema.check`), the learner's
     by its own (a reading's learner keys that a scripted team lacks are dropped), and the
-    learner's schedule present: ValueError with one line naming the key and the allowed values."""
+    learner's schedule present: the configuration's :class:`~orchestration.spec.TrialSpec`, or
+    ValueError with one line naming the key and the allowed values."""
     learners.entry(cfg.learner.name)
     data = OmegaConf.to_container(cfg, resolve=True)
     data.pop("hydra", None)
-    check(Config, data)
-    learners.settings(cfg.learner, str(cfg.reading), reading_learner_keys(str(cfg.reading)))
+    config = check(Config, data)
+    learner = learners.settings(cfg.learner, str(cfg.reading), reading_learner_keys(str(cfg.reading)))
     schedule(cfg)
+    protocol = config.protocol
+    sim = config.sim if protocol.t_end is None else dataclasses.replace(config.sim, t_end=protocol.t_end)
+    return TrialSpec(sim=sim, learner=learner, team_size=config.team.size, opponent_pr=config.opponent.pr,
+                     schedule=protocol.schedules[schedule_name(cfg)], test_games=protocol.test_games,
+                     test_at_start=protocol.test_at_start, protocol=protocol.name, reading=config.reading,
+                     identity=identity(cfg))
 
 
 def schedule_name(cfg: DictConfig) -> str:
@@ -345,11 +350,3 @@ def schedule(cfg: DictConfig) -> ScheduleConf:
         raise ValueError(f"protocol.schedules.{name}: missing in protocol {cfg.protocol.name!r}, learner "
                          f"{cfg.learner.name!r} trains by it (allowed: {' | '.join(cfg.protocol.schedules)})")
     return cfg.protocol.schedules[name]
-
-
-def sim_for(cfg: DictConfig) -> DictConfig:
-    """The trial's sim config: ``cfg.sim`` with the protocol's game length, if it sets one."""
-    sim = cfg.sim
-    if cfg.protocol.t_end is not None:
-        sim = OmegaConf.merge(sim, {"t_end": int(cfg.protocol.t_end)})
-    return sim

@@ -15,17 +15,14 @@ from dataclasses import dataclass
 from typing import Any, List
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from soccer import _kernels as K
 from soccer.schema import TEAM_SIZES, Rule, SettingError, check, choice, flag, integer, number, pack, section, setting
 
-__all__ = ["SimConf", "TEAM_SIZES", "check_pr", "check_team_size", "home_positions", "load_sim", "sim_params",
-           "validate_sim"]
+__all__ = ["OpponentConf", "SimConf", "TEAM_SIZES", "TeamConf", "check_pr", "check_team_size", "home_positions",
+           "sim_conf", "sim_params", "validate_sim"]
 
-
-#: the sides of the field, by their index in the kernels (0 west, 1 east; the score ``ist`` is west first)
-SIDES = ("west", "east")
 
 @dataclass
 class FieldConf:
@@ -62,15 +59,20 @@ class SimConf:
     friction: float = number(0.005, 0, lo_open=True, doc="paper: speed lost per step (a free ball travels at most 1.5)")
     shot_noise_deg: float = number(5.0, 0, 180, doc="paper: shot direction += U[-5, 5] degrees")
     facing_tol_deg: float = number(1.0, 0, 180, doc="default: the good program 'faces' a target within 1 degree")
-    catch: str = choice("end_of_step", ("end_of_step", "swept"), "when a player gets a free ball (docs/reading.md §1.5)")
-    owned_ball: str = choice("front", ("front", "centre"), "where an owned ball sits")
+    catch: str = choice("end_of_step", K.Catch, "when a player gets a free ball (docs/reading.md §1.5)")
+    owned_ball: str = choice("front", K.OwnedBall, "where an owned ball sits")
     steal_on_touch: bool = flag(False, "an opponent touching an owned ball takes it")
     mates_block: bool = flag(True, "team-mates collide with each other")
-    learner_side: str = choice("west", SIDES, "the side the learning team plays")
-    dist_scale: str = choice("diagonal", ("diagonal", "length"),
+    learner_side: str = choice("west", K.Side, "the side the learning team plays")
+    dist_scale: str = choice("diagonal", K.DistScale,
                              "what distances are divided by (speed: by shot_speed)")
     ball_start_direction_deg: float = number(0.0, doc="default: direction a ball at rest has before anyone touched it")
     start: StartConf = section(StartConf, "default kick-off positions")
+
+    @property
+    def side(self) -> int:
+        """The learning team's side as the kernels number it: 0 west, 1 east."""
+        return K.Side[self.learner_side].value
 
     def validate(self) -> None:
         """Checks across keys: the goal fits the field, the kick-off positions are inside it."""
@@ -90,20 +92,23 @@ class SimConf:
             raise SettingError("start.ball", self.start.ball, _points(None).text)
 
 
-def load_sim(overrides: dict | DictConfig | None = None) -> DictConfig:
-    """The ``sim`` settings: the defaults merged with ``overrides`` (nested dict or dotted keys,
-    with or without ``sim.``), checked (ValueError: one line naming the key)."""
-    if isinstance(overrides, DictConfig):
-        return OmegaConf.structured(validate_sim(overrides))
+def sim_conf(sim=None) -> SimConf:
+    """The typed ``sim`` settings: ``sim`` itself if it is a :class:`SimConf`, else the defaults
+    merged with ``sim`` (a ``DictConfig``, a nested dict or dotted keys, with or without
+    ``sim.``), checked (ValueError: one line naming the key)."""
+    if isinstance(sim, SimConf):
+        return sim
+    if isinstance(sim, DictConfig):
+        return validate_sim(sim)
     nested: dict = {}
-    for key, value in dict(overrides or {}).items():
+    for key, value in dict(sim or {}).items():
         key = key[4:] if key.startswith("sim.") else key
         node = nested
         parts = key.split(".")
         for p in parts[:-1]:
             node = node.setdefault(p, {})
         node[parts[-1]] = value
-    return OmegaConf.structured(validate_sim(nested))
+    return validate_sim(nested)
 
 
 def validate_sim(sim) -> SimConf:
@@ -111,33 +116,43 @@ def validate_sim(sim) -> SimConf:
     return check(SimConf, sim, "sim.")
 
 
+@dataclass
+class OpponentConf:
+    """``opponent.*``: the scripted opponent (paper section 4)."""
+
+    pr: float = number(1.0, 0, 1, doc="Opponent(Pr): a random action with probability pr, else the good program "
+                                      "(paper section 4; the paper's grid: pr in {0, 0.25, 0.5, 0.75, 1})")
+
+
+@dataclass
+class TeamConf:
+    """``team.*``: the teams."""
+
+    size: int = choice(1, TEAM_SIZES, "players per team (paper: 1 or 3)")
+
+
 def check_team_size(team_size: int) -> int:
-    if team_size not in TEAM_SIZES:
-        raise ValueError(f"team.size: {team_size!r} is not allowed (allowed: {' | '.join(map(str, TEAM_SIZES))})")
-    return int(team_size)
+    """``team_size`` checked by :class:`TeamConf` (ValueError: one line, ``team.size: ...``)."""
+    return check(TeamConf, {"size": team_size}, "team.").size
 
 
 def check_pr(pr: float) -> float:
-    try:
-        value = float(pr)
-    except (TypeError, ValueError):
-        value = math.nan
-    if not 0.0 <= value <= 1.0:
-        raise ValueError(f"opponent.pr: {pr!r} is not allowed (allowed: a number in [0, 1])")
-    return value
+    """``pr`` checked by :class:`OpponentConf` (ValueError: one line, ``opponent.pr: ...``)."""
+    return check(OpponentConf, {"pr": pr}, "opponent.").pr
 
 
 def sim_params(sim) -> np.ndarray:
     """The compiled step's parameter vector, float64 (N_PARAMS,), packed by
-    :data:`soccer._kernels.PARAMS` from ``sim`` (checked)."""
-    return pack(K.PARAMS, validate_sim(sim))
+    :data:`soccer._kernels.PARAMS` from ``sim`` (a :class:`SimConf`, or settings it checks)."""
+    return pack(K.PARAMS, sim_conf(sim))
 
 
 def home_positions(sim, team_size: int) -> np.ndarray:
     """Kick-off x, y, orientation of the west players, the east players (mirrored), then the
-    ball: float64 (2 * team_size + 1, 3). Everyone faces the opponent's goal."""
+    ball: float64 (2 * team_size + 1, 3), from the typed ``sim`` (:class:`SimConf`). Everyone
+    faces the opponent's goal."""
     check_team_size(team_size)
-    west = np.asarray(sim.start[f"team{team_size}"], np.float64)
+    west = np.asarray(getattr(sim.start, f"team{team_size}"), np.float64)
     L = sim.field.length
     home = np.zeros((2 * team_size + 1, 3), np.float64)
     home[:team_size, :2] = west

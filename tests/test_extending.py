@@ -3,6 +3,7 @@ schema field (its default, allowed values and doc in one line) and a slot of the
 parameter layout; the one check and the packing need nothing else."""
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import pytest
 
@@ -22,9 +23,14 @@ WIND_PARAMS = Layout(K.PARAMS)
 P_WIND = WIND_PARAMS.slot("wind")  # place 2 (place 3: the kernel reading params[P_WIND])
 
 
+class Trace(IntEnum):  # (the kernel's module declares it)
+    off = 0
+    on = 1
+
+
 @dataclass
 class TracedModel(CMACModelConf):
-    trace: str = choice("off", ("off", "on"), "ours: keep a trace")  # place 1
+    trace: str = choice("off", Trace, "ours: keep a trace")  # place 1
     eager: bool = flag(False, "ours: sweep eagerly")
 
 
@@ -39,7 +45,7 @@ def test_a_new_sim_switch_is_a_field_and_a_slot():
     assert params[P_WIND] == 0.25 and P_WIND == K.N_PARAMS
     assert params[:K.N_PARAMS].tolist() == sim_params({}).tolist()  # every other slot as before
     assert pack(WIND_PARAMS, check(WindySim, {}))[P_WIND] == 0.0  # its default
-    with pytest.raises(ValueError, match=r"^sim\.wind: 2\.0 is not allowed \(allowed: a number in \[0, 1\]\)$"):
+    with pytest.raises(ValueError, match=r"^sim\.wind: 2 is not allowed \(allowed: a number in \[0, 1\]\)$"):
         check(WindySim, {"wind": 2}, "sim.")
     with pytest.raises(ValueError, match=r"^sim\.wind: 'strong' is not allowed \(allowed: a number in \[0, 1\]\)$"):
         check(WindySim, {"wind": "strong"}, "sim.")
@@ -49,7 +55,7 @@ def test_a_new_sim_switch_is_a_field_and_a_slot():
 def test_a_new_learner_setting_is_a_field_and_a_slot(team_size):
     cfg = TracedModel.typed({"name": "cmac_model", "trace": "on", "eager": True})
     lp = pack(TRACED_LP, cfg, team_size)
-    assert (lp[LP_TRACE], lp[LP_EAGER]) == (1.0, 1.0)  # a choice: its option's index; a flag: 0 / 1
+    assert (lp[LP_TRACE], lp[LP_EAGER]) == (Trace.on.value, 1.0)  # a choice: its member's value; a flag: 0 / 1
     assert lp[:WM.N_LP].tolist() == pack(WM.LP, CMACModelConf(), team_size).tolist()
     assert lp[WM.LP_NONPESS] == float(team_size == 3)  # a per-team-size value: the team's
     with pytest.raises(ValueError, match=r"^learner\.trace: 'maybe' is not allowed \(allowed: off \| on\)$"):
