@@ -14,10 +14,11 @@ variant for this machine: :data:`BEST_AVX512` or :data:`BEST_AVX2`), compiles th
 
 The reference keeps its own copy of a model in its own layout: :class:`CRunner` gives it the
 project's :class:`~learners._world_model.Model` in the reference's interface (the parameter
-vector at the reference's indices, ``lst`` and ``wil`` without the fields the reference does not
-carry, the clean-row flags not at all: its variants start with every row stale, which changes no
-result), replays stream rows through it and writes its model back in the project's layout, so
-that :func:`differing_arrays` compares the two bit for bit.
+vector at the reference's indices, ``succ``, ``lst`` and ``wil`` by row (its interface's
+order, ``_world_model.succ_rows`` and the like) without the fields the reference does not carry,
+the clean-row flags not at all: its variants start with every row stale, which changes no
+result), replays stream rows through it and writes its model back in that interface, so that
+:func:`differing_arrays` compares the two bit for bit.
 
 Compiler flags: ``-ffp-contract=off`` because GNU C otherwise fuses a*b+c into an FMA, which
 rounds once and changes results (numba does not fuse); never ``-ffast-math``: a shared library
@@ -168,9 +169,24 @@ def reference_lp(lp: np.ndarray) -> np.ndarray:
     return out
 
 
+def _interface(model) -> dict:
+    """The project's ``model`` as the reference's interface takes it, name -> array (views where
+    they can be): the :data:`_ARRAYS` with ``succ`` int64 (z, C, A, S), ``lst`` float64 (z, C, A,
+    S, REF_N_L) and ``wil`` float64 (z, C, A, REF_N_W) by row (the project keeps the action
+    last), ``lp`` at the reference's indices."""
+    from learners import _world_model as WM
+
+    out = {name: getattr(model, name) for name in _ARRAYS}
+    out["succ"] = WM.succ_rows(model)
+    out["lst"] = WM.lst_rows(model)[..., :REF_N_L]
+    out["wil"] = WM.wil_rows(model)[..., :REF_N_W]
+    out["lp"] = reference_lp(model.lp)
+    return out
+
+
 def _view(arrays: dict) -> _ModelView:
     z, C, A = arrays["Q"].shape
-    view = _ModelView(z, C, A, arrays["succ"].shape[3], arrays["pred"].shape[2])
+    view = _ModelView(z, C, A, arrays["succ"].shape[3], arrays["pred"].shape[2])  # succ by row: (z, C, A, S)
     for name in _ARRAYS:
         a = arrays[name]
         if not a.flags.c_contiguous:
@@ -186,15 +202,12 @@ class CRunner:
     def __init__(self, library: Library, variant: str, model):
         self._ctx = None
         C, A = model.Q.shape[1:]
-        S = model.succ.shape[3]
+        S = model.succ.shape[2]
         if A != REF_A or C > REF_MAX_C or S > REF_MAX_S:
             raise Unavailable(f"the C reference takes at most {REF_MAX_C} cells and successor rows of "
                               f"{REF_MAX_S} with {REF_A} actions; this model has {C}, {S}, {A}")
         self.lib, self.variant, self.vid = library.lib, variant, library.ids[variant]
-        arrays = {name: np.ascontiguousarray(getattr(model, name)).copy() for name in _ARRAYS}
-        arrays["lst"] = np.ascontiguousarray(model.lst[..., :REF_N_L])
-        arrays["wil"] = np.ascontiguousarray(model.wil[..., :REF_N_W])
-        arrays["lp"] = reference_lp(model.lp)
+        arrays = {name: np.ascontiguousarray(a).copy() for name, a in _interface(model).items()}
         self._shapes = {name: (a.shape, a.dtype) for name, a in arrays.items()}
         self._lp = arrays["lp"]
         self._ctx = self.lib.ctx_new(ct.byref(_view(arrays)), self.vid)
@@ -225,7 +238,7 @@ class CRunner:
         return int(n), seconds
 
     def export(self) -> dict:
-        """The runner's model in the project's layout (on the reference's fields): name -> array."""
+        """The runner's model in the reference's interface (:func:`_interface`): name -> array."""
         out = {name: np.zeros(shape, dtype) for name, (shape, dtype) in self._shapes.items()}
         out["lp"] = self._lp.copy()
         self.lib.ctx_export(self._ctx, ct.byref(_view(out)))
@@ -244,13 +257,9 @@ def differing_arrays(got: dict, model) -> list[str]:
     """The :data:`COMPARED` arrays in which ``got`` (:meth:`CRunner.export`) and the project's
     ``model`` differ in a bit (shape, dtype or bytes)."""
     bad = []
+    mine = _interface(model)
     for name in COMPARED:
-        a, b = np.asarray(got[name]), np.asarray(getattr(model, name))
-        if name == "lst":
-            a, b = a[..., :REF_N_L], b[..., :REF_N_L]
-        elif name == "wil":
-            a, b = a[..., :REF_N_W], b[..., :REF_N_W]
-        a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
+        a, b = np.ascontiguousarray(got[name]), np.ascontiguousarray(mine[name])
         if a.shape != b.shape or a.dtype != b.dtype or a.tobytes() != b.tobytes():
             bad.append(name)
     return bad

@@ -84,21 +84,10 @@ def _copy(model):
 
 def _sized(model, S, P):
     """A copy of ``model`` with successor rows of S and predecessor lists of P entries (at least
-    its own), every list and its order kept (as :func:`learners._world_model.grown`)."""
-    import numpy as np
+    its own), every list and its order kept (:func:`learners._world_model.resized`)."""
+    from learners import _world_model as WM
 
-    parts = {k: v.copy() for k, v in model._asdict().items()}
-    old_s, old_p = model.succ.shape[3], model.pred.shape[2]
-    if S > old_s:
-        parts["succ"] = np.zeros(model.succ.shape[:3] + (S,), np.int64)
-        parts["succ"][..., :old_s] = model.succ
-        parts["lst"] = np.zeros(model.lst.shape[:3] + (S, model.lst.shape[4]))
-        parts["lst"][..., :old_s, :] = model.lst
-        parts["vbuf"] = np.zeros(S)
-    if P > old_p:
-        parts["pred"] = np.zeros(model.pred.shape[:2] + (P,), np.int64)
-        parts["pred"][..., :old_p] = model.pred
-    return type(model)(**parts)
+    return WM.resized(_copy(model), S, P)
 
 
 def final_hash(model) -> str:
@@ -186,7 +175,7 @@ def replay(workload: dict):
     from learners import _sweep as SW
 
     final = workload["final"]
-    model = _sized(workload["snapshot"], final.succ.shape[3], final.pred.shape[2])
+    model = _sized(workload["snapshot"], final.succ.shape[2], final.pred.shape[2])
     t0 = time.perf_counter()
     n = SW.learn_stream(*workload["stream"], model)
     return time.perf_counter() - t0, int(n), model
@@ -256,7 +245,7 @@ def side_by_side(workload: dict, repeats: int) -> dict[str, float]:
     from learners import _sweep as SW
 
     final = workload["final"]
-    S, P = final.succ.shape[3], final.pred.shape[2]
+    S, P = final.succ.shape[2], final.pred.shape[2]
     try:
         library = CR.build()
         CR.CRunner(library, library.base, _sized(workload["snapshot"], S, P)).close()  # the model fits it

@@ -62,8 +62,8 @@ def _plain_q(model, k, i, a, gamma, n, m_n):
     V, lst, succ = model.V, model.lst, model.succ
     q = 0.0
     for m in range(m_n):
-        j = succ[k, i, a, m]
-        q += (lst[k, i, a, m, L_REWARD] + gamma * lst[k, i, a, m, L_COUNT] * V[k, j]) / n
+        j = succ[k, i, m, a]
+        q += (lst[k, i, m, L_REWARD, a] + gamma * lst[k, i, m, L_COUNT, a] * V[k, j]) / n
     return q
 
 
@@ -73,11 +73,11 @@ def _worst_transition(model, k, i, a, gamma, m_n):
     first on ties), as (m*, its value); every successor's value into ``model.vbuf``."""
     V, lst, succ, vbuf = model.V, model.lst, model.succ, model.vbuf
     worst = 0
-    worst_v = lst[k, i, a, 0, L_MEAN_R] + gamma * V[k, succ[k, i, a, 0]]
-    vbuf[0] = worst_v
+    worst_v = lst[k, i, 0, L_MEAN_R, a] + gamma * V[k, succ[k, i, 0, a]]
+    vbuf[0, a] = worst_v
     for m in range(1, m_n):
-        v = lst[k, i, a, m, L_MEAN_R] + gamma * V[k, succ[k, i, a, m]]
-        vbuf[m] = v
+        v = lst[k, i, m, L_MEAN_R, a] + gamma * V[k, succ[k, i, m, a]]
+        vbuf[m, a] = v
         if v < worst_v:
             worst = m
             worst_v = v
@@ -98,8 +98,8 @@ def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         Q[k, i, a] = q if abs(q) >= q_floor else 0.0
         return
     worst, worst_v = _worst_transition(model, k, i, a, gamma, m_n)
-    c_w = lst[k, i, a, worst, L_COUNT]
-    p_hat = lst[k, i, a, worst, L_PROB]
+    c_w = lst[k, i, worst, L_COUNT, a]
+    p_hat = lst[k, i, worst, L_PROB, a]
     p_low = wilson_lower(p_hat, n, z_alpha)
     q = p_low * worst_v
     if m_n > 1:
@@ -108,8 +108,8 @@ def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         for m in range(m_n):
             if m == worst:
                 continue
-            p = lst[k, i, a, m, L_PROB] - d_p * lst[k, i, a, m, L_COUNT] / rest
-            q += p * vbuf[m]
+            p = lst[k, i, m, L_PROB, a] - d_p * lst[k, i, m, L_COUNT, a] / rest
+            q += p * vbuf[m, a]
     Q[k, i, a] = q if abs(q) >= q_floor else 0.0
 
 
@@ -128,27 +128,27 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         Q[k, i, a] = q if abs(q) >= q_floor else 0.0
         return
     worst, worst_v = _worst_transition(model, k, i, a, gamma, m_n)
-    if wil[k, i, a, W_N] == n and wil[k, i, a, W_WORST] == worst:  # the adjusted probabilities are kept
-        p_low = wil[k, i, a, W_BOUND]
+    if wil[k, i, W_N, a] == n and wil[k, i, W_WORST, a] == worst:  # the adjusted probabilities are kept
+        p_low = wil[k, i, W_BOUND, a]
     else:
-        c_w = lst[k, i, a, worst, L_COUNT]
-        p_hat = lst[k, i, a, worst, L_PROB]
-        if not (wil[k, i, a, W_N] == n and wil[k, i, a, W_COUNT] == c_w):
-            wil[k, i, a, W_BOUND] = wilson_lower(p_hat, n, z_alpha)
-        p_low = wil[k, i, a, W_BOUND]
-        wil[k, i, a, W_N] = n
-        wil[k, i, a, W_COUNT] = c_w
-        wil[k, i, a, W_WORST] = worst
+        c_w = lst[k, i, worst, L_COUNT, a]
+        p_hat = lst[k, i, worst, L_PROB, a]
+        if not (wil[k, i, W_N, a] == n and wil[k, i, W_COUNT, a] == c_w):
+            wil[k, i, W_BOUND, a] = wilson_lower(p_hat, n, z_alpha)
+        p_low = wil[k, i, W_BOUND, a]
+        wil[k, i, W_N, a] = n
+        wil[k, i, W_COUNT, a] = c_w
+        wil[k, i, W_WORST, a] = worst
         d_p = p_low - p_hat
         rest = n - c_w
         for m in range(m_n):
             if m != worst:
-                lst[k, i, a, m, L_PADJ] = lst[k, i, a, m, L_PROB] - d_p * lst[k, i, a, m, L_COUNT] / rest
+                lst[k, i, m, L_PADJ, a] = lst[k, i, m, L_PROB, a] - d_p * lst[k, i, m, L_COUNT, a] / rest
     q = p_low * worst_v
     for m in range(worst):
-        q += lst[k, i, a, m, L_PADJ] * vbuf[m]
+        q += lst[k, i, m, L_PADJ, a] * vbuf[m, a]
     for m in range(worst + 1, m_n):
-        q += lst[k, i, a, m, L_PADJ] * vbuf[m]
+        q += lst[k, i, m, L_PADJ, a] * vbuf[m, a]
     Q[k, i, a] = q if abs(q) >= q_floor else 0.0
 
 

@@ -7,14 +7,17 @@ C_i^k(a) and C_ij^k(a), and their summed rewards, from which the sweep
 cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0; ``A`` actions):
 
 * ``Q`` (z, C, A), ``V`` (z, C), ``Delta`` (z, C) float64; ``n_ia`` (z, C, A) = C_i^k(a);
-* successor rows ``succ`` (z, C, A, S) / ``succ_n`` (z, C, A) int64, in first-seen order, and
-  beside them ``lst`` (z, C, A, S, N_L) float64: each successor's count C_ij^k(a), reward sum,
+* successor rows ``succ`` (z, C, S, A) / ``succ_n`` (z, C, A) int64, in first-seen order, and
+  beside them ``lst`` (z, C, S, N_L, A) float64: each successor's count C_ij^k(a), reward sum,
   mean reward and probability (``L_*``; S <= C grows with the longest row: sparse in the number
-  of cells);
+  of cells). The action is the last axis: entry m of the four rows of a cell (k, i) is adjacent,
+  so the sweep reads one field of entry m of all four actions as one vector (the four actions
+  of a cell in vector lanes, :mod:`learners._sweep`); :func:`succ_rows`, :func:`lst_rows` and
+  :func:`wil_rows` give the same arrays as views by row, (z, C, A, S[, N_L]);
 * predecessor rows ``pred`` (z, C, P) / ``pred_n`` (z, C) int64 (P <= C, grown likewise), the
   appendix's Preds_k(j); ``fill`` int64 (N_FILL,): the longest predecessor and successor rows so
   far;
-* the Wilson memo ``wil`` (z, C, A, N_W) float64 of the non-pessimistic update (``W_*``);
+* the Wilson memo ``wil`` (z, C, N_W, A) float64 of the non-pessimistic update (``W_*``);
 * the clean-row flags ``clean`` uint8 (z, C): bit a of ``clean[k, i]`` set when Q_k(i, a) is what
   the Q-update would compute now (:data:`ALL_CLEAN`: every action), cleared by every count of
   (k, i, a) and by every change of the value of a successor of (k, i, a) (the sweep skips clean
@@ -24,7 +27,7 @@ cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0; ``A
   ``hpos`` int64 (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,).
 
 All of them, the parameters ``lp`` float64 (N_LP,) (``LP_*``) and the sweep's scratch ``vbuf``
-float64 (S,) are held in one :data:`Model`, the structure the kernels take. Code that writes Q or
+float64 (S, A) are held in one :data:`Model`, the structure the kernels take. Code that writes Q or
 V itself (not through the sweep) must empty ``clean`` (:func:`clear_model` does).
 
 Sparse in the number of cells: a (filter, cell, action) row lists its successors in the order
@@ -46,7 +49,7 @@ from soccer import _kernels as SK
 from soccer._layout import Layout
 
 #: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), ``vbuf``
-#: float64 (S,), the sweep's scratch, and the clean-row flags ``clean`` uint8 (z, C) with the
+#: float64 (S, A), the sweep's scratch, and the clean-row flags ``clean`` uint8 (z, C) with the
 #: predecessors' actions ``pmask`` uint8 (z, C, C).
 Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "pred", "pred_n", "fill",
                              "heap", "hpos", "hpri", "hsize", "lp", "vbuf", "clean", "pmask"))
@@ -72,11 +75,11 @@ F_PRED = 0  # fill[F_PRED]: the longest predecessor list
 F_ROW = 1  # fill[F_ROW]: the longest successor row
 N_FILL = 2
 
-# ``lst`` float64 (z, C, A, S, N_L) holds, for the m-th successor j = succ[k, i, a, m] in list
-# order (contiguous): C_ij(a), R_ij(a) (the model's counts and reward sums), two values the sweep
+# ``lst`` float64 (z, C, S, N_L, A) holds, for the m-th successor j = succ[k, i, m, a] in list
+# order: C_ij(a), R_ij(a) (the model's counts and reward sums), two values the sweep
 # reads instead of recomputing them: R_ij(a) / C_ij(a) and C_ij(a) / C_i(a), exactly as the
 # Q-update would compute them, and the non-pessimistic update's adjusted probability of j (of the
-# last computation: valid while the memo's key is the row's). ``wil`` float64 (z, C, A, N_W): the
+# last computation: valid while the memo's key is the row's). ``wil`` float64 (z, C, N_W, A): the
 # last Wilson bound computed for (k, i, a), keyed on its inputs: (n, count of the worst
 # transition, bound, position of the worst transition). The bound is a pure function of (n,
 # count), the adjusted probabilities of (n, position) (a row's counts change only with n), so a
@@ -103,12 +106,12 @@ def new_model(z, C, lp, S=8, P=8):
     = -1), no row clean. (Python: the wrapper allocates it, then grows it with :func:`grown`.)"""
     A = SK.N_ACTIONS
     return Model(Q=np.zeros((z, C, A)), V=np.zeros((z, C)), Delta=np.zeros((z, C)), n_ia=np.zeros((z, C, A)),
-                 succ=np.zeros((z, C, A, S), np.int64), succ_n=np.zeros((z, C, A), np.int64),
-                 lst=np.zeros((z, C, A, S, N_L)), wil=np.zeros((z, C, A, N_W)),
+                 succ=np.zeros((z, C, S, A), np.int64), succ_n=np.zeros((z, C, A), np.int64),
+                 lst=np.zeros((z, C, S, N_L, A)), wil=np.zeros((z, C, N_W, A)),
                  pred=np.zeros((z, C, P), np.int64), pred_n=np.zeros((z, C), np.int64),
                  fill=np.zeros(N_FILL, np.int64),
                  heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
-                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros(S), clean=np.zeros((z, C), np.uint8),
+                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros((S, A)), clean=np.zeros((z, C), np.uint8),
                  pmask=np.zeros((z, C, C), np.uint8))
 
 
@@ -117,31 +120,55 @@ def fits(model, players):
     """Whether one more step of ``players`` learning players' transitions fits the model's rows:
     every successor row and predecessor list gains at most ``players`` entries, and none holds
     more than the C cells (rows of C entries are the dense model's and always fit)."""
-    S, P, C = model.succ.shape[3], model.pred.shape[2], model.Q.shape[1]
+    S, P, C = model.succ.shape[2], model.pred.shape[2], model.Q.shape[1]
     return (min(model.fill[F_ROW] + players, C) <= S) and (min(model.fill[F_PRED] + players, C) <= P)
 
 
 def grown(model, players):
     """``model`` with its rows doubled until one more step of ``players`` fits (Python; the
     copies keep every list and its order)."""
-    S, P = model.succ.shape[3], model.pred.shape[2]
+    S, P = model.succ.shape[2], model.pred.shape[2]
     C = model.Q.shape[1]  # no list is longer than the cells: C entries always fit (a dense row)
     while model.fill[F_ROW] + players > S and S < C:
         S = min(2 * S, C)
     while model.fill[F_PRED] + players > P and P < C:
         P = min(2 * P, C)
+    return resized(model, S, P)
+
+
+def resized(model, S, P):
+    """A copy of ``model`` (a :data:`Model`) with successor rows of S and predecessor lists of P
+    entries (at least its own), every list and its order kept; arrays it does not resize are
+    shared (Python)."""
     parts = model._asdict()
-    if S != model.succ.shape[3]:
-        old = model.succ.shape[3]
-        parts["succ"] = np.zeros(model.succ.shape[:3] + (S,), np.int64)
-        parts["succ"][..., :old] = model.succ
-        parts["lst"] = np.zeros(model.lst.shape[:3] + (S, N_L))
-        parts["lst"][..., :old, :] = model.lst
-        parts["vbuf"] = np.zeros(S)
-    if P != model.pred.shape[2]:
+    old_s, old_p = model.succ.shape[2], model.pred.shape[2]
+    if S > old_s:
+        z, C, _, A = model.succ.shape
+        parts["succ"] = np.zeros((z, C, S, A), np.int64)
+        parts["succ"][:, :, :old_s] = model.succ
+        parts["lst"] = np.zeros((z, C, S) + model.lst.shape[3:])
+        parts["lst"][:, :, :old_s] = model.lst
+        parts["vbuf"] = np.zeros((S, A))
+    if P > old_p:
         parts["pred"] = np.zeros(model.pred.shape[:2] + (P,), np.int64)
-        parts["pred"][..., :model.pred.shape[2]] = model.pred
-    return Model(**parts)
+        parts["pred"][..., :old_p] = model.pred
+    return type(model)(**parts)
+
+
+def succ_rows(model):
+    """``model.succ`` by row: a view int64 (z, C, A, S), [k, i, a, m] the m-th successor of
+    (k, i, a) (Python; entries past ``succ_n`` are unused)."""
+    return model.succ.transpose(0, 1, 3, 2)
+
+
+def lst_rows(model):
+    """``model.lst`` by row: a view float64 (z, C, A, S, N_L) (Python)."""
+    return model.lst.transpose(0, 1, 4, 2, 3)
+
+
+def wil_rows(model):
+    """``model.wil`` by row: a view float64 (z, C, A, N_W) (Python)."""
+    return model.wil.transpose(0, 1, 3, 2)
 
 
 def clear_model(model):
@@ -157,8 +184,8 @@ def successors(model, k, i, a):
     """(cells int64, counts float64, reward sums float64) of the successors of (k, i, a), in
     list order (Python; for tests and analysis)."""
     m = int(model.succ_n[k, i, a])
-    return (model.succ[k, i, a, :m].copy(), model.lst[k, i, a, :m, L_COUNT].copy(),
-            model.lst[k, i, a, :m, L_REWARD].copy())
+    return (model.succ[k, i, :m, a].copy(), model.lst[k, i, :m, L_COUNT, a].copy(),
+            model.lst[k, i, :m, L_REWARD, a].copy())
 
 
 def predecessors(model, k, j):
@@ -191,20 +218,20 @@ def model_add(model, k, i, a, j, r):
     m_n = succ_n[k, i, a]
     pos = -1
     for m in range(m_n):
-        if succ[k, i, a, m] == j:
+        if succ[k, i, m, a] == j:
             pos = m
             break
     if pos < 0:
         pos = m_n
-        succ[k, i, a, pos] = j
+        succ[k, i, pos, a] = j
         succ_n[k, i, a] = m_n + 1
         if m_n + 1 > model.fill[F_ROW]:
             model.fill[F_ROW] = m_n + 1
-        lst[k, i, a, pos, L_COUNT] = 0.0
-        lst[k, i, a, pos, L_REWARD] = 0.0
+        lst[k, i, pos, L_COUNT, a] = 0.0
+        lst[k, i, pos, L_REWARD, a] = 0.0
         _add_pred(model, k, i, a, j)
-    lst[k, i, a, pos, L_COUNT] += 1.0
-    lst[k, i, a, pos, L_REWARD] += r
+    lst[k, i, pos, L_COUNT, a] += 1.0
+    lst[k, i, pos, L_REWARD, a] += r
     model.n_ia[k, i, a] += 1.0
     model.clean[k, i] &= ALL_CLEAN ^ (1 << a)
     _cache_row(model, k, i, a, pos)
@@ -215,10 +242,10 @@ def model_add(model, k, i, a, j, r):
 def _cache_row(model, k, i, a, pos):
     """The derived values of row (k, i, a) after the counts changed at list position ``pos``."""
     lst = model.lst
-    lst[k, i, a, pos, L_MEAN_R] = lst[k, i, a, pos, L_REWARD] / lst[k, i, a, pos, L_COUNT]
+    lst[k, i, pos, L_MEAN_R, a] = lst[k, i, pos, L_REWARD, a] / lst[k, i, pos, L_COUNT, a]
     n = model.n_ia[k, i, a]
     for m in range(model.succ_n[k, i, a]):
-        lst[k, i, a, m, L_PROB] = lst[k, i, a, m, L_COUNT] / n
+        lst[k, i, m, L_PROB, a] = lst[k, i, m, L_COUNT, a] / n
 
 
 @njit(**SK.NO_NRT)
@@ -231,6 +258,6 @@ def build_caches(model):
         for i in range(n_ia.shape[1]):
             model.clean[k, i] = 0
             for a in range(n_ia.shape[2]):
-                wil[k, i, a, W_N] = 0.0  # no memo (n = 0 never reaches the bound)
+                wil[k, i, W_N, a] = 0.0  # no memo (n = 0 never reaches the bound)
                 for m in range(succ_n[k, i, a]):
                     _cache_row(model, k, i, a, m)

@@ -98,8 +98,9 @@ def goal_actions(lrn: CMACModel, before: np.ndarray) -> np.ndarray:
     """int (4,): goal transitions per action since ``before`` (the counts into the terminal cell,
     summed over the model's rows of filter 0, whose cells partition every state)."""
     term = lrn.Q.shape[1] - 1
-    used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[0][..., None]
-    into = np.where(used & (lrn.succ[0] == term), lrn.lst[0][..., WM.L_COUNT], 0.0).sum(axis=(0, 2))
+    succ, lst = WM.succ_rows(lrn.model)[0], WM.lst_rows(lrn.model)[0]  # (C, A, S[, N_L]): by row
+    used = np.arange(succ.shape[-1]) < lrn.succ_n[0][..., None]
+    into = np.where(used & (succ == term), lst[..., WM.L_COUNT], 0.0).sum(axis=(0, 2))
     return (into - before).round().astype(int), into
 
 

@@ -299,8 +299,9 @@ def test_goal_and_last_step_readings(goal, last_step):
     lrn, m = learner(1, goal=goal, last_step=last_step)
     score = lrn.train_game(m, Opponent(0.0), m.uniforms(np.random.default_rng(2)))
     z, term = lrn.filters.z, lrn.Q.shape[1] - 1
-    used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[..., None]
-    to_terminal = lrn.lst[..., WM.L_COUNT][used & (lrn.succ == term)].sum() / z
+    succ, lst = WM.succ_rows(lrn.model), WM.lst_rows(lrn.model)
+    used = np.arange(succ.shape[-1]) < lrn.succ_n[..., None]
+    to_terminal = lst[..., WM.L_COUNT][used & (succ == term)].sum() / z
     goals = sum(score)
     assert goals > 0
     stored = 300 - (1 if last_step == "drop" else 0)

@@ -29,25 +29,26 @@ def trained(team_size, games=2):
 @pytest.mark.parametrize("team_size", [1, 3])
 def test_kept_caches_equal_rebuilt_ones(team_size):
     lrn = trained(team_size)
-    lst, wil = lrn.lst.copy(), lrn.wil.copy()
-    WM.build_caches(lrn.model._replace(lst=lst, wil=wil, clean=lrn.clean.copy()))
-    used = np.arange(lrn.succ.shape[-1]) < lrn.succ_n[..., None]  # list slots in use
+    rebuilt = lrn.model._replace(lst=lrn.lst.copy(), wil=lrn.wil.copy(), clean=lrn.clean.copy())
+    WM.build_caches(rebuilt)
+    kept, lst, wil = WM.lst_rows(lrn.model), WM.lst_rows(rebuilt), WM.wil_rows(lrn.model)  # by row
+    used = np.arange(lrn.succ.shape[2]) < lrn.succ_n[..., None]  # list slots in use
     assert used.sum() > 1000
-    np.testing.assert_array_equal(lrn.lst[used][:, :WM.L_PADJ], lst[used][:, :WM.L_PADJ])
+    np.testing.assert_array_equal(kept[used][:, :WM.L_PADJ], lst[used][:, :WM.L_PADJ])
     # every memoised Wilson bound is the bound of its key
-    hit = lrn.wil[..., WM.W_N] > 0
+    hit = wil[..., WM.W_N] > 0
     assert hit.any() == (team_size == 3)  # only the non-pessimistic 3-player model uses it
-    n, c = lrn.wil[hit][:, WM.W_N], lrn.wil[hit][:, WM.W_COUNT]
+    n, c = wil[hit][:, WM.W_N], wil[hit][:, WM.W_COUNT]
     wilson = getattr(SW.wilson_lower, "py_func", SW.wilson_lower)  # the Python function (also without JIT)
     ref = [wilson(ci / ni, ni, 1.96) for ni, ci in zip(n, c)]
-    np.testing.assert_array_equal(lrn.wil[hit][:, WM.W_BOUND], ref)
+    np.testing.assert_array_equal(wil[hit][:, WM.W_BOUND], ref)
     # every memoised adjusted probability is that of its key (n, position of the worst transition)
     checked = 0
     for k, i, a in zip(*np.nonzero(hit)):
-        n, worst, p_low = lrn.wil[k, i, a, WM.W_N], int(lrn.wil[k, i, a, WM.W_WORST]), lrn.wil[k, i, a, WM.W_BOUND]
+        n, worst, p_low = wil[k, i, a, WM.W_N], int(wil[k, i, a, WM.W_WORST]), wil[k, i, a, WM.W_BOUND]
         if n != lrn.n_ia[k, i, a]:
             continue  # a stale key: not used until the row is recomputed
-        row = lrn.lst[k, i, a, :lrn.succ_n[k, i, a]]
+        row = kept[k, i, a, :lrn.succ_n[k, i, a]]
         d_p, rest = p_low - row[worst, WM.L_PROB], n - row[worst, WM.L_COUNT]
         for m in range(row.shape[0]):
             if m != worst:
@@ -62,12 +63,12 @@ def test_learning_on_caches_equals_reference_kernels(team_size):
     ref = {k: getattr(lrn, k).copy() for k in MODEL}
     z, C = lrn.V.shape
     # the reference: a copy of the counts and values, with its own queue (derived values rebuilt)
-    ref_model = WM.new_model(z, C, lrn.lp, S=lrn.succ.shape[-1], P=lrn.pred.shape[-1])._replace(**ref)
+    ref_model = WM.new_model(z, C, lrn.lp, S=lrn.succ.shape[2], P=lrn.pred.shape[-1])._replace(**ref)
     rng = np.random.default_rng(11)
     total = 0
     for _ in range(20):  # transitions between cells the model knows, some terminal
         assert WM.fits(lrn.model, 1)
-        cells = lrn.succ[:, :, 0, 0][np.arange(z), rng.integers(0, 3, z)]
+        cells = lrn.succ[:, :, 0, 0][np.arange(z), rng.integers(0, 3, z)]  # first successors of action 0
         cells_next = rng.integers(0, C - 1, z)
         a, r, terminal = int(rng.integers(0, 4)), float(rng.choice([0.0, 1.0, -1.0])), bool(rng.random() < 0.2)
         n_fast = SW.learn_transition(cells, a, r, cells_next, terminal, lrn.model)
@@ -79,6 +80,6 @@ def test_learning_on_caches_equals_reference_kernels(team_size):
         for k in MODEL:
             got, want = getattr(lrn, k), getattr(ref_model, k)
             if k == "lst":  # the counts and their derived values (not the memo of the fast kernels)
-                got, want = got[..., :WM.L_PADJ], want[..., :WM.L_PADJ]
+                got, want = got[:, :, :, :WM.L_PADJ], want[:, :, :, :WM.L_PADJ]
             np.testing.assert_array_equal(got, want, err_msg=k)
     assert total > 100  # the sweeps did work
