@@ -33,6 +33,8 @@ from numba import njit
 from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
                                    LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, W_BOUND, W_COUNT, W_N, W_WORST,
                                    build_caches, model_add)
+from learners._lanes import (vabs, vadd, vand, vandnot, vany, vdiv, veq, vge, vlane, vload, vlt, vmask, vmul, vne,
+                             vpack, vselect, vsplat, vsqrt, vstore, vsub)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -150,6 +152,89 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
     for m in range(worst + 1, m_n):
         q += lst[k, i, m, L_PADJ, a] * vbuf[m, a]
     Q[k, i, a] = q if abs(q) >= q_floor else 0.0
+
+
+@njit(**SK.INLINE)
+def _wilson_lanes(p, n, z):
+    """:func:`wilson_lower` in four lanes: p, n vectors, z a float (the same operations in the
+    same order)."""
+    z2 = vsplat(z * z)
+    t1 = vdiv(z2, vmul(vsplat(2.0), n))
+    t2 = vdiv(vmul(p, vsub(vsplat(1.0), p)), n)
+    t3 = vdiv(z2, vmul(vmul(vsplat(4.0), n), n))
+    num = vsub(vadd(p, t1), vmul(vsplat(z), vsqrt(vadd(t2, t3))))
+    return vdiv(num, vadd(vsplat(1.0), vdiv(z2, n)))
+
+
+@njit(**SK.INLINE)
+def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
+    """The non-pessimistic :func:`_q_update` of the four rows of cell (k, i) at once, action a in
+    lane a (:mod:`learners._lanes`), on the rows whose bit of ``flags`` (the cell's clean-row
+    flags) is not set: each lane does that row's operations in its order, so every Q, memo entry
+    and adjusted probability gets the bits ``_q_update`` gives it, and the other rows (and rows
+    never tried, n = 0) keep theirs. Entry m of the four rows is one vector per field (the world
+    model keeps the action last); a lane past its row's end (m >= succ_n) is masked off; the
+    successors' values V_k(j) are four scalar loads (their cells differ by lane). ``model.vbuf``
+    float64 (S, A): the successors' values, scratch."""
+    Q, V, n_ia, succ, succ_n, lst, wil, vbuf = (model.Q, model.V, model.n_ia, model.succ, model.succ_n, model.lst,
+                                                model.wil, model.vbuf)
+    m0, m1, m2, m3 = succ_n[k, i, 0], succ_n[k, i, 1], succ_n[k, i, 2], succ_n[k, i, 3]
+    m_max = max(max(m0, m1), max(m2, m3))
+    if m_max == 0:
+        return  # no row tried (n > 0 implies a successor)
+    mn = vpack(m0, m1, m2, m3)  # the rows' lengths, as floats (exact)
+    n = vload(n_ia, (k, i))
+    todo = vmask((flags & 1) == 0, (flags & 2) == 0, (flags & 4) == 0, (flags & 8) == 0)
+    active = vandnot(todo, veq(n, vsplat(0.0)))
+    g = vsplat(gamma)
+    # every successor's R / C + gamma V (into vbuf) and the worst transition, the first on ties
+    wv = vadd(vload(lst, (k, i, 0, L_MEAN_R)), vmul(g, vpack(V[k, succ[k, i, 0, 0]], V[k, succ[k, i, 0, 1]],
+                                                             V[k, succ[k, i, 0, 2]], V[k, succ[k, i, 0, 3]])))
+    vstore(vbuf, (0,), wv)
+    w = vsplat(0.0)  # the worst transition's position, as a float (as the memo keeps it)
+    for m in range(1, m_max):
+        v = vadd(vload(lst, (k, i, m, L_MEAN_R)), vmul(g, vpack(V[k, succ[k, i, m, 0]], V[k, succ[k, i, m, 1]],
+                                                                V[k, succ[k, i, m, 2]], V[k, succ[k, i, m, 3]])))
+        vstore(vbuf, (m,), v)
+        fm = vsplat(m)
+        lt = vand(vlt(v, wv), vlt(fm, mn))
+        wv = vselect(lt, v, wv)
+        w = vselect(lt, fm, w)
+    # the memo: a row whose key (n, worst) is the memo's keeps its bound and adjusted probabilities
+    wn, wc, wb, ww = vload(wil, (k, i, W_N)), vload(wil, (k, i, W_COUNT)), vload(wil, (k, i, W_BOUND)), \
+        vload(wil, (k, i, W_WORST))
+    need = vandnot(active, vand(veq(wn, n), veq(ww, w)))
+    if vany(need):
+        w0, w1, w2, w3 = int(vlane(w, 0)), int(vlane(w, 1)), int(vlane(w, 2)), int(vlane(w, 3))
+        c_w = vpack(lst[k, i, w0, L_COUNT, 0], lst[k, i, w1, L_COUNT, 1], lst[k, i, w2, L_COUNT, 2],
+                    lst[k, i, w3, L_COUNT, 3])
+        p_hat = vpack(lst[k, i, w0, L_PROB, 0], lst[k, i, w1, L_PROB, 1], lst[k, i, w2, L_PROB, 2],
+                      lst[k, i, w3, L_PROB, 3])
+        bound = vandnot(need, vand(veq(wn, n), veq(wc, c_w)))  # the bound of another key
+        if vany(bound):
+            wb = vselect(bound, _wilson_lanes(p_hat, n, z_alpha), wb)
+            vstore(wil, (k, i, W_BOUND), wb)
+        vstore(wil, (k, i, W_N), vselect(need, n, wn))
+        vstore(wil, (k, i, W_COUNT), vselect(need, c_w, wc))
+        vstore(wil, (k, i, W_WORST), vselect(need, w, ww))
+        d_p = vsub(wb, p_hat)  # the others renormalized: P(j) - d_p C_ij / (n - C_ij*)
+        rest = vsub(n, c_w)
+        q = vmul(wb, wv)
+        for m in range(m_max):
+            fm = vsplat(m)
+            other = vand(vlt(fm, mn), vne(w, fm))
+            fresh = vsub(vload(lst, (k, i, m, L_PROB)), vdiv(vmul(d_p, vload(lst, (k, i, m, L_COUNT))), rest))
+            p = vselect(vand(other, need), fresh, vload(lst, (k, i, m, L_PADJ)))
+            vstore(lst, (k, i, m, L_PADJ), p)
+            q = vselect(vand(other, active), vadd(q, vmul(p, vload(vbuf, (m,)))), q)
+    else:
+        q = vmul(wb, wv)
+        for m in range(m_max):
+            fm = vsplat(m)
+            other = vand(active, vand(vlt(fm, mn), vne(w, fm)))
+            q = vselect(other, vadd(q, vmul(vload(lst, (k, i, m, L_PADJ)), vload(vbuf, (m,)))), q)
+    q = vselect(vge(vabs(q), vsplat(q_floor)), q, vsplat(0.0))
+    vstore(Q, (k, i), vselect(active, q, vload(Q, (k, i))))
 
 
 @njit(**SK.NO_NRT)
@@ -274,12 +359,15 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
     flags = clean[k, i] if fast else 0
     if flags == ALL_CLEAN:
         return  # V_k(i) is the maximum of the Q-values it was refreshed from
-    for a in range(model.Q.shape[2]):
-        if fast:
-            if not flags & (1 << a):
-                _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
-        else:
-            _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
+    if fast and nonpess:
+        _q_cell(model, k, i, flags, gamma, z_alpha, q_floor)
+    else:
+        for a in range(model.Q.shape[2]):
+            if fast:
+                if not flags & (1 << a):
+                    _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
+            else:
+                _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
     clean[k, i] = ALL_CLEAN
     V = model.V
     v_old = V[k, i]

@@ -41,6 +41,7 @@ KERNEL_SOURCES = (
     "learners/_cmac_cells.py",  # filter cells and the factor kinds FAC_*
     "learners/_cmac_action.py",  # Q(x, a) and the Max-random rule
     "learners/_world_model.py",  # the CMAC model's world model and its LP_* parameters
+    "learners/_lanes.py",  # the four actions' vector lanes of the sweep
     "learners/_sweep.py",  # the Q-update and the prioritized sweep
     "learners/_cmac_loop.py",  # the CMAC team's step and the CMAC model's game
     "learners/_cmac_q.py",  # CMAC-Q(lambda)

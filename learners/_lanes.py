@@ -1,0 +1,302 @@
+"""Four float64 lanes, one per action, for the CMAC model's sweep (:mod:`learners._sweep`: the four
+rows of a cell in one pass).
+
+A *vector* is the four values of one field of a cell's four actions: in compiled code a numba
+type whose value is an LLVM ``<4 x double>`` (:class:`Lanes`; numba's extension API, with the
+operations as :func:`numba.extending.intrinsic`), so that LLVM emits one vector instruction where
+the scalar code had four and keeps loop-carried vectors in vector registers (a tuple of four
+floats would be split into scalars at every loop edge); a *mask* (:class:`LaneMask`, LLVM
+``<4 x i1>``) selects lanes. Every operation is the IEEE operation of the scalar code lane by lane (``fadd``,
+``fsub``, ``fmul``, ``fdiv``, ``llvm.sqrt``, ordered compares, ``select``), never fused
+(numba emits no contraction flags, so LLVM forms no FMA): each lane's result has the bits the
+scalar code computes. The IR is target-neutral: on AVX-512, on AVX2 and on a machine with
+neither LLVM lowers it to what the machine has, with the same bits.
+
+Loads and stores take an array whose last axis is the action (C-contiguous, ``A = 4``) and the
+indices of all axes but the last: :func:`vload` reads the four actions of that entry as one
+unaligned 32-byte load, without bounds checks (the callers index inside the arrays).
+
+Without JIT (``NUMBA_DISABLE_JIT=1``) an intrinsic cannot be called, so the same names are
+NumPy functions on float64 (4,) arrays (and bool (4,) masks), with IEEE results (the same bits)
+and floating-point warnings off (masked-off lanes may divide by zero, as the compiled lanes do).
+"""
+
+import numba
+import numpy as np
+
+A = 4
+
+if numba.config.DISABLE_JIT:
+
+    def _quiet(f):
+        def g(*args):
+            with np.errstate(all="ignore"):
+                return f(*args)
+        g.__name__, g.__doc__ = f.__name__, f.__doc__
+        return g
+
+    def vload(arr, idx):
+        """The four actions of ``arr[idx]`` (a copy: stores to ``arr`` leave it as loaded)."""
+        return np.array(arr[idx], np.float64)
+
+    def vstore(arr, idx, v):
+        """``arr[idx][:] = v``."""
+        arr[idx] = v
+
+    def vpack(a, b, c, d):
+        """The vector (a, b, c, d)."""
+        return np.array((a, b, c, d), np.float64)
+
+    def vsplat(x):
+        """The vector (x, x, x, x)."""
+        return np.full(A, x, np.float64)
+
+    vadd = _quiet(np.add)
+    vsub = _quiet(np.subtract)
+    vmul = _quiet(np.multiply)
+    vdiv = _quiet(np.divide)
+    vsqrt = _quiet(np.sqrt)
+    vabs = _quiet(np.abs)
+    vlt = _quiet(np.less)
+    vge = _quiet(np.greater_equal)
+    veq = _quiet(np.equal)
+    vne = _quiet(np.not_equal)
+
+    def vlane(v, lane):
+        """Lane ``lane`` of the vector v (a float)."""
+        return float(v[lane])
+
+    def vmask(a, b, c, d):
+        """The mask (a, b, c, d) of bools."""
+        return np.array((a, b, c, d), np.bool_)
+
+    def vand(x, y):
+        return np.logical_and(x, y)
+
+    def vandnot(x, y):
+        """x and not y."""
+        return np.logical_and(x, np.logical_not(y))
+
+    def vany(x):
+        return bool(np.any(x))
+
+    def vselect(mask, a, b):
+        """a in the lanes of ``mask``, b elsewhere."""
+        return np.where(mask, a, b)
+
+else:
+    from llvmlite import ir
+    from numba import types
+    from numba.core import cgutils
+    from numba.extending import intrinsic, models, register_model
+
+    VD = ir.VectorType(ir.DoubleType(), A)
+    VB = ir.VectorType(ir.IntType(1), A)
+    _I32 = ir.IntType(32)
+
+    class Lanes(types.Type):
+        """Four float64 lanes, an LLVM ``<4 x double>`` (kept in vector registers across loops)."""
+
+        def __init__(self):
+            super().__init__(name="f64x4")
+
+    class LaneMask(types.Type):
+        """A mask of four lanes, an LLVM ``<4 x i1>``."""
+
+        def __init__(self):
+            super().__init__(name="mask4")
+
+    F4 = Lanes()
+    M4 = LaneMask()
+
+    @register_model(Lanes)
+    class _LanesModel(models.PrimitiveModel):
+        def __init__(self, dmm, fe_type):
+            super().__init__(dmm, fe_type, VD)
+
+    @register_model(LaneMask)
+    class _MaskModel(models.PrimitiveModel):
+        def __init__(self, dmm, fe_type):
+            super().__init__(dmm, fe_type, VB)
+
+    def _splat(builder, x, vt):
+        v = ir.Constant(vt, ir.Undefined)
+        for lane in range(A):
+            v = builder.insert_element(v, x, ir.Constant(_I32, lane))
+        return v
+
+    def _row_pointer(context, builder, aryty, ary, idxty, idx):
+        """A ``<4 x double>*`` to the first of the four actions of ``ary[idx]``."""
+        arr = context.make_array(aryty)(context, builder, ary)
+        inds = [context.cast(builder, builder.extract_value(idx, d), idxty[d], types.intp)
+                for d in range(aryty.ndim - 1)]
+        inds.append(ir.Constant(context.get_value_type(types.intp), 0))
+        ptr = cgutils.get_item_pointer2(context, builder, data=arr.data, shape=cgutils.unpack_tuple(builder, arr.shape),
+                                        strides=cgutils.unpack_tuple(builder, arr.strides), layout=aryty.layout,
+                                        inds=inds, wraparound=False, boundscheck=False)
+        return builder.bitcast(ptr, VD.as_pointer())
+
+    def _row_types(arr, idx):
+        return (isinstance(arr, types.Array) and arr.dtype == types.float64 and arr.layout == "C"
+                and isinstance(idx, types.BaseTuple) and len(idx) == arr.ndim - 1
+                and all(isinstance(t, types.Integer) for t in idx))
+
+    def _is_number(t):
+        return isinstance(t, (types.Float, types.Integer))
+
+    @intrinsic
+    def vload(typingctx, arr, idx):
+        """The four actions of ``arr[idx]`` (float64, C-contiguous, last axis of 4): one load."""
+        if not _row_types(arr, idx):
+            return None
+
+        def codegen(context, builder, sig, args):
+            return builder.load(_row_pointer(context, builder, sig.args[0], args[0], sig.args[1], args[1]), align=8)
+        return F4(arr, idx), codegen
+
+    @intrinsic
+    def vstore(typingctx, arr, idx, v):
+        """``arr[idx][:] = v`` (float64, C-contiguous, last axis of 4): one store."""
+        if not (_row_types(arr, idx) and v == F4):
+            return None
+
+        def codegen(context, builder, sig, args):
+            builder.store(args[2], _row_pointer(context, builder, sig.args[0], args[0], sig.args[1], args[1]), align=8)
+            return context.get_dummy_value()
+        return types.none(arr, idx, v), codegen
+
+    @intrinsic
+    def vpack(typingctx, a, b, c, d):
+        """The vector (a, b, c, d) of numbers (as float64)."""
+        if not all(_is_number(t) for t in (a, b, c, d)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            v = ir.Constant(VD, ir.Undefined)
+            for lane in range(A):
+                x = context.cast(builder, args[lane], sig.args[lane], types.float64)
+                v = builder.insert_element(v, x, ir.Constant(_I32, lane))
+            return v
+        return F4(a, b, c, d), codegen
+
+    @intrinsic
+    def vsplat(typingctx, x):
+        """The vector (x, x, x, x) (x a number, as float64)."""
+        if not _is_number(x):
+            return None
+
+        def codegen(context, builder, sig, args):
+            return _splat(builder, context.cast(builder, args[0], sig.args[0], types.float64), VD)
+        return F4(x), codegen
+
+    @intrinsic
+    def vlane(typingctx, v, lane):
+        """Lane ``lane`` of the vector v (a float)."""
+        if not (v == F4 and isinstance(lane, types.Integer)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            return builder.extract_element(args[0], context.cast(builder, args[1], sig.args[1], types.int32))
+        return types.float64(v, lane), codegen
+
+    def _binary(op):
+        def f(typingctx, x, y):
+            if not (x == F4 and y == F4):
+                return None
+
+            def codegen(context, builder, sig, args):
+                return getattr(builder, op)(args[0], args[1])
+            return F4(x, y), codegen
+        f.__name__ = f"v{op[1:]}"
+        return intrinsic(f)
+
+    vadd = _binary("fadd")
+    vsub = _binary("fsub")
+    vmul = _binary("fmul")
+    vdiv = _binary("fdiv")
+
+    def _unary(name):
+        def f(typingctx, x):
+            if x != F4:
+                return None
+
+            def codegen(context, builder, sig, args):
+                fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(VD, [VD]), f"llvm.{name}.v4f64")
+                return builder.call(fn, [args[0]])
+            return F4(x), codegen
+        f.__name__ = f"v{name}"
+        return intrinsic(f)
+
+    vsqrt = _unary("sqrt")  # IEEE square root, correctly rounded (as math.sqrt)
+    vabs = _unary("fabs")
+
+    def _compare(cmp, name):
+        def f(typingctx, x, y):
+            if not (x == F4 and y == F4):
+                return None
+
+            def codegen(context, builder, sig, args):
+                if cmp == "!=":  # unordered: true for NaN, as Python's !=
+                    return builder.fcmp_unordered(cmp, args[0], args[1])
+                return builder.fcmp_ordered(cmp, args[0], args[1])
+            return M4(x, y), codegen
+        f.__name__ = name
+        return intrinsic(f)
+
+    vlt = _compare("<", "vlt")
+    vge = _compare(">=", "vge")
+    veq = _compare("==", "veq")
+    vne = _compare("!=", "vne")
+
+    @intrinsic
+    def vmask(typingctx, a, b, c, d):
+        """The mask (a, b, c, d) of bools."""
+        if not all(isinstance(t, types.Boolean) for t in (a, b, c, d)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            v = ir.Constant(VB, ir.Undefined)
+            for lane in range(A):
+                v = builder.insert_element(v, args[lane], ir.Constant(_I32, lane))
+            return v
+        return M4(a, b, c, d), codegen
+
+    @intrinsic
+    def vand(typingctx, x, y):
+        if not (x == M4 and y == M4):
+            return None
+
+        def codegen(context, builder, sig, args):
+            return builder.and_(args[0], args[1])
+        return M4(x, y), codegen
+
+    @intrinsic
+    def vandnot(typingctx, x, y):
+        """x and not y."""
+        if not (x == M4 and y == M4):
+            return None
+
+        def codegen(context, builder, sig, args):
+            return builder.and_(args[0], builder.not_(args[1]))
+        return M4(x, y), codegen
+
+    @intrinsic
+    def vany(typingctx, x):
+        """Whether any lane of the mask is set."""
+        if x != M4:
+            return None
+
+        def codegen(context, builder, sig, args):
+            bits = builder.bitcast(args[0], ir.IntType(A))
+            return builder.icmp_unsigned("!=", bits, ir.Constant(ir.IntType(A), 0))
+        return types.boolean(x), codegen
+
+    @intrinsic
+    def vselect(typingctx, mask, a, b):
+        """a in the lanes of ``mask``, b elsewhere."""
+        if not (mask == M4 and a == F4 and b == F4):
+            return None
+
+        def codegen(context, builder, sig, args):
+            return builder.select(args[0], args[1], args[2])
+        return F4(mask, a, b), codegen
