@@ -39,6 +39,10 @@ if numba.config.DISABLE_JIT:
         """The four actions of ``arr[idx]`` (a copy: stores to ``arr`` leave it as loaded)."""
         return np.array(arr[idx], np.float64)
 
+    def vgather(values, k, cells, idx):
+        """(values[k, cells[idx][lane]] for each lane)."""
+        return np.array(values[k, cells[idx]], np.float64)
+
     def vstore(arr, idx, v):
         """``arr[idx][:] = v``."""
         arr[idx] = v
@@ -92,7 +96,9 @@ else:
 
     VD = ir.VectorType(ir.DoubleType(), A)
     VB = ir.VectorType(ir.IntType(1), A)
+    VI = ir.VectorType(ir.IntType(64), A)
     _I32 = ir.IntType(32)
+    _ZERO = ir.Constant(VI, None)
 
     class Lanes(types.Type):
         """Four float64 lanes, an LLVM ``<4 x double>`` (kept in vector registers across loops)."""
@@ -101,7 +107,9 @@ else:
             super().__init__(name="f64x4")
 
     class LaneMask(types.Type):
-        """A mask of four lanes, an LLVM ``<4 x i1>``."""
+        """A mask of four lanes, an LLVM ``<4 x i64>`` of all ones (set) or zeros: the form of a
+        vector compare's result in the machine's registers (a ``<4 x i1>`` crossing a block is
+        narrowed to 32-bit lanes and widened again at every use)."""
 
         def __init__(self):
             super().__init__(name="mask4")
@@ -117,7 +125,7 @@ else:
     @register_model(LaneMask)
     class _MaskModel(models.PrimitiveModel):
         def __init__(self, dmm, fe_type):
-            super().__init__(dmm, fe_type, VB)
+            super().__init__(dmm, fe_type, VI)
 
     def _splat(builder, x, vt):
         v = ir.Constant(vt, ir.Undefined)
@@ -153,6 +161,42 @@ else:
         def codegen(context, builder, sig, args):
             return builder.load(_row_pointer(context, builder, sig.args[0], args[0], sig.args[1], args[1]), align=8)
         return F4(arr, idx), codegen
+
+    @intrinsic
+    def vgather(typingctx, values, k, cells, idx):
+        """(values[k, cells[idx][lane]] for each lane): the four cells ``cells[idx]`` (int64,
+        C-contiguous, last axis of 4; one load) looked up in row k of ``values`` (float64 2D,
+        C-contiguous), four scalar loads, without bounds or negative-index checks (the cells
+        are valid indices of the row)."""
+        if not (isinstance(values, types.Array) and values.dtype == types.float64 and values.ndim == 2
+                and values.layout == "C" and isinstance(k, types.Integer) and isinstance(cells, types.Array)
+                and cells.dtype == types.int64 and cells.layout == "C" and isinstance(idx, types.BaseTuple)
+                and len(idx) == cells.ndim - 1 and all(isinstance(t, types.Integer) for t in idx)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            vty, kty, cty, ity = sig.args
+            varr = context.make_array(vty)(context, builder, args[0])
+            intp = context.get_value_type(types.intp)
+            row = cgutils.get_item_pointer2(context, builder, data=varr.data,
+                                            shape=cgutils.unpack_tuple(builder, varr.shape),
+                                            strides=cgutils.unpack_tuple(builder, varr.strides), layout=vty.layout,
+                                            inds=[context.cast(builder, args[1], kty, types.intp), ir.Constant(intp, 0)],
+                                            wraparound=False, boundscheck=False)
+            carr = context.make_array(cty)(context, builder, args[2])
+            inds = [context.cast(builder, builder.extract_value(args[3], d), ity[d], types.intp)
+                    for d in range(cty.ndim - 1)] + [ir.Constant(intp, 0)]
+            cptr = cgutils.get_item_pointer2(context, builder, data=carr.data,
+                                             shape=cgutils.unpack_tuple(builder, carr.shape),
+                                             strides=cgutils.unpack_tuple(builder, carr.strides), layout=cty.layout,
+                                             inds=inds, wraparound=False, boundscheck=False)
+            js = builder.load(builder.bitcast(cptr, VI.as_pointer()), align=8)
+            v = ir.Constant(VD, ir.Undefined)
+            for lane in range(A):
+                j = builder.extract_element(js, ir.Constant(_I32, lane))
+                v = builder.insert_element(v, builder.load(builder.gep(row, [j])), ir.Constant(_I32, lane))
+            return v
+        return F4(values, k, cells, idx), codegen
 
     @intrinsic
     def vstore(typingctx, arr, idx, v):
@@ -237,8 +281,8 @@ else:
 
             def codegen(context, builder, sig, args):
                 if cmp == "!=":  # unordered: true for NaN, as Python's !=
-                    return builder.fcmp_unordered(cmp, args[0], args[1])
-                return builder.fcmp_ordered(cmp, args[0], args[1])
+                    return builder.sext(builder.fcmp_unordered(cmp, args[0], args[1]), VI)
+                return builder.sext(builder.fcmp_ordered(cmp, args[0], args[1]), VI)
             return M4(x, y), codegen
         f.__name__ = name
         return intrinsic(f)
@@ -258,7 +302,7 @@ else:
             v = ir.Constant(VB, ir.Undefined)
             for lane in range(A):
                 v = builder.insert_element(v, args[lane], ir.Constant(_I32, lane))
-            return v
+            return builder.sext(v, VI)
         return M4(a, b, c, d), codegen
 
     @intrinsic
@@ -287,7 +331,7 @@ else:
             return None
 
         def codegen(context, builder, sig, args):
-            bits = builder.bitcast(args[0], ir.IntType(A))
+            bits = builder.bitcast(builder.icmp_signed("<", args[0], _ZERO), ir.IntType(A))
             return builder.icmp_unsigned("!=", bits, ir.Constant(ir.IntType(A), 0))
         return types.boolean(x), codegen
 
@@ -298,5 +342,5 @@ else:
             return None
 
         def codegen(context, builder, sig, args):
-            return builder.select(args[0], args[1], args[2])
+            return builder.select(builder.icmp_signed("<", args[0], _ZERO), args[1], args[2])
         return F4(mask, a, b), codegen

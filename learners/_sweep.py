@@ -33,8 +33,8 @@ from numba import njit
 from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
                                    LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, W_BOUND, W_COUNT, W_N, W_WORST,
                                    build_caches, model_add)
-from learners._lanes import (vabs, vadd, vand, vandnot, vany, vdiv, veq, vge, vlane, vload, vlt, vmask, vmul, vne,
-                             vpack, vselect, vsplat, vsqrt, vstore, vsub)
+from learners._lanes import (vabs, vadd, vand, vandnot, vany, vdiv, veq, vgather, vge, vlane, vload, vlt, vmask, vmul,
+                             vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -65,7 +65,7 @@ def _plain_q(model, k, i, a, gamma, n, m_n):
     q = 0.0
     for m in range(m_n):
         j = succ[k, i, m, a]
-        q += (lst[k, i, m, L_REWARD, a] + gamma * lst[k, i, m, L_COUNT, a] * V[k, j]) / n
+        q += (lst[k, i, L_REWARD, m, a] + gamma * lst[k, i, L_COUNT, m, a] * V[k, j]) / n
     return q
 
 
@@ -75,10 +75,10 @@ def _worst_transition(model, k, i, a, gamma, m_n):
     first on ties), as (m*, its value); every successor's value into ``model.vbuf``."""
     V, lst, succ, vbuf = model.V, model.lst, model.succ, model.vbuf
     worst = 0
-    worst_v = lst[k, i, 0, L_MEAN_R, a] + gamma * V[k, succ[k, i, 0, a]]
+    worst_v = lst[k, i, L_MEAN_R, 0, a] + gamma * V[k, succ[k, i, 0, a]]
     vbuf[0, a] = worst_v
     for m in range(1, m_n):
-        v = lst[k, i, m, L_MEAN_R, a] + gamma * V[k, succ[k, i, m, a]]
+        v = lst[k, i, L_MEAN_R, m, a] + gamma * V[k, succ[k, i, m, a]]
         vbuf[m, a] = v
         if v < worst_v:
             worst = m
@@ -100,8 +100,8 @@ def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         Q[k, i, a] = q if abs(q) >= q_floor else 0.0
         return
     worst, worst_v = _worst_transition(model, k, i, a, gamma, m_n)
-    c_w = lst[k, i, worst, L_COUNT, a]
-    p_hat = lst[k, i, worst, L_PROB, a]
+    c_w = lst[k, i, L_COUNT, worst, a]
+    p_hat = lst[k, i, L_PROB, worst, a]
     p_low = wilson_lower(p_hat, n, z_alpha)
     q = p_low * worst_v
     if m_n > 1:
@@ -110,7 +110,7 @@ def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         for m in range(m_n):
             if m == worst:
                 continue
-            p = lst[k, i, m, L_PROB, a] - d_p * lst[k, i, m, L_COUNT, a] / rest
+            p = lst[k, i, L_PROB, m, a] - d_p * lst[k, i, L_COUNT, m, a] / rest
             q += p * vbuf[m, a]
     Q[k, i, a] = q if abs(q) >= q_floor else 0.0
 
@@ -133,8 +133,8 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
     if wil[k, i, W_N, a] == n and wil[k, i, W_WORST, a] == worst:  # the adjusted probabilities are kept
         p_low = wil[k, i, W_BOUND, a]
     else:
-        c_w = lst[k, i, worst, L_COUNT, a]
-        p_hat = lst[k, i, worst, L_PROB, a]
+        c_w = lst[k, i, L_COUNT, worst, a]
+        p_hat = lst[k, i, L_PROB, worst, a]
         if not (wil[k, i, W_N, a] == n and wil[k, i, W_COUNT, a] == c_w):
             wil[k, i, W_BOUND, a] = wilson_lower(p_hat, n, z_alpha)
         p_low = wil[k, i, W_BOUND, a]
@@ -145,12 +145,12 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         rest = n - c_w
         for m in range(m_n):
             if m != worst:
-                lst[k, i, m, L_PADJ, a] = lst[k, i, m, L_PROB, a] - d_p * lst[k, i, m, L_COUNT, a] / rest
+                lst[k, i, L_PADJ, m, a] = lst[k, i, L_PROB, m, a] - d_p * lst[k, i, L_COUNT, m, a] / rest
     q = p_low * worst_v
     for m in range(worst):
-        q += lst[k, i, m, L_PADJ, a] * vbuf[m, a]
+        q += lst[k, i, L_PADJ, m, a] * vbuf[m, a]
     for m in range(worst + 1, m_n):
-        q += lst[k, i, m, L_PADJ, a] * vbuf[m, a]
+        q += lst[k, i, L_PADJ, m, a] * vbuf[m, a]
     Q[k, i, a] = q if abs(q) >= q_floor else 0.0
 
 
@@ -173,8 +173,9 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
     flags) is not set: each lane does that row's operations in its order, so every Q, memo entry
     and adjusted probability gets the bits ``_q_update`` gives it, and the other rows (and rows
     never tried, n = 0) keep theirs. Entry m of the four rows is one vector per field (the world
-    model keeps the action last); a lane past its row's end (m >= succ_n) is masked off; the
-    successors' values V_k(j) are four scalar loads (their cells differ by lane). ``model.vbuf``
+    model keeps the action last); a lane past its row's end (m >= succ_n) is masked off (its
+    entries are zeros or an earlier row's: valid cells); the successors' values V_k(j) are four
+    scalar loads (their cells differ by lane). ``model.vbuf``
     float64 (S, A): the successors' values, scratch."""
     Q, V, n_ia, succ, succ_n, lst, wil, vbuf = (model.Q, model.V, model.n_ia, model.succ, model.succ_n, model.lst,
                                                 model.wil, model.vbuf)
@@ -188,13 +189,11 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
     active = vandnot(todo, veq(n, vsplat(0.0)))
     g = vsplat(gamma)
     # every successor's R / C + gamma V (into vbuf) and the worst transition, the first on ties
-    wv = vadd(vload(lst, (k, i, 0, L_MEAN_R)), vmul(g, vpack(V[k, succ[k, i, 0, 0]], V[k, succ[k, i, 0, 1]],
-                                                             V[k, succ[k, i, 0, 2]], V[k, succ[k, i, 0, 3]])))
+    wv = vadd(vload(lst, (k, i, L_MEAN_R, 0)), vmul(g, vgather(V, k, succ, (k, i, 0))))
     vstore(vbuf, (0,), wv)
     w = vsplat(0.0)  # the worst transition's position, as a float (as the memo keeps it)
     for m in range(1, m_max):
-        v = vadd(vload(lst, (k, i, m, L_MEAN_R)), vmul(g, vpack(V[k, succ[k, i, m, 0]], V[k, succ[k, i, m, 1]],
-                                                                V[k, succ[k, i, m, 2]], V[k, succ[k, i, m, 3]])))
+        v = vadd(vload(lst, (k, i, L_MEAN_R, m)), vmul(g, vgather(V, k, succ, (k, i, m))))
         vstore(vbuf, (m,), v)
         fm = vsplat(m)
         lt = vand(vlt(v, wv), vlt(fm, mn))
@@ -206,10 +205,10 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
     need = vandnot(active, vand(veq(wn, n), veq(ww, w)))
     if vany(need):
         w0, w1, w2, w3 = int(vlane(w, 0)), int(vlane(w, 1)), int(vlane(w, 2)), int(vlane(w, 3))
-        c_w = vpack(lst[k, i, w0, L_COUNT, 0], lst[k, i, w1, L_COUNT, 1], lst[k, i, w2, L_COUNT, 2],
-                    lst[k, i, w3, L_COUNT, 3])
-        p_hat = vpack(lst[k, i, w0, L_PROB, 0], lst[k, i, w1, L_PROB, 1], lst[k, i, w2, L_PROB, 2],
-                      lst[k, i, w3, L_PROB, 3])
+        c_w = vpack(lst[k, i, L_COUNT, w0, 0], lst[k, i, L_COUNT, w1, 1], lst[k, i, L_COUNT, w2, 2],
+                    lst[k, i, L_COUNT, w3, 3])
+        p_hat = vpack(lst[k, i, L_PROB, w0, 0], lst[k, i, L_PROB, w1, 1], lst[k, i, L_PROB, w2, 2],
+                      lst[k, i, L_PROB, w3, 3])
         bound = vandnot(need, vand(veq(wn, n), veq(wc, c_w)))  # the bound of another key
         if vany(bound):
             wb = vselect(bound, _wilson_lanes(p_hat, n, z_alpha), wb)
@@ -223,16 +222,16 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
         for m in range(m_max):
             fm = vsplat(m)
             other = vand(vlt(fm, mn), vne(w, fm))
-            fresh = vsub(vload(lst, (k, i, m, L_PROB)), vdiv(vmul(d_p, vload(lst, (k, i, m, L_COUNT))), rest))
-            p = vselect(vand(other, need), fresh, vload(lst, (k, i, m, L_PADJ)))
-            vstore(lst, (k, i, m, L_PADJ), p)
+            fresh = vsub(vload(lst, (k, i, L_PROB, m)), vdiv(vmul(d_p, vload(lst, (k, i, L_COUNT, m))), rest))
+            p = vselect(vand(other, need), fresh, vload(lst, (k, i, L_PADJ, m)))
+            vstore(lst, (k, i, L_PADJ, m), p)
             q = vselect(vand(other, active), vadd(q, vmul(p, vload(vbuf, (m,)))), q)
     else:
         q = vmul(wb, wv)
         for m in range(m_max):
             fm = vsplat(m)
             other = vand(active, vand(vlt(fm, mn), vne(w, fm)))
-            q = vselect(other, vadd(q, vmul(vload(lst, (k, i, m, L_PADJ)), vload(vbuf, (m,)))), q)
+            q = vselect(other, vadd(q, vmul(vload(lst, (k, i, L_PADJ, m)), vload(vbuf, (m,)))), q)
     q = vselect(vge(vabs(q), vsplat(q_floor)), q, vsplat(0.0))
     vstore(Q, (k, i), vselect(active, q, vload(Q, (k, i))))
 

@@ -8,12 +8,14 @@ cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0; ``A
 
 * ``Q`` (z, C, A), ``V`` (z, C), ``Delta`` (z, C) float64; ``n_ia`` (z, C, A) = C_i^k(a);
 * successor rows ``succ`` (z, C, S, A) / ``succ_n`` (z, C, A) int64, in first-seen order, and
-  beside them ``lst`` (z, C, S, N_L, A) float64: each successor's count C_ij^k(a), reward sum,
+  beside them ``lst`` (z, C, N_L, S, A) float64: each successor's count C_ij^k(a), reward sum,
   mean reward and probability (``L_*``; S <= C grows with the longest row: sparse in the number
   of cells). The action is the last axis: entry m of the four rows of a cell (k, i) is adjacent,
   so the sweep reads one field of entry m of all four actions as one vector (the four actions
-  of a cell in vector lanes, :mod:`learners._sweep`); :func:`succ_rows`, :func:`lst_rows` and
-  :func:`wil_rows` give the same arrays as views by row, (z, C, A, S[, N_L]);
+  of a cell in vector lanes, :mod:`learners._sweep`), and a field of a cell's entries is
+  contiguous (a sweep reads the few cache lines of the fields it uses); :func:`succ_rows`,
+  :func:`lst_rows` and :func:`wil_rows` give the same arrays as views by row, (z, C, A, S[,
+  N_L]);
 * predecessor rows ``pred`` (z, C, P) / ``pred_n`` (z, C) int64 (P <= C, grown likewise), the
   appendix's Preds_k(j); ``fill`` int64 (N_FILL,): the longest predecessor and successor rows so
   far;
@@ -75,7 +77,7 @@ F_PRED = 0  # fill[F_PRED]: the longest predecessor list
 F_ROW = 1  # fill[F_ROW]: the longest successor row
 N_FILL = 2
 
-# ``lst`` float64 (z, C, S, N_L, A) holds, for the m-th successor j = succ[k, i, m, a] in list
+# ``lst`` float64 (z, C, N_L, S, A) holds, for the m-th successor j = succ[k, i, m, a] in list
 # order: C_ij(a), R_ij(a) (the model's counts and reward sums), two values the sweep
 # reads instead of recomputing them: R_ij(a) / C_ij(a) and C_ij(a) / C_i(a), exactly as the
 # Q-update would compute them, and the non-pessimistic update's adjusted probability of j (of the
@@ -107,7 +109,7 @@ def new_model(z, C, lp, S=8, P=8):
     A = SK.N_ACTIONS
     return Model(Q=np.zeros((z, C, A)), V=np.zeros((z, C)), Delta=np.zeros((z, C)), n_ia=np.zeros((z, C, A)),
                  succ=np.zeros((z, C, S, A), np.int64), succ_n=np.zeros((z, C, A), np.int64),
-                 lst=np.zeros((z, C, S, N_L, A)), wil=np.zeros((z, C, N_W, A)),
+                 lst=np.zeros((z, C, N_L, S, A)), wil=np.zeros((z, C, N_W, A)),
                  pred=np.zeros((z, C, P), np.int64), pred_n=np.zeros((z, C), np.int64),
                  fill=np.zeros(N_FILL, np.int64),
                  heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
@@ -146,8 +148,8 @@ def resized(model, S, P):
         z, C, _, A = model.succ.shape
         parts["succ"] = np.zeros((z, C, S, A), np.int64)
         parts["succ"][:, :, :old_s] = model.succ
-        parts["lst"] = np.zeros((z, C, S) + model.lst.shape[3:])
-        parts["lst"][:, :, :old_s] = model.lst
+        parts["lst"] = np.zeros((z, C, model.lst.shape[2], S, A))
+        parts["lst"][:, :, :, :old_s] = model.lst
         parts["vbuf"] = np.zeros((S, A))
     if P > old_p:
         parts["pred"] = np.zeros(model.pred.shape[:2] + (P,), np.int64)
@@ -163,7 +165,7 @@ def succ_rows(model):
 
 def lst_rows(model):
     """``model.lst`` by row: a view float64 (z, C, A, S, N_L) (Python)."""
-    return model.lst.transpose(0, 1, 4, 2, 3)
+    return model.lst.transpose(0, 1, 4, 3, 2)
 
 
 def wil_rows(model):
@@ -184,8 +186,8 @@ def successors(model, k, i, a):
     """(cells int64, counts float64, reward sums float64) of the successors of (k, i, a), in
     list order (Python; for tests and analysis)."""
     m = int(model.succ_n[k, i, a])
-    return (model.succ[k, i, :m, a].copy(), model.lst[k, i, :m, L_COUNT, a].copy(),
-            model.lst[k, i, :m, L_REWARD, a].copy())
+    return (model.succ[k, i, :m, a].copy(), model.lst[k, i, L_COUNT, :m, a].copy(),
+            model.lst[k, i, L_REWARD, :m, a].copy())
 
 
 def predecessors(model, k, j):
@@ -227,11 +229,11 @@ def model_add(model, k, i, a, j, r):
         succ_n[k, i, a] = m_n + 1
         if m_n + 1 > model.fill[F_ROW]:
             model.fill[F_ROW] = m_n + 1
-        lst[k, i, pos, L_COUNT, a] = 0.0
-        lst[k, i, pos, L_REWARD, a] = 0.0
+        lst[k, i, L_COUNT, pos, a] = 0.0
+        lst[k, i, L_REWARD, pos, a] = 0.0
         _add_pred(model, k, i, a, j)
-    lst[k, i, pos, L_COUNT, a] += 1.0
-    lst[k, i, pos, L_REWARD, a] += r
+    lst[k, i, L_COUNT, pos, a] += 1.0
+    lst[k, i, L_REWARD, pos, a] += r
     model.n_ia[k, i, a] += 1.0
     model.clean[k, i] &= ALL_CLEAN ^ (1 << a)
     _cache_row(model, k, i, a, pos)
@@ -242,10 +244,10 @@ def model_add(model, k, i, a, j, r):
 def _cache_row(model, k, i, a, pos):
     """The derived values of row (k, i, a) after the counts changed at list position ``pos``."""
     lst = model.lst
-    lst[k, i, pos, L_MEAN_R, a] = lst[k, i, pos, L_REWARD, a] / lst[k, i, pos, L_COUNT, a]
+    lst[k, i, L_MEAN_R, pos, a] = lst[k, i, L_REWARD, pos, a] / lst[k, i, L_COUNT, pos, a]
     n = model.n_ia[k, i, a]
     for m in range(model.succ_n[k, i, a]):
-        lst[k, i, m, L_PROB, a] = lst[k, i, m, L_COUNT, a] / n
+        lst[k, i, L_PROB, m, a] = lst[k, i, L_COUNT, m, a] / n
 
 
 @njit(**SK.NO_NRT)

@@ -80,6 +80,6 @@ def test_learning_on_caches_equals_reference_kernels(team_size):
         for k in MODEL:
             got, want = getattr(lrn, k), getattr(ref_model, k)
             if k == "lst":  # the counts and their derived values (not the memo of the fast kernels)
-                got, want = got[:, :, :, :WM.L_PADJ], want[:, :, :, :WM.L_PADJ]
+                got, want = got[:, :, :WM.L_PADJ], want[:, :, :WM.L_PADJ]  # lst: (z, C, N_L, S, A)
             np.testing.assert_array_equal(got, want, err_msg=k)
     assert total > 100  # the sweeps did work
