@@ -17,31 +17,26 @@ indices of all axes but the last: :func:`vload` reads the four actions of that e
 unaligned 32-byte load, without bounds checks (the callers index inside the arrays).
 
 Without JIT (``NUMBA_DISABLE_JIT=1``) an intrinsic cannot be called, so the same names are
-NumPy functions on float64 (4,) arrays (and bool (4,) masks), with IEEE results (the same bits)
-and floating-point warnings off (masked-off lanes may divide by zero, as the compiled lanes do).
+Python functions on tuples of four floats (and of four bools for masks): Python's float
+arithmetic is the same IEEE double arithmetic, so the same bits; a division by zero and the
+square root of a negative number give IEEE's infinities and NaN instead of raising (masked-off
+lanes compute them, as the compiled lanes do).
 """
 
 import numba
-import numpy as np
 
 A = 4
 
 if numba.config.DISABLE_JIT:
-
-    def _quiet(f):
-        def g(*args):
-            with np.errstate(all="ignore"):
-                return f(*args)
-        g.__name__, g.__doc__ = f.__name__, f.__doc__
-        return g
+    import math
 
     def vload(arr, idx):
-        """The four actions of ``arr[idx]`` (a copy: stores to ``arr`` leave it as loaded)."""
-        return np.array(arr[idx], np.float64)
+        """The four actions of ``arr[idx]`` (Python floats: stores to ``arr`` leave them as loaded)."""
+        return tuple(arr[idx].tolist())
 
     def vgather(values, k, cells, idx):
         """(values[k, cells[idx][lane]] for each lane)."""
-        return np.array(values[k, cells[idx]], np.float64)
+        return tuple(values[k, cells[idx]].tolist())
 
     def vstore(arr, idx, v):
         """``arr[idx][:] = v``."""
@@ -49,44 +44,76 @@ if numba.config.DISABLE_JIT:
 
     def vpack(a, b, c, d):
         """The vector (a, b, c, d)."""
-        return np.array((a, b, c, d), np.float64)
+        return (float(a), float(b), float(c), float(d))
 
     def vsplat(x):
         """The vector (x, x, x, x)."""
-        return np.full(A, x, np.float64)
-
-    vadd = _quiet(np.add)
-    vsub = _quiet(np.subtract)
-    vmul = _quiet(np.multiply)
-    vdiv = _quiet(np.divide)
-    vsqrt = _quiet(np.sqrt)
-    vabs = _quiet(np.abs)
-    vlt = _quiet(np.less)
-    vge = _quiet(np.greater_equal)
-    veq = _quiet(np.equal)
-    vne = _quiet(np.not_equal)
+        x = float(x)
+        return (x, x, x, x)
 
     def vlane(v, lane):
         """Lane ``lane`` of the vector v (a float)."""
-        return float(v[lane])
+        return v[lane]
+
+    def _div(x, y):
+        """x / y with IEEE results where Python raises (y == 0: +-inf, or NaN for 0 / 0)."""
+        if y != 0.0 or math.isnan(y):
+            return x / y
+        if x == 0.0 or math.isnan(x):
+            return math.nan
+        return math.copysign(math.inf, x) * math.copysign(1.0, y)
+
+    def _sqrt(x):
+        """IEEE square root (NaN below -0.0, where Python raises)."""
+        return math.sqrt(x) if x >= 0.0 or x != x else math.nan
+
+    def vadd(x, y):
+        return (x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3])
+
+    def vsub(x, y):
+        return (x[0] - y[0], x[1] - y[1], x[2] - y[2], x[3] - y[3])
+
+    def vmul(x, y):
+        return (x[0] * y[0], x[1] * y[1], x[2] * y[2], x[3] * y[3])
+
+    def vdiv(x, y):
+        return (_div(x[0], y[0]), _div(x[1], y[1]), _div(x[2], y[2]), _div(x[3], y[3]))
+
+    def vsqrt(x):
+        return (_sqrt(x[0]), _sqrt(x[1]), _sqrt(x[2]), _sqrt(x[3]))
+
+    def vabs(x):
+        return (abs(x[0]), abs(x[1]), abs(x[2]), abs(x[3]))
+
+    def vlt(x, y):
+        return (x[0] < y[0], x[1] < y[1], x[2] < y[2], x[3] < y[3])
+
+    def vge(x, y):
+        return (x[0] >= y[0], x[1] >= y[1], x[2] >= y[2], x[3] >= y[3])
+
+    def veq(x, y):
+        return (x[0] == y[0], x[1] == y[1], x[2] == y[2], x[3] == y[3])
+
+    def vne(x, y):
+        return (x[0] != y[0], x[1] != y[1], x[2] != y[2], x[3] != y[3])
 
     def vmask(a, b, c, d):
         """The mask (a, b, c, d) of bools."""
-        return np.array((a, b, c, d), np.bool_)
+        return (bool(a), bool(b), bool(c), bool(d))
 
     def vand(x, y):
-        return np.logical_and(x, y)
+        return (x[0] and y[0], x[1] and y[1], x[2] and y[2], x[3] and y[3])
 
     def vandnot(x, y):
         """x and not y."""
-        return np.logical_and(x, np.logical_not(y))
+        return (x[0] and not y[0], x[1] and not y[1], x[2] and not y[2], x[3] and not y[3])
 
     def vany(x):
-        return bool(np.any(x))
+        return x[0] or x[1] or x[2] or x[3]
 
     def vselect(mask, a, b):
         """a in the lanes of ``mask``, b elsewhere."""
-        return np.where(mask, a, b)
+        return tuple(a[j] if mask[j] else b[j] for j in range(A))
 
 else:
     from llvmlite import ir

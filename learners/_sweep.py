@@ -192,10 +192,12 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
     wv = vadd(vload(lst, (k, i, L_MEAN_R, 0)), vmul(g, vgather(V, k, succ, (k, i, 0))))
     vstore(vbuf, (0,), wv)
     w = vsplat(0.0)  # the worst transition's position, as a float (as the memo keeps it)
+    one = vsplat(1.0)
+    fm = w  # m in every lane, counted in floats (exact)
     for m in range(1, m_max):
         v = vadd(vload(lst, (k, i, L_MEAN_R, m)), vmul(g, vgather(V, k, succ, (k, i, m))))
         vstore(vbuf, (m,), v)
-        fm = vsplat(m)
+        fm = vadd(fm, one)
         lt = vand(vlt(v, wv), vlt(fm, mn))
         wv = vselect(lt, v, wv)
         w = vselect(lt, fm, w)
@@ -219,19 +221,21 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
         d_p = vsub(wb, p_hat)  # the others renormalized: P(j) - d_p C_ij / (n - C_ij*)
         rest = vsub(n, c_w)
         q = vmul(wb, wv)
+        fm = vsplat(0.0)
         for m in range(m_max):
-            fm = vsplat(m)
-            other = vand(vlt(fm, mn), vne(w, fm))
+            other = vand(vlt(fm, mn), vne(w, fm))  # the row's other transitions
             fresh = vsub(vload(lst, (k, i, L_PROB, m)), vdiv(vmul(d_p, vload(lst, (k, i, L_COUNT, m))), rest))
             p = vselect(vand(other, need), fresh, vload(lst, (k, i, L_PADJ, m)))
             vstore(lst, (k, i, L_PADJ, m), p)
-            q = vselect(vand(other, active), vadd(q, vmul(p, vload(vbuf, (m,)))), q)
+            q = vselect(other, vadd(q, vmul(p, vload(vbuf, (m,)))), q)  # inactive lanes: not stored
+            fm = vadd(fm, one)
     else:
         q = vmul(wb, wv)
+        fm = vsplat(0.0)
         for m in range(m_max):
-            fm = vsplat(m)
-            other = vand(active, vand(vlt(fm, mn), vne(w, fm)))
+            other = vand(vlt(fm, mn), vne(w, fm))
             q = vselect(other, vadd(q, vmul(vload(lst, (k, i, L_PADJ, m)), vload(vbuf, (m,)))), q)
+            fm = vadd(fm, one)
     q = vselect(vge(vabs(q), vsplat(q_floor)), q, vsplat(0.0))
     vstore(Q, (k, i), vselect(active, q, vload(Q, (k, i))))
 

@@ -130,3 +130,46 @@ def test_sweep_equals_the_reference_without_jit():
     assert out["1"]["updates"] > 0 and out["3"]["updates"] > 0
     assert out["1"]["restarts"] == out["3"]["restarts"] == out["1, U_max"]["restarts"] == 1
     assert all(out["1, U_max"][path] > 0 for path in PATHS["1 player, U_max reached"])
+
+
+def replay_saved(path: str) -> dict:
+    """The world model and stream saved at ``path`` (``np.savez``: the model's arrays by name and
+    ``stream_0`` ... ``stream_4``) replayed by ``learn_stream`` in this process (run in a
+    subprocess compiled for another CPU): the final Q, V, Delta hash, the updates made and the
+    CPU numba compiled for."""
+    import numba
+
+    from benchmarks.sweep import final_hash
+
+    saved = np.load(path)
+    model = WM.Model(**{name: saved[name] for name in WM.Model._fields})
+    stream = [saved[f"stream_{j}"] for j in range(5)]
+    n = SW.learn_stream(*stream, model)
+    return {"hash": final_hash(model), "updates": int(n), "cpu": numba.config.CPU_NAME,
+            "features": numba.config.CPU_FEATURES}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("cpu", ["generic", "haswell"])
+def test_the_sweep_has_the_same_bits_on_other_cpus(cpu, tmp_path):
+    """The sweep's vector lanes compiled for another CPU than this one: ``generic`` x86-64 (SSE2
+    only: the <4 x double> operations lowered to pairs of 2-lane ones) and ``haswell`` (AVX2, no
+    AVX-512), each in a fresh interpreter, replay a recorded 3-player game to the bits this
+    machine's build gives and to the stored hash."""
+    from benchmarks import sweep as S
+    from benchmarks.registry import run_in_subprocess
+    from orchestration.identity import BEHAVIOUR
+    import platform
+
+    work = S.record(S.QUICK["t_end"], S.QUICK["warmup_games"], S.QUICK["seed"])
+    seconds, n, model = S.replay(work)
+    start = S._sized(work["snapshot"], work["final"].succ.shape[2], work["final"].pred.shape[2])
+    path = tmp_path / "workload.npz"
+    np.savez(path, **start._asdict(), **{f"stream_{j}": x for j, x in enumerate(work["stream"])})
+    out = run_in_subprocess("tests.learners.test_sweep_reference:replay_saved", {"path": str(path)},
+                            env={"NUMBA_CPU_NAME": cpu, "NUMBA_CPU_FEATURES": ""}, timeout=1200)
+    assert (out["cpu"], out["features"]) == (cpu, "")
+    assert out["updates"] == n == work["updates"]
+    assert out["hash"] == S.final_hash(model)
+    expected = S.EXPECTED.get((BEHAVIOUR, platform.machine(), "quick"))
+    assert expected is None or out["hash"] == expected
