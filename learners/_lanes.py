@@ -97,9 +97,9 @@ if numba.config.DISABLE_JIT:
     def vne(x, y):
         return (x[0] != y[0], x[1] != y[1], x[2] != y[2], x[3] != y[3])
 
-    def vmask(a, b, c, d):
-        """The mask (a, b, c, d) of bools."""
-        return (bool(a), bool(b), bool(c), bool(d))
+    def vclear(flags):
+        """The mask of the lanes whose bit of the int ``flags`` is clear (lane a: bit a)."""
+        return tuple(not (int(flags) >> lane) & 1 for lane in range(A))
 
     def vand(x, y):
         return (x[0] and y[0], x[1] and y[1], x[2] and y[2], x[3] and y[3])
@@ -320,17 +320,16 @@ else:
     vne = _compare("!=", "vne")
 
     @intrinsic
-    def vmask(typingctx, a, b, c, d):
-        """The mask (a, b, c, d) of bools."""
-        if not all(isinstance(t, types.Boolean) for t in (a, b, c, d)):
+    def vclear(typingctx, flags):
+        """The mask of the lanes whose bit of the int ``flags`` is clear (lane a: bit a)."""
+        if not isinstance(flags, types.Integer):
             return None
 
         def codegen(context, builder, sig, args):
-            v = ir.Constant(VB, ir.Undefined)
-            for lane in range(A):
-                v = builder.insert_element(v, args[lane], ir.Constant(_I32, lane))
-            return builder.sext(v, VI)
-        return M4(a, b, c, d), codegen
+            f = _splat(builder, context.cast(builder, args[0], sig.args[0], types.int64), VI)
+            bits = builder.and_(f, ir.Constant(VI, [1 << lane for lane in range(A)]))
+            return builder.sext(builder.icmp_signed("==", bits, _ZERO), VI)
+        return M4(flags), codegen
 
     @intrinsic
     def vand(typingctx, x, y):

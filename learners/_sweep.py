@@ -12,13 +12,17 @@ keeping the Delta values. After each player action every filter's model is updat
 runs from that player's cells (:func:`learn_transition`).
 
 Speed (none of it changes a result bit, but the opt-in Q floor): the kernels run without numba's
-reference counting (``soccer._kernels.NO_NRT``); the sweep reads each successor's count, reward
-sum, mean reward and probability contiguously in list order (the world model's ``lst``); it skips
-clean rows: a (filter, cell, action) whose counts and every successor's V are unchanged since
+reference counting (``soccer._kernels.NO_NRT``); with the non-pessimistic update the sweep
+computes the four rows (actions) of a cell in one pass, action a in vector lane a
+(:func:`_q_cell`, :mod:`learners._lanes`: each lane the scalar Q-update's IEEE operations in its
+order, masks where the rows differ in length, in their worst transition or in being clean),
+reading entry m of the four rows as one vector per field (the world model keeps the action
+last: ``lst`` (z, C, N_L, S, A)); the plain update (one player) runs row by row. It skips clean
+rows: a (filter, cell, action) whose counts and every successor's V are unchanged since
 its Q was last computed (the model's ``clean`` flags, cleared by a count of the row and by a
 change of the bits of a successor's V through ``pmask``, the actions of each predecessor) would
 get the bits it has; and the non-pessimistic update's Wilson bound and adjusted probabilities
-are memoised per row, keyed on (n, position of the worst transition) (``wil``, ``lst[...,
+are memoised per row, keyed on (n, position of the worst transition) (``wil``, ``lst[:, :,
 L_PADJ]``). :func:`sweep_reference` is the straightforward sweep (every row, every bound and
 probability computed), kept for tests (tests/learners/test_sweep_reference.py). With
 ``learner.q_floor`` (:data:`~learners._world_model.LP_QFLOOR`, off by default) Q-values below it
@@ -33,8 +37,8 @@ from numba import njit
 from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
                                    LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, W_BOUND, W_COUNT, W_N, W_WORST,
                                    build_caches, model_add)
-from learners._lanes import (vabs, vadd, vand, vandnot, vany, vdiv, veq, vgather, vge, vlane, vload, vlt, vmask, vmul,
-                             vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
+from learners._lanes import (vabs, vadd, vand, vandnot, vany, vclear, vdiv, veq, vgather, vge, vlane, vload, vlt,
+                             vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -118,7 +122,7 @@ def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
 @njit(**SK.INLINE)
 def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
     """:func:`_q_reference` on the Wilson memo and the adjusted probabilities the model keeps
-    (``model.wil``, ``lst[..., L_PADJ]``): the same arithmetic, operation for operation, each
+    (``model.wil``, ``lst[:, :, L_PADJ]``): the same arithmetic, operation for operation, each
     bound and adjusted probability computed once per key."""
     Q, n_ia, lst, succ_n, wil, vbuf = model.Q, model.n_ia, model.lst, model.succ_n, model.wil, model.vbuf
     n = n_ia[k, i, a]
@@ -185,8 +189,7 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
         return  # no row tried (n > 0 implies a successor)
     mn = vpack(m0, m1, m2, m3)  # the rows' lengths, as floats (exact)
     n = vload(n_ia, (k, i))
-    todo = vmask((flags & 1) == 0, (flags & 2) == 0, (flags & 4) == 0, (flags & 8) == 0)
-    active = vandnot(todo, veq(n, vsplat(0.0)))
+    active = vandnot(vclear(flags), veq(n, vsplat(0.0)))  # rows not clean, tried
     g = vsplat(gamma)
     # every successor's R / C + gamma V (into vbuf) and the worst transition, the first on ties
     wv = vadd(vload(lst, (k, i, L_MEAN_R, 0)), vmul(g, vgather(V, k, succ, (k, i, 0))))
