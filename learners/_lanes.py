@@ -6,11 +6,13 @@ type whose value is an LLVM ``<4 x double>`` (:class:`Lanes`; numba's extension 
 operations as :func:`numba.extending.intrinsic`), so that LLVM emits one vector instruction where
 the scalar code had four and keeps loop-carried vectors in vector registers (a tuple of four
 floats would be split into scalars at every loop edge); a *mask* (:class:`LaneMask`, LLVM
-``<4 x i1>``) selects lanes. Every operation is the IEEE operation of the scalar code lane by lane (``fadd``,
-``fsub``, ``fmul``, ``fdiv``, ``llvm.sqrt``, ordered compares, ``select``), never fused
-(numba emits no contraction flags, so LLVM forms no FMA): each lane's result has the bits the
-scalar code computes. The IR is target-neutral: on AVX-512, on AVX2 and on a machine with
-neither LLVM lowers it to what the machine has, with the same bits.
+``<4 x i64>``, all ones or zeros a lane) selects lanes. Every operation is the IEEE operation of
+the scalar code lane by lane (``fadd``, ``fsub``, ``fmul``, ``fdiv``, ``llvm.sqrt``, ordered
+compares, ``select``), never fused (numba emits no contraction flags, so LLVM forms no FMA):
+each lane's result has the bits the scalar code computes. The IR is target-neutral: on
+AVX-512, on AVX2 and on a machine with neither (SSE2: pairs of 2-lane operations) LLVM lowers it
+to what the machine has, with the same bits (tests/learners/test_sweep_reference.py compiles it
+for other CPUs).
 
 Loads and stores take an array whose last axis is the action (C-contiguous, ``A = 4``) and the
 indices of all axes but the last: :func:`vload` reads the four actions of that entry as one

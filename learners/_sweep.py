@@ -179,8 +179,8 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
     never tried, n = 0) keep theirs. Entry m of the four rows is one vector per field (the world
     model keeps the action last); a lane past its row's end (m >= succ_n) is masked off (its
     entries are zeros or an earlier row's: valid cells); the successors' values V_k(j) are four
-    scalar loads (their cells differ by lane). ``model.vbuf``
-    float64 (S, A): the successors' values, scratch."""
+    scalar loads (their cells differ by lane). ``model.vbuf`` float64 (S, A): the successors'
+    values, scratch. The four lanes are the four actions (``soccer._kernels.N_ACTIONS``)."""
     Q, V, n_ia, succ, succ_n, lst, wil, vbuf = (model.Q, model.V, model.n_ia, model.succ, model.succ_n, model.lst,
                                                 model.wil, model.vbuf)
     m0, m1, m2, m3 = succ_n[k, i, 0], succ_n[k, i, 1], succ_n[k, i, 2], succ_n[k, i, 3]

@@ -139,9 +139,9 @@ def grown(model, players):
 
 
 def resized(model, S, P):
-    """A copy of ``model`` (a :data:`Model`) with successor rows of S and predecessor lists of P
-    entries (at least its own), every list and its order kept; arrays it does not resize are
-    shared (Python)."""
+    """``model`` (a :data:`Model`) with successor rows of S and predecessor lists of P entries
+    (at least its own), every list and its order kept: a new :data:`Model` holding new arrays for
+    the ones it resizes and ``model``'s own for the others (Python)."""
     parts = model._asdict()
     old_s, old_p = model.succ.shape[2], model.pred.shape[2]
     if S > old_s:
