@@ -124,7 +124,6 @@ else:
     from numba.extending import intrinsic, models, register_model
 
     VD = ir.VectorType(ir.DoubleType(), A)
-    VB = ir.VectorType(ir.IntType(1), A)
     VI = ir.VectorType(ir.IntType(64), A)
     _I32 = ir.IntType(32)
     _ZERO = ir.Constant(VI, None)
@@ -162,16 +161,23 @@ else:
             v = builder.insert_element(v, x, ir.Constant(_I32, lane))
         return v
 
-    def _row_pointer(context, builder, aryty, ary, idxty, idx):
-        """A ``<4 x double>*`` to the first of the four actions of ``ary[idx]``."""
+    def _item_pointer(context, builder, aryty, ary, inds):
+        """A pointer to ``ary[inds]`` (``inds`` intp values, one an axis; no checks)."""
         arr = context.make_array(aryty)(context, builder, ary)
+        shape, strides = cgutils.unpack_tuple(builder, arr.shape), cgutils.unpack_tuple(builder, arr.strides)
+        return cgutils.get_item_pointer2(context, builder, data=arr.data, shape=shape, strides=strides,
+                                         layout=aryty.layout, inds=inds, wraparound=False, boundscheck=False)
+
+    def _first_action(context, builder, aryty, ary, idxty, idx):
+        """A pointer to the first of the four actions of ``ary[idx]`` (``idx`` a tuple of ints)."""
         inds = [context.cast(builder, builder.extract_value(idx, d), idxty[d], types.intp)
                 for d in range(aryty.ndim - 1)]
         inds.append(ir.Constant(context.get_value_type(types.intp), 0))
-        ptr = cgutils.get_item_pointer2(context, builder, data=arr.data, shape=cgutils.unpack_tuple(builder, arr.shape),
-                                        strides=cgutils.unpack_tuple(builder, arr.strides), layout=aryty.layout,
-                                        inds=inds, wraparound=False, boundscheck=False)
-        return builder.bitcast(ptr, VD.as_pointer())
+        return _item_pointer(context, builder, aryty, ary, inds)
+
+    def _row_pointer(context, builder, aryty, ary, idxty, idx):
+        """A ``<4 x double>*`` to the first of the four actions of ``ary[idx]``."""
+        return builder.bitcast(_first_action(context, builder, aryty, ary, idxty, idx), VD.as_pointer())
 
     def _row_types(arr, idx):
         return (isinstance(arr, types.Array) and arr.dtype == types.float64 and arr.layout == "C"
@@ -205,20 +211,9 @@ else:
 
         def codegen(context, builder, sig, args):
             vty, kty, cty, ity = sig.args
-            varr = context.make_array(vty)(context, builder, args[0])
-            intp = context.get_value_type(types.intp)
-            row = cgutils.get_item_pointer2(context, builder, data=varr.data,
-                                            shape=cgutils.unpack_tuple(builder, varr.shape),
-                                            strides=cgutils.unpack_tuple(builder, varr.strides), layout=vty.layout,
-                                            inds=[context.cast(builder, args[1], kty, types.intp), ir.Constant(intp, 0)],
-                                            wraparound=False, boundscheck=False)
-            carr = context.make_array(cty)(context, builder, args[2])
-            inds = [context.cast(builder, builder.extract_value(args[3], d), ity[d], types.intp)
-                    for d in range(cty.ndim - 1)] + [ir.Constant(intp, 0)]
-            cptr = cgutils.get_item_pointer2(context, builder, data=carr.data,
-                                             shape=cgutils.unpack_tuple(builder, carr.shape),
-                                             strides=cgutils.unpack_tuple(builder, carr.strides), layout=cty.layout,
-                                             inds=inds, wraparound=False, boundscheck=False)
+            zero = ir.Constant(context.get_value_type(types.intp), 0)
+            row = _item_pointer(context, builder, vty, args[0], [context.cast(builder, args[1], kty, types.intp), zero])
+            cptr = _first_action(context, builder, cty, args[2], ity, args[3])
             js = builder.load(builder.bitcast(cptr, VI.as_pointer()), align=8)
             v = ir.Constant(VD, ir.Undefined)
             for lane in range(A):
