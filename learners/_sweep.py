@@ -12,13 +12,17 @@ keeping the Delta values. After each player action every filter's model is updat
 runs from that player's cells (:func:`learn_transition`).
 
 Speed (none of it changes a result bit, but the opt-in Q floor): the kernels run without numba's
-reference counting (``soccer._kernels.NO_NRT``); the sweep reads each successor's count, reward
-sum, mean reward and probability contiguously in list order (the world model's ``lst``); it skips
-clean rows: a (filter, cell, action) whose counts and every successor's V are unchanged since
+reference counting (``soccer._kernels.NO_NRT``); with the non-pessimistic update the sweep
+computes the four rows (actions) of a cell in one pass, action a in vector lane a
+(:func:`_q_cell`, :mod:`learners._lanes`: each lane the scalar Q-update's IEEE operations in its
+order, masks where the rows differ in length, in their worst transition or in being clean),
+reading entry m of the four rows as one vector per field (the world model keeps the action
+last: ``lst`` (z, C, N_L, S, A)); the plain update (one player) runs row by row. It skips clean
+rows: a (filter, cell, action) whose counts and every successor's V are unchanged since
 its Q was last computed (the model's ``clean`` flags, cleared by a count of the row and by a
 change of the bits of a successor's V through ``pmask``, the actions of each predecessor) would
 get the bits it has; and the non-pessimistic update's Wilson bound and adjusted probabilities
-are memoised per row, keyed on (n, position of the worst transition) (``wil``, ``lst[...,
+are memoised per row, keyed on (n, position of the worst transition) (``wil``, ``lst[:, :,
 L_PADJ]``). :func:`sweep_reference` is the straightforward sweep (every row, every bound and
 probability computed), kept for tests (tests/learners/test_sweep_reference.py). With
 ``learner.q_floor`` (:data:`~learners._world_model.LP_QFLOOR`, off by default) Q-values below it
@@ -33,6 +37,8 @@ from numba import njit
 from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
                                    LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, W_BOUND, W_COUNT, W_N, W_WORST,
                                    build_caches, model_add)
+from learners._lanes import (vabs, vadd, vand, vandnot, vany, vclear, vdiv, veq, vgather, vge, vlane, vload, vlt,
+                             vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -62,8 +68,8 @@ def _plain_q(model, k, i, a, gamma, n, m_n):
     V, lst, succ = model.V, model.lst, model.succ
     q = 0.0
     for m in range(m_n):
-        j = succ[k, i, a, m]
-        q += (lst[k, i, a, m, L_REWARD] + gamma * lst[k, i, a, m, L_COUNT] * V[k, j]) / n
+        j = succ[k, i, m, a]
+        q += (lst[k, i, L_REWARD, m, a] + gamma * lst[k, i, L_COUNT, m, a] * V[k, j]) / n
     return q
 
 
@@ -73,11 +79,11 @@ def _worst_transition(model, k, i, a, gamma, m_n):
     first on ties), as (m*, its value); every successor's value into ``model.vbuf``."""
     V, lst, succ, vbuf = model.V, model.lst, model.succ, model.vbuf
     worst = 0
-    worst_v = lst[k, i, a, 0, L_MEAN_R] + gamma * V[k, succ[k, i, a, 0]]
-    vbuf[0] = worst_v
+    worst_v = lst[k, i, L_MEAN_R, 0, a] + gamma * V[k, succ[k, i, 0, a]]
+    vbuf[0, a] = worst_v
     for m in range(1, m_n):
-        v = lst[k, i, a, m, L_MEAN_R] + gamma * V[k, succ[k, i, a, m]]
-        vbuf[m] = v
+        v = lst[k, i, L_MEAN_R, m, a] + gamma * V[k, succ[k, i, m, a]]
+        vbuf[m, a] = v
         if v < worst_v:
             worst = m
             worst_v = v
@@ -98,8 +104,8 @@ def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         Q[k, i, a] = q if abs(q) >= q_floor else 0.0
         return
     worst, worst_v = _worst_transition(model, k, i, a, gamma, m_n)
-    c_w = lst[k, i, a, worst, L_COUNT]
-    p_hat = lst[k, i, a, worst, L_PROB]
+    c_w = lst[k, i, L_COUNT, worst, a]
+    p_hat = lst[k, i, L_PROB, worst, a]
     p_low = wilson_lower(p_hat, n, z_alpha)
     q = p_low * worst_v
     if m_n > 1:
@@ -108,15 +114,15 @@ def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         for m in range(m_n):
             if m == worst:
                 continue
-            p = lst[k, i, a, m, L_PROB] - d_p * lst[k, i, a, m, L_COUNT] / rest
-            q += p * vbuf[m]
+            p = lst[k, i, L_PROB, m, a] - d_p * lst[k, i, L_COUNT, m, a] / rest
+            q += p * vbuf[m, a]
     Q[k, i, a] = q if abs(q) >= q_floor else 0.0
 
 
 @njit(**SK.INLINE)
 def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
     """:func:`_q_reference` on the Wilson memo and the adjusted probabilities the model keeps
-    (``model.wil``, ``lst[..., L_PADJ]``): the same arithmetic, operation for operation, each
+    (``model.wil``, ``lst[:, :, L_PADJ]``): the same arithmetic, operation for operation, each
     bound and adjusted probability computed once per key."""
     Q, n_ia, lst, succ_n, wil, vbuf = model.Q, model.n_ia, model.lst, model.succ_n, model.wil, model.vbuf
     n = n_ia[k, i, a]
@@ -128,28 +134,113 @@ def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
         Q[k, i, a] = q if abs(q) >= q_floor else 0.0
         return
     worst, worst_v = _worst_transition(model, k, i, a, gamma, m_n)
-    if wil[k, i, a, W_N] == n and wil[k, i, a, W_WORST] == worst:  # the adjusted probabilities are kept
-        p_low = wil[k, i, a, W_BOUND]
+    if wil[k, i, W_N, a] == n and wil[k, i, W_WORST, a] == worst:  # the adjusted probabilities are kept
+        p_low = wil[k, i, W_BOUND, a]
     else:
-        c_w = lst[k, i, a, worst, L_COUNT]
-        p_hat = lst[k, i, a, worst, L_PROB]
-        if not (wil[k, i, a, W_N] == n and wil[k, i, a, W_COUNT] == c_w):
-            wil[k, i, a, W_BOUND] = wilson_lower(p_hat, n, z_alpha)
-        p_low = wil[k, i, a, W_BOUND]
-        wil[k, i, a, W_N] = n
-        wil[k, i, a, W_COUNT] = c_w
-        wil[k, i, a, W_WORST] = worst
+        c_w = lst[k, i, L_COUNT, worst, a]
+        p_hat = lst[k, i, L_PROB, worst, a]
+        if not (wil[k, i, W_N, a] == n and wil[k, i, W_COUNT, a] == c_w):
+            wil[k, i, W_BOUND, a] = wilson_lower(p_hat, n, z_alpha)
+        p_low = wil[k, i, W_BOUND, a]
+        wil[k, i, W_N, a] = n
+        wil[k, i, W_COUNT, a] = c_w
+        wil[k, i, W_WORST, a] = worst
         d_p = p_low - p_hat
         rest = n - c_w
         for m in range(m_n):
             if m != worst:
-                lst[k, i, a, m, L_PADJ] = lst[k, i, a, m, L_PROB] - d_p * lst[k, i, a, m, L_COUNT] / rest
+                lst[k, i, L_PADJ, m, a] = lst[k, i, L_PROB, m, a] - d_p * lst[k, i, L_COUNT, m, a] / rest
     q = p_low * worst_v
     for m in range(worst):
-        q += lst[k, i, a, m, L_PADJ] * vbuf[m]
+        q += lst[k, i, L_PADJ, m, a] * vbuf[m, a]
     for m in range(worst + 1, m_n):
-        q += lst[k, i, a, m, L_PADJ] * vbuf[m]
+        q += lst[k, i, L_PADJ, m, a] * vbuf[m, a]
     Q[k, i, a] = q if abs(q) >= q_floor else 0.0
+
+
+@njit(**SK.INLINE)
+def _wilson_lanes(p, n, z):
+    """:func:`wilson_lower` in four lanes: p, n vectors, z a float (the same operations in the
+    same order)."""
+    z2 = vsplat(z * z)
+    t1 = vdiv(z2, vmul(vsplat(2.0), n))
+    t2 = vdiv(vmul(p, vsub(vsplat(1.0), p)), n)
+    t3 = vdiv(z2, vmul(vmul(vsplat(4.0), n), n))
+    num = vsub(vadd(p, t1), vmul(vsplat(z), vsqrt(vadd(t2, t3))))
+    return vdiv(num, vadd(vsplat(1.0), vdiv(z2, n)))
+
+
+@njit(**SK.INLINE)
+def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
+    """The non-pessimistic :func:`_q_update` of the four rows of cell (k, i) at once, action a in
+    lane a (:mod:`learners._lanes`), on the rows whose bit of ``flags`` (the cell's clean-row
+    flags) is not set: each lane does that row's operations in its order, so every Q, memo entry
+    and adjusted probability gets the bits ``_q_update`` gives it, and the other rows (and rows
+    never tried, n = 0) keep theirs. Entry m of the four rows is one vector per field (the world
+    model keeps the action last); a lane past its row's end (m >= succ_n) is masked off (its
+    entries are zeros or an earlier row's: valid cells); the successors' values V_k(j) are four
+    scalar loads (their cells differ by lane). ``model.vbuf`` float64 (S, A): the successors'
+    values, scratch. The four lanes are the four actions (``soccer._kernels.N_ACTIONS``)."""
+    Q, V, n_ia, succ, succ_n, lst, wil, vbuf = (model.Q, model.V, model.n_ia, model.succ, model.succ_n, model.lst,
+                                                model.wil, model.vbuf)
+    m0, m1, m2, m3 = succ_n[k, i, 0], succ_n[k, i, 1], succ_n[k, i, 2], succ_n[k, i, 3]
+    m_max = max(max(m0, m1), max(m2, m3))
+    if m_max == 0:
+        return  # no row tried (n > 0 implies a successor)
+    mn = vpack(m0, m1, m2, m3)  # the rows' lengths, as floats (exact)
+    n = vload(n_ia, (k, i))
+    active = vandnot(vclear(flags), veq(n, vsplat(0.0)))  # rows not clean, tried
+    g = vsplat(gamma)
+    # every successor's R / C + gamma V (into vbuf) and the worst transition, the first on ties
+    wv = vadd(vload(lst, (k, i, L_MEAN_R, 0)), vmul(g, vgather(V, k, succ, (k, i, 0))))
+    vstore(vbuf, (0,), wv)
+    w = vsplat(0.0)  # the worst transition's position, as a float (as the memo keeps it)
+    one = vsplat(1.0)
+    fm = w  # m in every lane, counted in floats (exact)
+    for m in range(1, m_max):
+        v = vadd(vload(lst, (k, i, L_MEAN_R, m)), vmul(g, vgather(V, k, succ, (k, i, m))))
+        vstore(vbuf, (m,), v)
+        fm = vadd(fm, one)
+        lt = vand(vlt(v, wv), vlt(fm, mn))
+        wv = vselect(lt, v, wv)
+        w = vselect(lt, fm, w)
+    # the memo: a row whose key (n, worst) is the memo's keeps its bound and adjusted probabilities
+    wn, wc, wb, ww = vload(wil, (k, i, W_N)), vload(wil, (k, i, W_COUNT)), vload(wil, (k, i, W_BOUND)), \
+        vload(wil, (k, i, W_WORST))
+    need = vandnot(active, vand(veq(wn, n), veq(ww, w)))
+    if vany(need):
+        w0, w1, w2, w3 = int(vlane(w, 0)), int(vlane(w, 1)), int(vlane(w, 2)), int(vlane(w, 3))
+        c_w = vpack(lst[k, i, L_COUNT, w0, 0], lst[k, i, L_COUNT, w1, 1], lst[k, i, L_COUNT, w2, 2],
+                    lst[k, i, L_COUNT, w3, 3])
+        p_hat = vpack(lst[k, i, L_PROB, w0, 0], lst[k, i, L_PROB, w1, 1], lst[k, i, L_PROB, w2, 2],
+                      lst[k, i, L_PROB, w3, 3])
+        bound = vandnot(need, vand(veq(wn, n), veq(wc, c_w)))  # the bound of another key
+        if vany(bound):
+            wb = vselect(bound, _wilson_lanes(p_hat, n, z_alpha), wb)
+            vstore(wil, (k, i, W_BOUND), wb)
+        vstore(wil, (k, i, W_N), vselect(need, n, wn))
+        vstore(wil, (k, i, W_COUNT), vselect(need, c_w, wc))
+        vstore(wil, (k, i, W_WORST), vselect(need, w, ww))
+        d_p = vsub(wb, p_hat)  # the others renormalized: P(j) - d_p C_ij / (n - C_ij*)
+        rest = vsub(n, c_w)
+        q = vmul(wb, wv)
+        fm = vsplat(0.0)
+        for m in range(m_max):
+            other = vand(vlt(fm, mn), vne(w, fm))  # the row's other transitions
+            fresh = vsub(vload(lst, (k, i, L_PROB, m)), vdiv(vmul(d_p, vload(lst, (k, i, L_COUNT, m))), rest))
+            p = vselect(vand(other, need), fresh, vload(lst, (k, i, L_PADJ, m)))
+            vstore(lst, (k, i, L_PADJ, m), p)
+            q = vselect(other, vadd(q, vmul(p, vload(vbuf, (m,)))), q)  # inactive lanes: not stored
+            fm = vadd(fm, one)
+    else:
+        q = vmul(wb, wv)
+        fm = vsplat(0.0)
+        for m in range(m_max):
+            other = vand(vlt(fm, mn), vne(w, fm))
+            q = vselect(other, vadd(q, vmul(vload(lst, (k, i, L_PADJ, m)), vload(vbuf, (m,)))), q)
+            fm = vadd(fm, one)
+    q = vselect(vge(vabs(q), vsplat(q_floor)), q, vsplat(0.0))
+    vstore(Q, (k, i), vselect(active, q, vload(Q, (k, i))))
 
 
 @njit(**SK.NO_NRT)
@@ -274,12 +365,15 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
     flags = clean[k, i] if fast else 0
     if flags == ALL_CLEAN:
         return  # V_k(i) is the maximum of the Q-values it was refreshed from
-    for a in range(model.Q.shape[2]):
-        if fast:
-            if not flags & (1 << a):
-                _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
-        else:
-            _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
+    if fast and nonpess:
+        _q_cell(model, k, i, flags, gamma, z_alpha, q_floor)
+    else:
+        for a in range(model.Q.shape[2]):
+            if fast:
+                if not flags & (1 << a):
+                    _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
+            else:
+                _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
     clean[k, i] = ALL_CLEAN
     V = model.V
     v_old = V[k, i]
