@@ -94,20 +94,18 @@ class CMACModel(Learner):
         self.restart_enabled = cfg.restart.enabled
         self.restart_rule = cfg.restart.rule
 
-    def __getattr__(self, name):
-        """The model's arrays by name (``self.Q`` is ``self.model.Q``, ...)."""
-        model = self.__dict__.get("model")
-        if model is not None and name in WM.Model._fields:
-            return getattr(model, name)
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+    @property
+    def Q(self) -> np.ndarray:
+        """The action values Q, float64 (z, C, A): filter, cell (the last: terminal), action (``self.model.Q``)."""
+        return self.model.Q
 
     def _init_values(self) -> None:
         """Q = V = q_init (the paper: 0) in every cell but the terminal one (V = 0 there).
         Untried pairs keep their initial Q: the Q-update only touches tried (cell, action)."""
         self.Q.fill(self.q_init)
-        self.V.fill(self.q_init)
+        self.model.V.fill(self.q_init)
         self.Q[:, -1, :] = 0.0
-        self.V[:, -1] = 0.0
+        self.model.V[:, -1] = 0.0
 
     def _play(self, match: Match, opponent: Scripted, U: np.ndarray, learn: bool,
               traj: np.ndarray | None = None) -> tuple[int, int]:

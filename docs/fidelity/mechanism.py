@@ -66,8 +66,8 @@ def parts(lrn: CMACModel, k: int, c: int, a: int) -> np.ndarray:
     p = counts / n
     imm = rewards.sum() / n
     same = js == c
-    self_loop = float((p[same] * gamma * lrn.V[k, js[same]]).sum())
-    cont = float((p[~same] * gamma * lrn.V[k, js[~same]]).sum())
+    self_loop = float((p[same] * gamma * lrn.model.V[k, js[same]]).sum())
+    cont = float((p[~same] * gamma * lrn.model.V[k, js[~same]]).sum())
     return np.array([imm, self_loop, cont, lrn.Q[k, c, a] - imm - self_loop - cont])
 
 
@@ -89,7 +89,7 @@ def decompose(lrn: CMACModel, cells_seq: np.ndarray):
             d = (parts(lrn, k, cells[k], best) - parts(lrn, k, cells[k], second)) / z
             total_parts += d
             abs_parts += np.abs(d)
-            if min(lrn.n_ia[k, cells[k], best], lrn.n_ia[k, cells[k], second]) < 10:
+            if min(lrn.model.n_ia[k, cells[k], best], lrn.model.n_ia[k, cells[k], second]) < 10:
                 rare += d.sum()
     return total_parts, abs_parts, total, rare
 
@@ -99,7 +99,7 @@ def goal_actions(lrn: CMACModel, before: np.ndarray) -> np.ndarray:
     summed over the model's rows of filter 0, whose cells partition every state)."""
     term = lrn.Q.shape[1] - 1
     succ, lst = WM.succ_rows(lrn.model)[0], WM.lst_rows(lrn.model)[0]  # (C, A, S[, N_L]): by row
-    used = np.arange(succ.shape[-1]) < lrn.succ_n[0][..., None]
+    used = np.arange(succ.shape[-1]) < lrn.model.succ_n[0][..., None]
     into = np.where(used & (succ == term), lst[..., WM.L_COUNT], 0.0).sum(axis=(0, 2))
     return (into - before).round().astype(int), into
 

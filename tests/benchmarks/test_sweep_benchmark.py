@@ -33,7 +33,7 @@ def test_the_recorded_game_is_the_learners_own_training_game():
         learner.train_game(match, Opponent(S.PR), match.uniforms(rng))
         updates = learner.updates - before
     for name in ("Q", "V", "Delta", "n_ia"):
-        np.testing.assert_array_equal(getattr(work["final"], name), getattr(learner, name), err_msg=name)
+        np.testing.assert_array_equal(getattr(work["final"], name), getattr(learner.model, name), err_msg=name)
     assert work["updates"] == updates > 0
     assert work["snapshot"].Q.any() and work["stream"][2].any()  # real values, a goal in the game
     cells_t, actions, rewards, cells_next, terminal = work["stream"]

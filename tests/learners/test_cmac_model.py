@@ -169,9 +169,9 @@ def test_training_with_the_floor_never_stores_a_value_below_it():
     for _ in range(2):
         lrn.train_game(m, Opponent(1.0), m.uniforms(rng))
     for name in ("Q", "V"):
-        a = np.abs(getattr(lrn, name))
+        a = np.abs(getattr(lrn.model, name))
         assert a.any() and not ((a > 0) & (a < 1e-200)).any(), name
-    d = np.abs(lrn.Delta)
+    d = np.abs(lrn.model.Delta)
     assert not ((d > 0) & (d < np.finfo(float).tiny)).any()
 
 
@@ -221,7 +221,7 @@ def test_learning_game_updates_and_test_game_does_not():
     lrn.test_game(m, opp, m.uniforms(rng))
     assert not lrn.Q.any() and lrn.updates == 0
     lrn.train_game(m, opp, m.uniforms(rng))
-    assert lrn.updates > 0 and lrn.n_ia.sum() == 300 * 32  # one transition per step per filter
+    assert lrn.updates > 0 and lrn.model.n_ia.sum() == 300 * 32  # one transition per step per filter
     q = lrn.Q.copy()
     lrn.test_game(m, opp, m.uniforms(rng))
     np.testing.assert_array_equal(q, lrn.Q)
@@ -230,7 +230,7 @@ def test_learning_game_updates_and_test_game_does_not():
 def test_three_players_share_one_model():
     lrn, m = learner(3)
     lrn.train_game(m, Opponent(1.0), m.uniforms(np.random.default_rng(1)))
-    assert lrn.n_ia.sum() == 300 * 3 * 48
+    assert lrn.model.n_ia.sum() == 300 * 3 * 48
 
 
 @pytest.mark.slow
@@ -300,12 +300,12 @@ def test_goal_and_last_step_readings(goal, last_step):
     score = lrn.train_game(m, Opponent(0.0), m.uniforms(np.random.default_rng(2)))
     z, term = lrn.filters.z, lrn.Q.shape[1] - 1
     succ, lst = WM.succ_rows(lrn.model), WM.lst_rows(lrn.model)
-    used = np.arange(succ.shape[-1]) < lrn.succ_n[..., None]
+    used = np.arange(succ.shape[-1]) < lrn.model.succ_n[..., None]
     to_terminal = lst[..., WM.L_COUNT][used & (succ == term)].sum() / z
     goals = sum(score)
     assert goals > 0
     stored = 300 - (1 if last_step == "drop" else 0)
-    assert lrn.n_ia.sum() == stored * z
+    assert lrn.model.n_ia.sum() == stored * z
     expected = (goals if goal == "terminal" else 0) + (1 if last_step == "terminal" else 0)
     assert to_terminal == expected
 
@@ -327,29 +327,29 @@ def test_optimistic_q_init_reading():
     the model's backup of its successors' (optimistic) values; a reset restores the start."""
     lrn, m = learner(q_init=1.0)
     term = lrn.Q.shape[1] - 1
-    assert np.all(lrn.Q[:, :term] == 1.0) and np.all(lrn.V[:, :term] == 1.0)
-    assert np.all(lrn.Q[:, term] == 0.0) and np.all(lrn.V[:, term] == 0.0)
+    assert np.all(lrn.Q[:, :term] == 1.0) and np.all(lrn.model.V[:, :term] == 1.0)
+    assert np.all(lrn.Q[:, term] == 0.0) and np.all(lrn.model.V[:, term] == 0.0)
     lrn.train_game(m, Opponent(1.0), m.uniforms(np.random.default_rng(4)))
-    untried = lrn.n_ia == 0
+    untried = lrn.model.n_ia == 0
     assert untried.any() and np.all(lrn.Q[untried & (np.arange(lrn.Q.shape[1]) < term)[None, :, None]] == 1.0)
-    tried = lrn.Q[lrn.n_ia > 0]
+    tried = lrn.Q[lrn.model.n_ia > 0]
     assert np.all(tried <= 1.0 + 1e-12) and np.all(tried >= -1.0 - 1e-12)
     assert np.any(tried < 1.0)  # discounting makes tried pairs less optimistic than untried ones
-    assert np.all(lrn.V[:, term] == 0.0)
+    assert np.all(lrn.model.V[:, term] == 0.0)
     lrn.reset()
-    assert np.all(lrn.Q[:, :term] == 1.0) and np.all(lrn.V[:, term] == 0.0) and lrn.n_ia.sum() == 0
+    assert np.all(lrn.Q[:, :term] == 1.0) and np.all(lrn.model.V[:, term] == 0.0) and lrn.model.n_ia.sum() == 0
 
 
 def test_default_q_init_is_the_papers_zero():
     lrn, _ = learner()
-    assert lrn.q_init == 0.0 and not lrn.Q.any() and not lrn.V.any()
+    assert lrn.q_init == 0.0 and not lrn.Q.any() and not lrn.model.V.any()
 
 
 def test_polar_filters_reading_plays_and_learns():
     lrn, m = learner(filters="polar")
     assert lrn.filters.z == 20 and lrn.Q.shape[1] == 21 * 20 + 1
     lrn.train_game(m, Opponent(1.0), m.uniforms(np.random.default_rng(5)))
-    assert lrn.n_ia.sum() == 300 * 20
+    assert lrn.model.n_ia.sum() == 300 * 20
 
 
 @pytest.mark.parametrize("key,value,allowed", [("filters", "hex", "single | polar"), ("q_init", "high", "a number")])

@@ -162,7 +162,7 @@ def test_a_game_that_outgrows_the_model_resumes_where_it_stopped():
         lrn.model = WM.new_model(lrn.filters.z, lrn.filters.max_cells + 1, lrn.lp, S=S, P=S)
         rng = np.random.default_rng(1)
         scores = [lrn.train_game(m, Opponent(0.5), m.uniforms(rng)) for _ in range(2)]
-        results.append((scores, lrn.Q.copy(), lrn.updates, lrn.succ.shape[2]))
+        results.append((scores, lrn.Q.copy(), lrn.updates, lrn.model.succ.shape[2]))
     (s1, q1, u1, S1), (s2, q2, u2, _) = results
     assert S1 > 1 and s1 == s2 and u1 == u2
     np.testing.assert_array_equal(q1, q2)

@@ -29,10 +29,10 @@ def trained(team_size, games=2):
 @pytest.mark.parametrize("team_size", [1, 3])
 def test_kept_caches_equal_rebuilt_ones(team_size):
     lrn = trained(team_size)
-    rebuilt = lrn.model._replace(lst=lrn.lst.copy(), wil=lrn.wil.copy(), clean=lrn.clean.copy())
+    rebuilt = lrn.model._replace(lst=lrn.model.lst.copy(), wil=lrn.model.wil.copy(), clean=lrn.model.clean.copy())
     WM.build_caches(rebuilt)
     kept, lst, wil = WM.lst_rows(lrn.model), WM.lst_rows(rebuilt), WM.wil_rows(lrn.model)  # by row
-    used = np.arange(lrn.succ.shape[2]) < lrn.succ_n[..., None]  # list slots in use
+    used = np.arange(lrn.model.succ.shape[2]) < lrn.model.succ_n[..., None]  # list slots in use
     assert used.sum() > 1000
     np.testing.assert_array_equal(kept[used][:, :WM.L_PADJ], lst[used][:, :WM.L_PADJ])
     # every memoised Wilson bound is the bound of its key
@@ -46,9 +46,9 @@ def test_kept_caches_equal_rebuilt_ones(team_size):
     checked = 0
     for k, i, a in zip(*np.nonzero(hit)):
         n, worst, p_low = wil[k, i, a, WM.W_N], int(wil[k, i, a, WM.W_WORST]), wil[k, i, a, WM.W_BOUND]
-        if n != lrn.n_ia[k, i, a]:
+        if n != lrn.model.n_ia[k, i, a]:
             continue  # a stale key: not used until the row is recomputed
-        row = kept[k, i, a, :lrn.succ_n[k, i, a]]
+        row = kept[k, i, a, :lrn.model.succ_n[k, i, a]]
         d_p, rest = p_low - row[worst, WM.L_PROB], n - row[worst, WM.L_COUNT]
         for m in range(row.shape[0]):
             if m != worst:
@@ -60,15 +60,15 @@ def test_kept_caches_equal_rebuilt_ones(team_size):
 @pytest.mark.parametrize("team_size", [1, 3])
 def test_learning_on_caches_equals_reference_kernels(team_size):
     lrn = trained(team_size)
-    ref = {k: getattr(lrn, k).copy() for k in MODEL}
-    z, C = lrn.V.shape
+    ref = {k: getattr(lrn.model, k).copy() for k in MODEL}
+    z, C = lrn.model.V.shape
     # the reference: a copy of the counts and values, with its own queue (derived values rebuilt)
-    ref_model = WM.new_model(z, C, lrn.lp, S=lrn.succ.shape[2], P=lrn.pred.shape[-1])._replace(**ref)
+    ref_model = WM.new_model(z, C, lrn.lp, S=lrn.model.succ.shape[2], P=lrn.model.pred.shape[-1])._replace(**ref)
     rng = np.random.default_rng(11)
     total = 0
     for _ in range(20):  # transitions between cells the model knows, some terminal
         assert WM.fits(lrn.model, 1)
-        cells = lrn.succ[:, :, 0, 0][np.arange(z), rng.integers(0, 3, z)]  # first successors of action 0
+        cells = lrn.model.succ[:, :, 0, 0][np.arange(z), rng.integers(0, 3, z)]  # first successors of action 0
         cells_next = rng.integers(0, C - 1, z)
         a, r, terminal = int(rng.integers(0, 4)), float(rng.choice([0.0, 1.0, -1.0])), bool(rng.random() < 0.2)
         n_fast = SW.learn_transition(cells, a, r, cells_next, terminal, lrn.model)
@@ -78,7 +78,7 @@ def test_learning_on_caches_equals_reference_kernels(team_size):
         assert n_fast == n_ref
         total += n_fast
         for k in MODEL:
-            got, want = getattr(lrn, k), getattr(ref_model, k)
+            got, want = getattr(lrn.model, k), getattr(ref_model, k)
             if k == "lst":  # the counts and their derived values (not the memo of the fast kernels)
                 got, want = got[:, :, :WM.L_PADJ], want[:, :, :WM.L_PADJ]  # lst: (z, C, N_L, S, A)
             np.testing.assert_array_equal(got, want, err_msg=k)

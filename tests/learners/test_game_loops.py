@@ -158,7 +158,7 @@ def cmac_model_games(out_path: str) -> None:
             scores = [lrn.train_game(m, Opponent(0.5), m.uniforms(rng)) for _ in range(2)]
             scores.append(lrn.test_game(m, Opponent(0.5), m.uniforms(rng)))
             res[f"{ts}/{side}"] = {"scores": scores, "updates": lrn.updates, "Q": lrn.Q.ravel().tolist(),
-                                   "n_ia": float(lrn.n_ia.sum())}
+                                   "n_ia": float(lrn.model.n_ia.sum())}
     Path(out_path).write_text(json.dumps(res))
 
 

@@ -58,7 +58,7 @@ def compare_on_games(team_size, games, t_end, seed, overrides=(), restart_after=
         learner.lp[getattr(WM, key)] = value
     z, C = learner.filters.z, learner.filters.max_cells + 1
     ref = WM.new_model(z, C, learner.lp.copy())
-    ref.Q[:], ref.V[:] = learner.Q, learner.V
+    ref.Q[:], ref.V[:] = learner.Q, learner.model.V
     rng = np.random.default_rng(seed + 1)
     out = {"updates": 0, "transitions": 0, "restarts": 0, "clean_skipped": 0, "whole": 0,
            "infinite": 0, "queued": 0, "capped": 0}
@@ -76,7 +76,7 @@ def compare_on_games(team_size, games, t_end, seed, overrides=(), restart_after=
         if g in restart_after:
             learner.reset()
             WM.clear_model(ref)
-            ref.Q[:], ref.V[:] = learner.Q, learner.V
+            ref.Q[:], ref.V[:] = learner.Q, learner.model.V
             out["restarts"] += 1
     return out
 
