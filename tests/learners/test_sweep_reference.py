@@ -157,7 +157,7 @@ def test_the_sweep_has_the_same_bits_on_other_cpus(cpu, tmp_path):
     AVX-512), each in a fresh interpreter, replay a recorded 3-player game to the bits this
     machine's build gives and to the stored hash."""
     from benchmarks import sweep as S
-    from benchmarks.registry import run_in_subprocess
+    from benchmarks.measure import run_in_subprocess
     from orchestration.identity import BEHAVIOUR
     import platform
 
