@@ -41,11 +41,8 @@ from orchestration.tables import greedy_note
 CM, CQ, PIPE = "cmac_model", "cmac_q", "pipe"
 BETTER = (0.0, 0.25, 0.5)  # "the better teams"
 WORSE = (0.75, 1.0)  # the rest: "the worst two teams"
-OFTEN, MAINLY, HARDLY = 0.25, 0.5, 0.8
+MAINLY = 0.5
 EVEN_MARGIN = 0.5
-BAD_LOSS = 50  # goals: a test phase lost by at least this many tests "a really bad policy"
-ALMOST_NEVER = 1 / 20  # "almost lets vanish the probability": below one phase in twenty
-RESTARTS = (1, 10)  # "1 up to more than 10": the median trial within, the largest above the top
 LEVEL = 0.95
 
 

@@ -11,13 +11,19 @@ import csv
 import numpy as np
 import pytest
 
-from orchestration import claim_rules, claims
+from orchestration import claims
 from orchestration import statistics as stats
 from orchestration.collect import PAPER_PRS, RESULT_COLUMNS, read_results
 from orchestration.verdicts import VERDICTS
 from orchestration.verdicts import write as write_verdicts
 
 SEEDS = 20
+
+
+def argument(claim_id: str, name: str):
+    """An argument of a claim's rule as the claims table gives it (a threshold of the vocabulary)."""
+    return claims.BY_ID[claim_id].tests[0][name]
+
 PHASES = (10, 20, 30)
 
 
@@ -208,7 +214,7 @@ def test_two_operationalisations_of_often_cannot_score(verdicts):
     assert verdicts[("S1b", "default")]["verdict"] == "no"
     r = verdicts[("S1b-alt", "default")]
     lo, _ = stats.wilson(20, 20)
-    assert r["verdict"] == "yes" and 1 - np.sqrt(2 * (0.5 * (1 - lo)) ** 2) > claim_rules.OFTEN
+    assert r["verdict"] == "yes" and 1 - np.sqrt(2 * (0.5 * (1 - lo)) ** 2) > argument("S1b-alt", "threshold")
     assert "mean over Pr 0, 0.25: 100% [89%, 100%]" in r["numbers"]
 
 
@@ -237,7 +243,7 @@ def test_the_family_wise_verdict_is_bonferroni_over_the_interval_rows(verdicts):
     z = NormalDist().inv_cdf(0.5 + level / 2)
     p, n = 18 / 20, 20
     low = (p + z * z / (2 * n) - z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))) / (1 + z * z / n)
-    assert low > claim_rules.OFTEN and verdicts[("R1c", "default")]["familywise"] == "yes"
+    assert low > argument("R1c", "threshold") and verdicts[("R1c", "default")]["familywise"] == "yes"
     # R1i: PIPE's 19 wins of 20 vs Pr 1, mean points 1.90; at the family's z its lower end
     p = 1.9 / 2
     low = 2 * (p + z * z / (2 * n) - z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))) / (1 + z * z / n)
@@ -287,7 +293,7 @@ def test_wins_kept_and_kept_beyond_independence(three):
     # wins kept after 20 games: only vs Pr 1 (5 seeds each keeping its one win; no win elsewhere): Wilson(5, 5)
     lo, hi = stats.wilson(5, 5)
     r = three["D3a"]
-    assert lo < claim_rules.HARDLY and r["verdict"] == "not shown"
+    assert lo < argument("D3a", "threshold") and r["verdict"] == "not shown"
     assert f"100% [{100 * lo:.0f}%, 100%]" in r["numbers"] and "no seed with a steady win vs Pr 0, 0.25, 0.5, 0.75" in r["numbers"]
     # beyond independence: vs Pr 1 the ends are 1/4 wins, 3/4 losses: winners keep 1 - 1/4, losers
     # 1 - 3/4 -> mean 0.375; vs Pr 0, 78 of 80 ends tie: 18 seeds keep 1 - 0.975, two keep half
@@ -318,7 +324,7 @@ def test_continually_losing_restarts_and_bad_policies(three):
     # the upper end is sqrt(5 (u/5)^2) = u / sqrt(5), above 1/20, so "almost never" is not
     # shown, though PIPE is below the CMAC model (0.75 of phases)
     _, u = stats.wilson(0, 20)
-    assert u / np.sqrt(5) > claim_rules.ALMOST_NEVER
+    assert u / np.sqrt(5) > argument("S3g", "threshold")
     r = three["S3g"]
     assert r["verdict"] == "not shown" and f"PIPE 0% [0%, {100 * u / np.sqrt(5):.0f}%]" in r["numbers"]
     assert "the CMAC model 75% [" in r["numbers"]
