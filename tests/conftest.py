@@ -42,14 +42,12 @@ def new_store(tmp_path_factory):
     from pathlib import Path
 
     template = tmp_path_factory.mktemp("empty-store") / "mlflow.db"
-    made = []
 
     def make(folder, name: str = "mlflow.db") -> str:
-        if not made:
+        if not template.exists():  # made by the first test that asks for a store
             from mlflow.tracking import MlflowClient
 
             MlflowClient(f"sqlite:///{template}").search_experiments()
-            made.append(template)
         path = Path(folder) / name
         shutil.copyfile(template, path)
         return f"sqlite:///{path}"
