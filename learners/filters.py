@@ -38,23 +38,28 @@ A FACTOR is ``{component: NAME}`` plus, by the component's kind:
   "number of cuts <= s", so 8 cuts make 9 sectors, the back one split at 180 deg.
 
 The compiled cell computation, and the factor kinds ``FAC_*`` it reads, are in
-:mod:`learners._cmac_cells`; this module builds and checks the flat layout arrays it reads
-(:class:`Filters`). Every error is one line naming the key.
+:mod:`learners._cmac_cells`; this module builds the flat layout arrays it reads
+(:class:`Filters`). The grammar above is declared as pydantic models (a factor's model chosen
+by its component's kind, :data:`FiltersSetting`); pydantic checks a specification, and its first
+error is one line naming the key (``learner.filters[0].factors[1].cells``) and its allowed values.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from itertools import combinations
-from typing import Any
+from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
 import numpy as np
 from omegaconf import DictConfig, ListConfig, OmegaConf
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, TypeAdapter, ValidationError
+from pydantic import ValidationInfo
 
 from learners._cmac_cells import FAC_BOOL, FAC_CIRC, FAC_CUTS, FAC_EQ, FAC_SCUTS, FilterTable, active_cells
 from soccer import observation
-from soccer.schema import MISSING, Rule, integer, number, setting
+from soccer.schema import MISSING, TEAM_SIZES, Rule, integer, number, setting
 
 #: the named designs ``learner.filters`` accepts as a string
 DESIGNS = ("single", "polar")
@@ -185,81 +190,225 @@ def _design(team_size: int, n_c: int, design: str) -> list[list[Factor]]:
     return out
 
 
+# ---- the grammar of a list of filter specifications, checked by pydantic ------------------------
+@dataclass(frozen=True)
+class Allowed:
+    """A grammar field's allowed values as an error line says them: a format string of the
+    validation context (``{components}`` the team's component names, ``{dist_scale}``)."""
+
+    text: str
+
+
+def _increasing(low: float | str, high: float | str) -> AfterValidator:
+    """A strictly increasing, non-empty list inside (low, high); a str bound names the context's
+    value (``dist_scale``)."""
+    def ok(values: list[float], info: ValidationInfo) -> list[float]:
+        lo = info.context[low] if isinstance(low, str) else low
+        hi = info.context[high] if isinstance(high, str) else high
+        if not values or sorted(set(values)) != values or not all(lo < v < hi for v in values):
+            raise ValueError("not a strictly increasing list inside the bounds")
+        return values
+    return AfterValidator(ok)
+
+
+def _known(name: str, info: ValidationInfo) -> str:
+    if name not in _components(info.context["team_size"]):
+        raise ValueError("no such input component")
+    return name
+
+
+Cells = Annotated[Optional[Annotated[int, Field(ge=2)]], Allowed("an integer >= 2")]
+Component = Annotated[str, AfterValidator(_known), Allowed("{components}")]
+_STRICT = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class _Factor(BaseModel):
+    """One factor of a filter: ``{component: NAME, ...}`` (the module docstring)."""
+
+    model_config = _STRICT
+    what: ClassVar[str]
+    component: Component
+
+    def factor(self, comp: int, n_c: int, dist_scale: float) -> Factor:
+        raise NotImplementedError
+
+
+class BoolFactor(_Factor):
+    what = "a bool component"
+
+    def factor(self, comp, n_c, dist_scale):
+        return Factor(comp, FAC_BOOL, 2)
+
+
+class DistCells(_Factor):
+    what = "a dist component"
+    cells: Cells = None
+    offset: Annotated[bool, Allowed("true | false")] = False
+
+    def factor(self, comp, n_c, dist_scale):
+        n = self.cells or n_c
+        return Factor(comp, FAC_EQ, n + 1, float(n), 0.5) if self.offset else Factor(comp, FAC_EQ, n, float(n), 0.0)
+
+
+class DistCuts(_Factor):
+    what = "a dist component with cuts"
+    cuts: Annotated[list[float], _increasing(0.0, 1.0),
+                    Allowed("a strictly increasing list of numbers in (0, 1) (the component's units)")]
+
+    def factor(self, comp, n_c, dist_scale):
+        return Factor(comp, FAC_CUTS, len(self.cuts) + 1, cuts=tuple(self.cuts))
+
+
+class DistCutsUnits(_Factor):
+    what = "a dist component with cuts_units"
+    cuts_units: Annotated[list[float], _increasing(0.0, "dist_scale"),
+                          Allowed("a strictly increasing list of numbers in (0, {dist_scale:g}) field units")]
+
+    def factor(self, comp, n_c, dist_scale):
+        return Factor(comp, FAC_CUTS, len(self.cuts_units) + 1, cuts=tuple(v / dist_scale for v in self.cuts_units))
+
+
+class AngleCells(_Factor):
+    what = "an angle component"
+    cells: Cells = None
+    rotate: Annotated[bool, Allowed("true | false")] = False
+
+    def factor(self, comp, n_c, dist_scale):
+        n = self.cells or n_c
+        return Factor(comp, FAC_CIRC, n, float(n), 0.5 if self.rotate else 0.0)
+
+
+class AngleCuts(_Factor):
+    what = "an angle component with cuts_deg"
+    cuts_deg: Annotated[list[float], _increasing(-180.0, 180.0),
+                        Allowed("a strictly increasing list of numbers in (-180, 180) degrees")]
+
+    def factor(self, comp, n_c, dist_scale):
+        return Factor(comp, FAC_SCUTS, len(self.cuts_deg) + 1, cuts=tuple(math.radians(v) for v in self.cuts_deg))
+
+
+class UnknownFactor(_Factor):
+    """A factor whose component is missing or unknown: its check names the component key."""
+
+    what = "a factor"
+    model_config = ConfigDict(extra="allow", strict=True, frozen=True)
+
+
+def _factor_kind(value: Any) -> str | None:
+    """The factor model of a mapping: its component's kind, and which keys choose the cells."""
+    if not isinstance(value, dict):
+        return None
+    kind = _KIND.get(value.get("component"))
+    if kind == "dist":
+        return "dist-cuts" if "cuts" in value else "dist-units" if "cuts_units" in value else "dist"
+    if kind == "angle":
+        return "angle-cuts" if "cuts_deg" in value else "angle"
+    return kind or "unknown"
+
+
+FactorSpec = Annotated[Union[tuple(Annotated[m, Tag(t)] for t, m in {
+    "bool": BoolFactor, "dist": DistCells, "dist-cuts": DistCuts, "dist-units": DistCutsUnits,
+    "angle": AngleCells, "angle-cuts": AngleCuts, "unknown": UnknownFactor}.items())], Discriminator(_factor_kind)]
+FactorList = Annotated[list[FactorSpec], Field(min_length=1)]
+_FACTORS = Allowed("a non-empty list of factors {{component: NAME, ...}}")
+
+
+class OneFilter(BaseModel):
+    """``{factors: [FACTOR, ...]}``: one filter, the conjunction of the factors."""
+
+    model_config = _STRICT
+    what: ClassVar[str] = "{factors: [...]}"
+    factors: Annotated[FactorList, _FACTORS]
+
+    def groups(self, team_size: int, n_c: int, dist_scale: float) -> list[list[Factor]]:
+        return [_factors(self.factors, team_size, n_c, dist_scale)]
+
+
+class DesignFilters(BaseModel):
+    """``{design: single | polar | pairs, n_c: N, with: [FACTOR, ...]}``: every filter of the
+    design, each conjoined with the ``with`` factors."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, populate_by_name=True)
+    what: ClassVar[str] = "{design: ..., n_c: N, with: [...]}"
+    design: Annotated[Literal[LIST_DESIGNS], Allowed(" | ".join(LIST_DESIGNS))]
+    n_c: Cells = None
+    with_: Annotated[Optional[FactorList], Field(alias="with"), _FACTORS] = None
+
+    def groups(self, team_size: int, n_c: int, dist_scale: float) -> list[list[Factor]]:
+        extra = _factors(self.with_, team_size, n_c, dist_scale) if self.with_ else []
+        return [fs + extra for fs in _design(team_size, self.n_c or n_c, self.design)]
+
+
+def _entry_kind(value: Any) -> str | None:
+    if not isinstance(value, dict):
+        return None
+    return "one" if "factors" in value else "designs" if "design" in value else None
+
+
+_ENTRY = "{factors: [...]} | {design: single | polar | pairs, n_c: N, with: [...]}"
+_WHOLE = f"{' | '.join(DESIGNS)} | a non-empty list of filter specifications"
+FilterSpec = Annotated[Union[Annotated[OneFilter, Tag("one")], Annotated[DesignFilters, Tag("designs")]],
+                       Discriminator(_entry_kind)]
+FiltersSetting = Annotated[
+    Union[Annotated[Literal[DESIGNS], Tag("name")], Annotated[list[FilterSpec], Field(min_length=1), Tag("list")]],
+    Discriminator(lambda v: "name" if isinstance(v, str) else "list" if isinstance(v, list) else None)]
+_GRAMMAR = TypeAdapter(FiltersSetting)
+#: the models of the tags pydantic puts into an error's location (no tag is a key of the grammar)
+_TAGS = {"bool": BoolFactor, "dist": DistCells, "dist-cuts": DistCuts, "dist-units": DistCutsUnits,
+         "angle": AngleCells, "angle-cuts": AngleCuts, "unknown": UnknownFactor, "one": OneFilter,
+         "designs": DesignFilters, "name": None, "list": None}
+
+
+@functools.cache
+def _components(team_size: int) -> dict[str, observation.Component]:
+    return {c.name: c for c in observation.components(team_size)}
+
+
+#: every component's kind by its name (the same at every team size)
+_KIND = {c.name: c.kind for c in observation.components(max(TEAM_SIZES))}
+
+
+def _factors(specs, team_size: int, n_c: int, dist_scale: float) -> list[Factor]:
+    comps = _components(team_size)
+    return [s.factor(comps[s.component].index, n_c, dist_scale) for s in specs]
+
+
 def _error(key: str, value: Any, allowed: str) -> ValueError:
     # a ValueError, not a SettingError: its key is whole already (learner.filters...), and the
     # learner's check puts "learner." before a SettingError's
     return ValueError(f"{key}: {value!r} is not allowed (allowed: {allowed})")
 
 
+def _one_line(exc: ValidationError, value: Any, context: dict) -> ValueError:
+    """pydantic's first error in the grammar as one line: the key (``learner.filters[0].factors[1]
+    .cells``), the value given there, and that key's allowed values."""
+    err = exc.errors()[0]
+    key, node, owner, allowed, item = "learner.filters", value, None, _WHOLE, _ENTRY
+    for part in err["loc"]:
+        if isinstance(part, str) and part in _TAGS:
+            owner = _TAGS[part]
+            continue
+        if isinstance(part, int):
+            key, node, allowed = f"{key}[{part}]", node[part], item
+            continue
+        key += f".{part}"
+        node = node.get(part) if isinstance(node, dict) else None
+        field = next((f for n, f in owner.model_fields.items() if (f.alias or n) == part), None)
+        if field is None:  # a key the model lacks
+            takes = " | ".join(f.alias or n for n, f in owner.model_fields.items())
+            return _error(key, node, f"{owner.what} takes {takes}")
+        text = next((m.text for m in field.metadata if isinstance(m, Allowed)), "?")
+        allowed = text.format(components=" | ".join(_components(context["team_size"])), **context)
+        owner, item = None, "a factor {component: NAME, ...}"
+    if err["type"] == "missing":
+        return ValueError(f"{key}: missing (allowed: {allowed})")
+    return _error(key, node, allowed)
+
+
 def _plain(value: Any) -> Any:
     if isinstance(value, (DictConfig, ListConfig)):
         return OmegaConf.to_container(value, resolve=True)
     return value
-
-
-def _number_list(key: str, value: Any, low: float, high: float, unit: str) -> list[float]:
-    ok = isinstance(value, list) and value and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
-    if not ok or sorted(set(value)) != list(value) or not all(low < v < high for v in value):
-        raise _error(key, value, f"a strictly increasing list of numbers in ({low:g}, {high:g}) {unit}")
-    return [float(v) for v in value]
-
-
-def _cells(key: str, value: Any) -> int:
-    if not isinstance(value, int) or isinstance(value, bool) or value < 2:
-        raise _error(key, value, "an integer >= 2")
-    return int(value)
-
-
-def _factor(team_size: int, n_c: int, dist_scale: float, spec: Any, key: str) -> Factor:
-    spec = _plain(spec)
-    comps = {c.name: c for c in observation.components(team_size)}
-    if not isinstance(spec, dict) or "component" not in spec:
-        raise _error(key, spec, "a mapping with a 'component' key")
-    name = spec["component"]
-    if name not in comps:
-        raise _error(f"{key}.component", name, " | ".join(comps))
-    comp = comps[name]
-    allowed = {"bool": {"component"}, "dist": {"component", "cells", "offset", "cuts", "cuts_units"},
-               "angle": {"component", "cells", "rotate", "cuts_deg"}}[comp.kind]
-    for extra in spec:
-        if extra not in allowed:
-            raise _error(f"{key}.{extra}", spec[extra], f"a {comp.kind} component takes {' | '.join(sorted(allowed))}")
-    if comp.kind == "bool":
-        return Factor(comp.index, FAC_BOOL, 2)
-    if comp.kind == "dist":
-        if "cuts" in spec and "cuts_units" in spec:
-            raise _error(f"{key}.cuts_units", spec["cuts_units"], "one of cuts | cuts_units")
-        if "cuts" in spec or "cuts_units" in spec:
-            if "cells" in spec or "offset" in spec:
-                raise _error(key, spec, "cuts (or cuts_units) without cells / offset")
-            if "cuts" in spec:
-                cuts = _number_list(f"{key}.cuts", spec["cuts"], 0.0, 1.0, "(the component's units)")
-            else:
-                cuts = [v / dist_scale for v in _number_list(f"{key}.cuts_units", spec["cuts_units"], 0.0,
-                                                             dist_scale, "field units")]
-            return Factor(comp.index, FAC_CUTS, len(cuts) + 1, cuts=tuple(cuts))
-        n = _cells(f"{key}.cells", spec.get("cells", n_c))
-        offset = spec.get("offset", False)
-        if not isinstance(offset, bool):
-            raise _error(f"{key}.offset", offset, "true | false")
-        return Factor(comp.index, FAC_EQ, n + 1, float(n), 0.5) if offset else Factor(comp.index, FAC_EQ, n, float(n), 0.0)
-    if "cuts_deg" in spec:
-        if "cells" in spec or "rotate" in spec:
-            raise _error(key, spec, "cuts_deg without cells / rotate")
-        cuts = _number_list(f"{key}.cuts_deg", spec["cuts_deg"], -180.0, 180.0, "degrees")
-        return Factor(comp.index, FAC_SCUTS, len(cuts) + 1, cuts=tuple(math.radians(v) for v in cuts))
-    n = _cells(f"{key}.cells", spec.get("cells", n_c))
-    rotate = spec.get("rotate", False)
-    if not isinstance(rotate, bool):
-        raise _error(f"{key}.rotate", rotate, "true | false")
-    return Factor(comp.index, FAC_CIRC, n, float(n), 0.5 if rotate else 0.0)
-
-
-def _factor_list(team_size, n_c, dist_scale, value, key) -> list[Factor]:
-    value = _plain(value)
-    if not isinstance(value, list) or not value:
-        raise _error(key, value, "a non-empty list of factors {component: NAME, ...}")
-    return [_factor(team_size, n_c, dist_scale, v, f"{key}[{i}]") for i, v in enumerate(value)]
 
 
 def make_filters(team_size: int, n_c: int, design: Any = "single", dist_scale: float | None = None,
@@ -273,34 +422,16 @@ def make_filters(team_size: int, n_c: int, design: Any = "single", dist_scale: f
     if dist_scale is None:
         dist_scale = math.hypot(4.0, 2.0)  # the default field's diagonal (sim.field, sim.dist_scale)
     design = _plain(design)
-    groups: list[tuple[str, list[Factor]]] = []
-    if isinstance(design, str):
-        if design not in DESIGNS:
-            raise _error("learner.filters", design, f"{' | '.join(DESIGNS)} | a list of filter specifications")
-        groups = [("", fs) for fs in _design(team_size, n_c, design)]
-    elif isinstance(design, list) and design:
-        for i, spec in enumerate(design):
-            key = f"learner.filters[{i}]"
-            if not isinstance(spec, dict) or len({"factors", "design"} & set(spec)) != 1:
-                raise _error(key, spec, "{factors: [...]} | {design: single | polar | pairs, n_c: N, with: [...]}")
-            if "factors" in spec:
-                if set(spec) != {"factors"}:
-                    raise _error(key, spec, "{factors: [...]} alone")
-                groups.append(("", _factor_list(team_size, n_c, dist_scale, spec["factors"], f"{key}.factors")))
-                continue
-            for extra in spec:
-                if extra not in ("design", "n_c", "with"):
-                    raise _error(f"{key}.{extra}", spec[extra], "design | n_c | with")
-            if spec["design"] not in LIST_DESIGNS:
-                raise _error(f"{key}.design", spec["design"], " | ".join(LIST_DESIGNS))
-            nc = _cells(f"{key}.n_c", spec.get("n_c", n_c))
-            extra_factors = (_factor_list(team_size, n_c, dist_scale, spec["with"], f"{key}.with")
-                             if "with" in spec else [])
-            groups += [("", fs + extra_factors) for fs in _design(team_size, nc, spec["design"])]
+    context = {"team_size": team_size, "dist_scale": dist_scale}
+    try:
+        spec = _GRAMMAR.validate_python(design, context=context)
+    except ValidationError as exc:
+        raise _one_line(exc, design, context) from None
+    if isinstance(spec, str):
+        factor_lists = _design(team_size, n_c, spec)
     else:
-        raise _error("learner.filters", design, f"{' | '.join(DESIGNS)} | a non-empty list of filter specifications")
-    groups = [(" x ".join(_name(team_size, f) for f in fs), fs) for _, fs in groups]
-    filters = _filters(groups)
+        factor_lists = [fs for entry in spec for fs in entry.groups(team_size, n_c, dist_scale)]
+    filters = _filters([(" x ".join(_name(team_size, f) for f in fs), fs) for fs in factor_lists])
     if filters.max_cells > max_cells:
         raise _error("learner.filters", f"a filter of {filters.max_cells} cells", f"at most {max_cells} cells a filter")
     return filters
@@ -339,7 +470,7 @@ class CMACConf(LearnerConf):
     gamma: float = number(0.98, 0, 1, doc="paper: the discount factor")
     n_c: int = integer(MISSING, 2, doc="cells per filter (+1 for the offset distance/speed filters)")
     q_init: float = number(0.0, doc="paper: Q-values are initially zero")
-    filters: Any = setting("single", Rule(" | ".join(DESIGNS) + " | a list of filter specifications"),
+    filters: Any = setting("single", Rule(_WHOLE),
                            "paper: two filters per input component (single) | polar: 2-D (distance, angle) "
                            "filters | a list of filter specifications (module docstring)")
 

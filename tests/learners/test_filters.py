@@ -126,6 +126,18 @@ def test_preset_sizes(reading, z1, z3, cells):
     ([{"factors": []}], r"learner\.filters\[0\]\.factors: \[\] is not allowed"),
     ([], r"learner\.filters: \[\] is not allowed"),
     ([{"factors": [{"component": "ball_dist"}] * 9}], r"learner\.filters: 'a filter of \d+ cells' is not allowed"),
+    ([{"factors": [{"component": "ball_dist", "cuts": [0.2], "cells": 3}]}],
+     r"factors\[0\]\.cells: 3 is not allowed \(allowed: a dist component with cuts takes component \| cuts\)$"),
+    ([{"factors": [{"component": "ball_dist", "cuts_units": [1, 9]}]}],
+     r"cuts_units: \[1, 9\] is not allowed \(allowed: a strictly increasing list of numbers in \(0, 4.47214\) field"),
+    ([{"factors": [{"component": "mate1_dist"}]}], r"factors\[0\]\.component: 'mate1_dist' is not allowed \(allowed: has_ball \|"),
+    ([{"factors": [{"cells": 3}]}], r"factors\[0\]\.component: missing \(allowed: has_ball \|"),
+    ([{"factors": [5]}], r"factors\[0\]: 5 is not allowed \(allowed: a factor \{component: NAME, \.\.\.\}\)$"),
+    ([{"design": "polar", "n_c": True}], r"learner\.filters\[0\]\.n_c: True is not allowed \(allowed: an integer >= 2\)$"),
+    ([{"design": "polar", "with": [{"component": "ball_dist", "offset": 1}]}],
+     r"learner\.filters\[0\]\.with\[0\]\.offset: 1 is not allowed \(allowed: true \| false\)$"),
+    ([{"x": 1}], r"learner\.filters\[0\]: \{'x': 1\} is not allowed \(allowed: \{factors: \[\.\.\.\]\} \| \{design:"),
+    (5, r"learner\.filters: 5 is not allowed \(allowed: single \| polar \| a non-empty list"),
 ])
 def test_bad_filter_specs_are_one_line(spec, message):
     with pytest.raises(ValueError, match=message) as exc:
@@ -198,8 +210,24 @@ def test_polar_cells_by_hand():
     assert np.all(cells < f.ncells)
 
 
+def test_every_grammar_key_says_its_allowed_values():
+    """An error at any key of the grammar names that key's allowed values (no key without them)."""
+    for model in {m for m in F._TAGS.values() if m is not None}:
+        for name, field in model.model_fields.items():
+            assert any(isinstance(m, F.Allowed) for m in field.metadata), f"{model.__name__}.{name}"
+
+
+def test_a_grammar_entry_builds_what_its_words_say():
+    """The three entry forms by hand: one filter of two factors, a design conjoined with a factor."""
+    one = make_filters(1, 20, [{"factors": [{"component": "has_ball"}, {"component": "ball_dist", "cells": 5}]}])
+    assert (one.z, list(one.ncells), one.labels) == (1, [10], ("has_ball x ball_dist/5",))
+    split = make_filters(1, 20, [{"design": "single", "n_c": 4, "with": [{"component": "has_ball"}]}])
+    assert split.z == 32 and all(label.endswith(" x has_ball") for label in split.labels)
+    assert list(split.ncells[:2]) == [4, 4]  # has_ball's two Boolean filters, each split by possession
+
+
 def test_bad_filter_design():
-    with pytest.raises(ValueError, match=r"learner\.filters: 'hex' is not allowed \(allowed: single \| polar \| a list"):
+    with pytest.raises(ValueError, match=r"learner\.filters: 'hex' is not allowed \(allowed: single \| polar \| a non-empty list"):
         make_filters(1, 20, "hex")
 
 
