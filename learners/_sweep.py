@@ -19,9 +19,9 @@ order, masks where the rows differ in length, in their worst transition or in be
 reading entry m of the four rows as one vector per field (the world model keeps the action
 last: ``lst`` (z, C, N_L, S, A)); the plain update (one player) runs row by row. It skips clean
 rows: a (filter, cell, action) whose counts and every successor's V are unchanged since
-its Q was last computed (the model's ``clean`` flags, cleared by a count of the row and by a
-change of the bits of a successor's V through ``pmask``, the actions of each predecessor) would
-get the bits it has; and the non-pessimistic update's Wilson bound and adjusted probabilities
+its Q was last computed (the model's ``clean`` sets, cleared by a count of the row and by a
+change of the bits of a successor's V through the predecessor sets ``pset``) would get the bits
+it has; and the non-pessimistic update's Wilson bound and adjusted probabilities
 are memoised per row, keyed on (n, position of the worst transition) (``wil``, ``lst[:, :,
 L_PADJ]``). :func:`sweep_reference` is the straightforward sweep (every row, every bound and
 probability computed), kept for tests (tests/learners/test_sweep_reference.py). With
@@ -35,8 +35,8 @@ import numpy as np
 from numba import njit
 
 from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
-                                   LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, W_BOUND, W_COUNT, W_N, W_WORST,
-                                   build_caches, model_add)
+                                   LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, SET_BITS, W_BOUND, W_COUNT,
+                                   W_N, W_WORST, build_caches, cell_bit, model_add)
 from learners._lanes import (vabs, vadd, vand, vandnot, vany, vclear, vdiv, veq, vgather, vge, vlane, vload, vlt,
                              vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
 from soccer import _kernels as SK
@@ -356,13 +356,27 @@ def _same_bits(x, y):
 
 
 @njit(**SK.INLINE)
+def _clean_flags(clean, k, w, bit):
+    """The clean flags of the cell whose bit of word w is ``bit`` (uint64) in filter k's sets:
+    bit a set when its row a is clean (int)."""
+    flags = 0
+    for a in range(clean.shape[2]):
+        if clean[k, w, a] & bit:
+            flags |= 1 << a
+    return flags
+
+
+@njit(**SK.INLINE)
 def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only):
     """Q_k(i, a) for every action a, then V_k(i); every action of i becomes clean, and a change
-    of V_k(i) makes every row it is a successor of unclean. ``fast``: only the actions whose bit of
-    ``clean[k, i]`` is not set (a clean row's Q-update would give the bits it has), by
-    ``_q_update``; else every action by ``_q_reference``."""
+    of V_k(i) makes every row it is a successor of unclean (one AND-NOT per word and action of
+    the predecessor sets). ``fast``: only the actions whose row is not clean (a clean row's
+    Q-update would give the bits it has), by ``_q_update``; else every action by
+    ``_q_reference``."""
     clean = model.clean
-    flags = clean[k, i] if fast else 0
+    w = i // SET_BITS
+    bit = cell_bit(i)
+    flags = _clean_flags(clean, k, w, bit) if fast else 0
     if flags == ALL_CLEAN:
         return  # V_k(i) is the maximum of the Q-values it was refreshed from
     if fast and nonpess:
@@ -374,15 +388,16 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
                     _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
             else:
                 _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
-    clean[k, i] = ALL_CLEAN
+    for a in range(clean.shape[2]):
+        clean[k, w, a] |= bit
     V = model.V
     v_old = V[k, i]
     _refresh_v(model.Q, V, model.n_ia, k, i, tried_only)
     if not _same_bits(V[k, i], v_old):  # the rows it is a successor of are not clean
-        pred, pmask = model.pred, model.pmask
-        for m in range(model.pred_n[k, i]):
-            p = pred[k, i, m]
-            clean[k, p] &= ALL_CLEAN ^ pmask[k, i, p]
+        pset = model.pset
+        for u in range(clean.shape[1]):
+            for a in range(clean.shape[2]):
+                clean[k, u, a] &= ~pset[k, i, u, a]
 
 
 @njit(**SK.INLINE)

@@ -20,11 +20,13 @@ cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0; ``A
   appendix's Preds_k(j); ``fill`` int64 (N_FILL,): the longest predecessor and successor rows so
   far;
 * the Wilson memo ``wil`` (z, C, N_W, A) float64 of the non-pessimistic update (``W_*``);
-* the clean-row flags ``clean`` uint8 (z, C): bit a of ``clean[k, i]`` set when Q_k(i, a) is what
-  the Q-update would compute now (:data:`ALL_CLEAN`: every action), cleared by every count of
-  (k, i, a) and by every change of the value of a successor of (k, i, a) (the sweep skips clean
-  rows: :mod:`learners._sweep`), and ``pmask`` uint8 (z, C, C): bit a of ``pmask[k, j, i]`` set
-  when j is a successor of (k, i, a) (dense in the cells: C bytes a cell);
+* the clean-row sets ``clean`` uint64 (z, W, A), W = :func:`set_words` (C): bit i % 64 of ``clean[k,
+  i // 64, a]`` set when Q_k(i, a) is what the Q-update would compute now, cleared by every count
+  of (k, i, a) and by every change of the value of a successor of (k, i, a) (the sweep skips clean
+  rows: :mod:`learners._sweep`), and the predecessor sets ``pset`` uint64 (z, C, W, A): bit i % 64
+  of ``pset[k, j, i // 64, a]`` set when j is a successor of (k, i, a), so that a change of V_k(j)
+  clears its predecessors' rows with one AND-NOT per word and action (W words a filter: one up
+  to 64 cells; :func:`clean_flags` gives the sets as flags per cell);
 * the priority queue of the sweep: an indexed binary max-heap over (k, c) pairs, ``heap`` /
   ``hpos`` int64 (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,).
 
@@ -51,10 +53,10 @@ from soccer import _kernels as SK
 from soccer._layout import Layout
 
 #: The CMAC model's arrays (module docstring), its parameters ``lp`` float64 (N_LP,), ``vbuf``
-#: float64 (S, A), the sweep's scratch, and the clean-row flags ``clean`` uint8 (z, C) with the
-#: predecessors' actions ``pmask`` uint8 (z, C, C).
+#: float64 (S, A), the sweep's scratch, and the clean-row sets ``clean`` uint64 (z, W, A) with the
+#: predecessor sets ``pset`` uint64 (z, C, W, A).
 Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "pred", "pred_n", "fill",
-                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf", "clean", "pmask"))
+                             "heap", "hpos", "hpri", "hsize", "lp", "vbuf", "clean", "pset"))
 
 # the learner parameter vector ``lp`` (float64) of the CMAC model: the learner.* setting at
 # each index (learners.cmac_model.CMACModelConf; soccer.schema.pack builds it: a choice is its
@@ -97,8 +99,31 @@ W_COUNT = 1
 W_BOUND = 2
 W_WORST = 3
 N_W = 4
-#: ``clean[k, i]`` when every action's Q of (k, i) is current (bit a: action a)
+#: the flags of a cell every action's Q of which is current (bit a: action a; :func:`clean_flags`)
 ALL_CLEAN = (1 << SK.N_ACTIONS) - 1
+#: the cells of one word of a clean or predecessor set
+SET_BITS = 64
+
+
+def set_words(C):
+    """The 64-bit words of a set of C cells (int)."""
+    return (C + SET_BITS - 1) // SET_BITS
+
+
+@njit(**SK.INLINE)
+def cell_bit(i):
+    """Cell i's bit in word i // 64 of a set (uint64)."""
+    return np.uint64(1) << np.uint64(i & (SET_BITS - 1))
+
+
+def clean_flags(model):
+    """The clean sets as flags: uint8 (z, C), bit a of [k, i] set when row (k, i, a) is clean
+    (Python; for tests)."""
+    C = model.Q.shape[1]
+    i = np.arange(C)
+    words = model.clean[:, i // SET_BITS, :]  # (z, C, A)
+    bits = (words >> (i % SET_BITS).astype(np.uint64)[None, :, None]) & np.uint64(1)
+    return (bits << np.arange(words.shape[2], dtype=np.uint64)).sum(axis=2).astype(np.uint8)
 
 
 def new_model(z, C, lp, S=8, P=8):
@@ -113,8 +138,8 @@ def new_model(z, C, lp, S=8, P=8):
                  pred=np.zeros((z, C, P), np.int64), pred_n=np.zeros((z, C), np.int64),
                  fill=np.zeros(N_FILL, np.int64),
                  heap=np.zeros(z * C, np.int64), hpos=np.full(z * C, -1, np.int64), hpri=np.zeros(z * C),
-                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros((S, A)), clean=np.zeros((z, C), np.uint8),
-                 pmask=np.zeros((z, C, C), np.uint8))
+                 hsize=np.zeros(1, np.int64), lp=lp, vbuf=np.zeros((S, A)),
+                 clean=np.zeros((z, set_words(C), A), np.uint64), pset=np.zeros((z, C, set_words(C), A), np.uint64))
 
 
 @njit(**SK.INLINE)
@@ -177,7 +202,7 @@ def clear_model(model):
     """Forget every count, value change and queued cell (a restart), and mark no row clean; Q and
     V are the caller's."""
     for arr in (model.Delta, model.n_ia, model.succ_n, model.lst, model.wil, model.pred_n, model.fill, model.hsize,
-                model.clean, model.pmask):
+                model.clean, model.pset):
         arr.fill(0)
     model.hpos.fill(-1)
 
@@ -199,7 +224,7 @@ def predecessors(model, k, j):
 def _add_pred(model, k, i, a, j):
     """i becomes a predecessor of j in filter k unless it is one already (appended: the list
     keeps the order in which cells became predecessors); j a successor of (k, i, a)."""
-    model.pmask[k, j, i] |= 1 << a
+    model.pset[k, j, i // SET_BITS, a] |= cell_bit(i)
     pred, pred_n = model.pred, model.pred_n
     m_n = pred_n[k, j]
     for m in range(m_n):
@@ -235,7 +260,7 @@ def model_add(model, k, i, a, j, r):
     lst[k, i, L_COUNT, pos, a] += 1.0
     lst[k, i, L_REWARD, pos, a] += r
     model.n_ia[k, i, a] += 1.0
-    model.clean[k, i] &= ALL_CLEAN ^ (1 << a)
+    model.clean[k, i // SET_BITS, a] &= ~cell_bit(i)
     _cache_row(model, k, i, a, pos)
     return pos
 
@@ -255,10 +280,13 @@ def build_caches(model):
     """The derived values of every row rebuilt from the counts, the Wilson memo emptied, no row
     clean (what ``model_add`` and the sweep maintain; the sweep's reference entry points start
     from it)."""
-    n_ia, succ_n, wil = model.n_ia, model.succ_n, model.wil
+    n_ia, succ_n, wil, clean = model.n_ia, model.succ_n, model.wil, model.clean
+    for k in range(clean.shape[0]):
+        for w in range(clean.shape[1]):
+            for a in range(clean.shape[2]):
+                clean[k, w, a] = 0
     for k in range(n_ia.shape[0]):
         for i in range(n_ia.shape[1]):
-            model.clean[k, i] = 0
             for a in range(n_ia.shape[2]):
                 wil[k, i, W_N, a] = 0.0  # no memo (n = 0 never reaches the bound)
                 for m in range(succ_n[k, i, a]):

@@ -72,7 +72,7 @@ def compare_on_games(team_size, games, t_end, seed, overrides=(), restart_after=
                 raise AssertionError(f"game {g}: {name} differs from the reference's")
         out["updates"] += int(n)
         out["transitions"] += len(rows)
-        out["clean_skipped"] += int(np.count_nonzero(learner.model.clean == WM.ALL_CLEAN))
+        out["clean_skipped"] += int(np.count_nonzero(WM.clean_flags(learner.model) == WM.ALL_CLEAN))
         if g in restart_after:
             learner.reset()
             WM.clear_model(ref)
