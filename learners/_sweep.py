@@ -17,7 +17,7 @@ computes the four rows (actions) of a cell in one pass, action a in vector lane 
 (:func:`_q_cell`, :mod:`learners._lanes`: each lane the scalar Q-update's IEEE operations in its
 order, masks where the rows differ in length, in their worst transition or in being clean),
 reading entry m of the four rows as one vector per field (the world model keeps the action
-last: ``lst`` (z, C, N_L, S, A)); the plain update (one player) runs row by row. It skips clean
+last: ``lst`` (z, C, N_L, S, A)); so does the plain update (one player, :func:`_q_plain_cell`). It skips clean
 rows: a (filter, cell, action) whose counts and every successor's V are unchanged since
 its Q was last computed (the model's ``clean`` sets, cleared by a count of the row and by a
 change of the bits of a successor's V through the predecessor sets ``pset``) would get the bits
@@ -120,45 +120,6 @@ def _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
 
 
 @njit(**SK.INLINE)
-def _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor):
-    """:func:`_q_reference` on the Wilson memo and the adjusted probabilities the model keeps
-    (``model.wil``, ``lst[:, :, L_PADJ]``): the same arithmetic, operation for operation, each
-    bound and adjusted probability computed once per key."""
-    Q, n_ia, lst, succ_n, wil, vbuf = model.Q, model.n_ia, model.lst, model.succ_n, model.wil, model.vbuf
-    n = n_ia[k, i, a]
-    if n == 0.0:
-        return
-    m_n = succ_n[k, i, a]
-    if not nonpess or m_n == 0:
-        q = _plain_q(model, k, i, a, gamma, n, m_n)
-        Q[k, i, a] = q if abs(q) >= q_floor else 0.0
-        return
-    worst, worst_v = _worst_transition(model, k, i, a, gamma, m_n)
-    if wil[k, i, W_N, a] == n and wil[k, i, W_WORST, a] == worst:  # the adjusted probabilities are kept
-        p_low = wil[k, i, W_BOUND, a]
-    else:
-        c_w = lst[k, i, L_COUNT, worst, a]
-        p_hat = lst[k, i, L_PROB, worst, a]
-        if not (wil[k, i, W_N, a] == n and wil[k, i, W_COUNT, a] == c_w):
-            wil[k, i, W_BOUND, a] = wilson_lower(p_hat, n, z_alpha)
-        p_low = wil[k, i, W_BOUND, a]
-        wil[k, i, W_N, a] = n
-        wil[k, i, W_COUNT, a] = c_w
-        wil[k, i, W_WORST, a] = worst
-        d_p = p_low - p_hat
-        rest = n - c_w
-        for m in range(m_n):
-            if m != worst:
-                lst[k, i, L_PADJ, m, a] = lst[k, i, L_PROB, m, a] - d_p * lst[k, i, L_COUNT, m, a] / rest
-    q = p_low * worst_v
-    for m in range(worst):
-        q += lst[k, i, L_PADJ, m, a] * vbuf[m, a]
-    for m in range(worst + 1, m_n):
-        q += lst[k, i, L_PADJ, m, a] * vbuf[m, a]
-    Q[k, i, a] = q if abs(q) >= q_floor else 0.0
-
-
-@njit(**SK.INLINE)
 def _wilson_lanes(p, n, z):
     """:func:`wilson_lower` in four lanes: p, n vectors, z a float (the same operations in the
     same order)."""
@@ -172,11 +133,14 @@ def _wilson_lanes(p, n, z):
 
 @njit(**SK.INLINE)
 def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
-    """The non-pessimistic :func:`_q_update` of the four rows of cell (k, i) at once, action a in
-    lane a (:mod:`learners._lanes`), on the rows whose bit of ``flags`` (the cell's clean-row
-    flags) is not set: each lane does that row's operations in its order, so every Q, memo entry
-    and adjusted probability gets the bits ``_q_update`` gives it, and the other rows (and rows
-    never tried, n = 0) keep theirs. Entry m of the four rows is one vector per field (the world
+    """The non-pessimistic Q-update of the four rows of cell (k, i) at once, action a in lane a
+    (:mod:`learners._lanes`), on the rows whose bit of ``flags`` (the cell's clean-row flags) is
+    not set, on the Wilson memo and the adjusted probabilities the model keeps (``model.wil``,
+    ``lst[:, :, L_PADJ]``): each lane does that row's operations of :func:`_q_reference` in their
+    order, each bound and adjusted probability computed once per key (n, position of the worst
+    transition; the bound a pure function of (n, count of the worst), the probabilities of (n,
+    position): a hit is exact), so every Q gets the bits ``_q_reference`` gives it, and the other
+    rows (and rows never tried, n = 0) keep theirs. Entry m of the four rows is one vector per field (the world
     model keeps the action last); a lane past its row's end (m >= succ_n) is masked off (its
     entries are zeros or an earlier row's: valid cells); the successors' values V_k(j) are four
     scalar loads (their cells differ by lane). ``model.vbuf`` float64 (S, A): the successors'
@@ -243,6 +207,34 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
     vstore(Q, (k, i), vselect(active, q, vload(Q, (k, i))))
 
 
+@njit(**SK.INLINE)
+def _q_plain_cell(model, k, i, flags, gamma, q_floor):
+    """The plain Q-update (:func:`_plain_q`) of the four rows of cell (k, i) at once, action a in
+    lane a, on the rows whose bit of ``flags`` (the cell's clean-row flags) is not set: each
+    lane does its row's operations in their order (a lane past its row's end adds nothing), so
+    every Q gets the bits ``_plain_q`` gives it; the other rows (and rows never tried) keep
+    theirs."""
+    Q, V, n_ia, succ, succ_n, lst = model.Q, model.V, model.n_ia, model.succ, model.succ_n, model.lst
+    m0, m1, m2, m3 = succ_n[k, i, 0], succ_n[k, i, 1], succ_n[k, i, 2], succ_n[k, i, 3]
+    m_max = max(max(m0, m1), max(m2, m3))
+    if m_max == 0:
+        return  # no row tried
+    mn = vpack(m0, m1, m2, m3)
+    n = vload(n_ia, (k, i))
+    active = vandnot(vclear(flags), veq(n, vsplat(0.0)))
+    g = vsplat(gamma)
+    one = vsplat(1.0)
+    q = vsplat(0.0)
+    fm = q
+    for m in range(m_max):
+        t = vmul(vmul(g, vload(lst, (k, i, L_COUNT, m))), vgather(V, k, succ, (k, i, m)))
+        t = vdiv(vadd(vload(lst, (k, i, L_REWARD, m)), t), n)
+        q = vselect(vlt(fm, mn), vadd(q, t), q)
+        fm = vadd(fm, one)
+    q = vselect(vge(vabs(q), vsplat(q_floor)), q, vsplat(0.0))
+    vstore(Q, (k, i), vselect(active, q, vload(Q, (k, i))))
+
+
 @njit(**SK.NO_NRT)
 def q_update(model, k, i, a):
     """Q_k(i, a) := sum_j P_k(j | i, a) (R_k(i, a, j) + gamma V_k(j)), with the
@@ -250,7 +242,7 @@ def q_update(model, k, i, a):
     keep Q.
 
     The reference entry point on the model's counts alone (it rebuilds the derived row values
-    first); the sweep runs ``_q_update`` on the values the model keeps."""
+    first); the sweep runs ``_q_cell`` and ``_q_plain_cell`` on the values the model keeps."""
     build_caches(model)
     lp = model.lp
     _q_reference(model, k, i, a, lp[LP_GAMMA], lp[LP_NONPESS] != 0.0, lp[LP_Z], lp[LP_QFLOOR])
@@ -371,8 +363,8 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
     """Q_k(i, a) for every action a, then V_k(i); every action of i becomes clean, and a change
     of V_k(i) makes every row it is a successor of unclean (one AND-NOT per word and action of
     the predecessor sets). ``fast``: only the actions whose row is not clean (a clean row's
-    Q-update would give the bits it has), by ``_q_update``; else every action by
-    ``_q_reference``."""
+    Q-update would give the bits it has), the four rows in vector lanes (``_q_cell``,
+    ``_q_plain_cell``); else every action by ``_q_reference``."""
     clean = model.clean
     w = i // SET_BITS
     bit = cell_bit(i)
@@ -381,13 +373,11 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
         return  # V_k(i) is the maximum of the Q-values it was refreshed from
     if fast and nonpess:
         _q_cell(model, k, i, flags, gamma, z_alpha, q_floor)
+    elif fast:
+        _q_plain_cell(model, k, i, flags, gamma, q_floor)
     else:
         for a in range(model.Q.shape[2]):
-            if fast:
-                if not flags & (1 << a):
-                    _q_update(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
-            else:
-                _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
+            _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
     for a in range(clean.shape[2]):
         clean[k, w, a] |= bit
     V = model.V
