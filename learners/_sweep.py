@@ -327,14 +327,14 @@ def _refresh_v(Q, V, n_ia, k, i, tried_only):
     """V_k(i) := max_a Q_k(i, a); with ``tried_only`` over the tried actions (0 if none)."""
     if not tried_only:
         v = Q[k, i, 0]
-        for a in range(1, Q.shape[2]):
+        for a in range(1, SK.N_ACTIONS):  # a constant count: unrolled
             if Q[k, i, a] > v:
                 v = Q[k, i, a]
         V[k, i] = v
         return
     found = False
     v = 0.0
-    for a in range(Q.shape[2]):
+    for a in range(SK.N_ACTIONS):
         if n_ia[k, i, a] > 0.0 and (not found or Q[k, i, a] > v):
             v = Q[k, i, a]
             found = True
@@ -352,7 +352,7 @@ def _clean_flags(clean, k, w, bit):
     """The clean flags of the cell whose bit of word w is ``bit`` (uint64) in filter k's sets:
     bit a set when its row a is clean (int)."""
     flags = 0
-    for a in range(clean.shape[2]):
+    for a in range(SK.N_ACTIONS):  # a constant count: unrolled
         if clean[k, w, a] & bit:
             flags |= 1 << a
     return flags
@@ -378,7 +378,7 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
     else:
         for a in range(model.Q.shape[2]):
             _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
-    for a in range(clean.shape[2]):
+    for a in range(SK.N_ACTIONS):
         clean[k, w, a] |= bit
     V = model.V
     v_old = V[k, i]
@@ -386,7 +386,7 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
     if not _same_bits(V[k, i], v_old):  # the rows it is a successor of are not clean
         pset = model.pset
         for u in range(clean.shape[1]):
-            for a in range(clean.shape[2]):
+            for a in range(SK.N_ACTIONS):
                 clean[k, u, a] &= ~pset[k, i, u, a]
 
 
