@@ -32,6 +32,10 @@ A = 4
 if numba.config.DISABLE_JIT:
     import math
 
+    def nonneg(i):
+        """i (an index known not to be negative)."""
+        return i
+
     def vload(arr, idx):
         """The four actions of ``arr[idx]`` (Python floats: stores to ``arr`` leave them as loaded)."""
         return tuple(arr[idx].tolist())
@@ -167,6 +171,21 @@ else:
         shape, strides = cgutils.unpack_tuple(builder, arr.shape), cgutils.unpack_tuple(builder, arr.strides)
         return cgutils.get_item_pointer2(context, builder, data=arr.data, shape=shape, strides=strides,
                                          layout=aryty.layout, inds=inds, wraparound=False, boundscheck=False)
+
+    @intrinsic
+    def nonneg(typingctx, i):
+        """The integer i, told to LLVM to be >= 0 (``llvm.assume``): numba's negative-index handling
+        of the array accesses it indexes folds away. i must not be negative (an index inside the
+        arrays)."""
+        if not isinstance(i, types.Integer):
+            return None
+
+        def codegen(context, builder, sig, args):
+            fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [ir.IntType(1)]),
+                                                "llvm.assume")
+            builder.call(fn, [builder.icmp_signed(">=", args[0], ir.Constant(args[0].type, 0))])
+            return args[0]
+        return i(i), codegen
 
     def _first_action(context, builder, aryty, ary, idxty, idx):
         """A pointer to the first of the four actions of ``ary[idx]`` (``idx`` a tuple of ints)."""

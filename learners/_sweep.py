@@ -37,8 +37,8 @@ from numba import njit
 from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
                                    LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, SET_BITS, W_BOUND, W_COUNT,
                                    W_N, W_WORST, build_caches, cell_bit, model_add)
-from learners._lanes import (vabs, vadd, vand, vandnot, vany, vclear, vdiv, veq, vgather, vge, vlane, vload, vlt,
-                             vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
+from learners._lanes import (nonneg, vabs, vadd, vand, vandnot, vany, vclear, vdiv, veq, vgather, vge, vlane, vload,
+                             vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -173,7 +173,8 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
         vload(wil, (k, i, W_WORST))
     need = vandnot(active, vand(veq(wn, n), veq(ww, w)))
     if vany(need):
-        w0, w1, w2, w3 = int(vlane(w, 0)), int(vlane(w, 1)), int(vlane(w, 2)), int(vlane(w, 3))
+        w0, w1, w2, w3 = (nonneg(int(vlane(w, 0))), nonneg(int(vlane(w, 1))), nonneg(int(vlane(w, 2))),
+                          nonneg(int(vlane(w, 3))))
         c_w = vpack(lst[k, i, L_COUNT, w0, 0], lst[k, i, L_COUNT, w1, 1], lst[k, i, L_COUNT, w2, 2],
                     lst[k, i, L_COUNT, w3, 3])
         p_hat = vpack(lst[k, i, L_PROB, w0, 0], lst[k, i, L_PROB, w1, 1], lst[k, i, L_PROB, w2, 2],
@@ -407,18 +408,18 @@ def _sweep(cells, model, fast):
     tried_only = lp[LP_V_UNTRIED] != 0.0
     q_floor = lp[LP_QFLOOR]
     for k in range(z):
-        c = cells[k]
+        c = nonneg(cells[k])
         _update_cell(model, k, c, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
         Delta[k, c] = np.inf
         heap_push(heap, hpos, hpri, hsize, k * C + c, np.inf)
     n = 0
     while n < u_max and hsize[0] > 0:
         item = heap_pop(heap, hpos, hpri, hsize)
-        k = item // C
-        c = item - k * C
+        k = nonneg(item // C)
+        c = nonneg(item - k * C)
         Delta[k, c] = 0.0
         for m in range(pred_n[k, c]):  # the predecessors of (k, c), in the order they became ones
-            i = pred[k, c, m]
+            i = nonneg(pred[k, c, m])
             v_old = V[k, i]
             _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only)
             Delta[k, i] += V[k, i] - v_old
@@ -469,9 +470,10 @@ def learn_transition(cells_t, a, r, cells_next, terminal, model):
     ``terminal``: a goal ended the transition; every filter moves to its terminal cell."""
     z = cells_t.shape[0]
     term = model.Q.shape[1] - 1
+    a = nonneg(a)  # indices (cells and actions are never negative)
     for k in range(z):
-        j = term if terminal else cells_next[k]
-        model_add(model, k, cells_t[k], a, j, r)
+        j = nonneg(term if terminal else cells_next[k])
+        model_add(model, k, nonneg(cells_t[k]), a, j, r)
     return sweep(cells_t, model)
 
 
