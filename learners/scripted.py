@@ -14,9 +14,11 @@ import numpy as np
 from learners import _cmac_loop as CL
 from learners import _world_model as WM
 from learners.base import Learner, LearnerConf
+from learners.cmac_model import CMACModelConf
 from learners.filters import make_filters
 from soccer import _kernels as SK
 from soccer.observation import components
+from soccer.schema import pack
 from soccer.opponents import Opponent, Scripted, forward, still
 
 
@@ -85,9 +87,9 @@ class HandSetTeam(ScriptedTeam):
         self.filters = make_filters(match.team_size, self.N_C, "single")
         index = {c.name: c.index for c in components(match.team_size)}
         z, C = self.filters.z, self.filters.max_cells + 1
-        lp = np.zeros(WM.N_LP)
-        lp[WM.LP_PMAX] = 1.0
-        self.model = WM.new_model(z, C, lp, S=1, P=1)
+        # the CMAC model's paper settings: greedy (P_max = 1), ties at random, Q the mean over all
+        # filters; nothing is learned, so the learning parameters are never read
+        self.model = WM.new_model(z, C, pack(WM.LP, CMACModelConf(), match.team_size), S=1, P=1)
         Q = self.model.Q
         fwd, ttb, ttg, shoot = SK.GO_FORWARD, SK.TURN_TO_BALL, SK.TURN_TO_GOAL, SK.SHOOT
         for k in (2 * index["has_ball"], 2 * index["has_ball"] + 1):
