@@ -16,8 +16,8 @@ component ``k`` of the observation is ``FIRST_INPUT + k`` (docs/reading.md §1.1
 
 Evaluation scans a tree's prefix array backwards with a value stack (every argument is
 evaluated; there are no side effects). The operators are protected so that a result is never
-NaN or inf (constants in the float64 vector ``ep``, indices ``EP_*``, from
-``learner=pipe``, :class:`learners.pipe.PIPEConf`):
+NaN or inf (constants in the float64 vector ``ep``, read by name, ``e = named(ep)``; the
+layout ``EP`` from ``learner=pipe``, :class:`learners.pipe.PIPEConf`):
 
 * ``+ - *``: the exact result, clamped to [-value_bound, value_bound];
 * ``%`` (protected division) a % b = 1 if |b| < div_eps, else a / b (clamped);
@@ -46,7 +46,7 @@ from collections import namedtuple
 from enum import IntEnum
 
 import numpy as np
-from numba import njit
+from numba import config, njit
 
 from soccer import _kernels as SK
 from soccer._layout import Layout
@@ -68,18 +68,21 @@ ARITY = np.array([2, 2, 2, 2, 1, 1, 1, 1, 3], np.int64)
 MAX_ARITY = 3
 FUNCTION_NAMES = ("+", "-", "*", "%", "sin", "cos", "exp", "rlog", "ifltz")
 
-# ---- evaluation parameter vector -----------------------------------------------------------
-#: ``ep`` float64 (N_EP,): the learner.* setting at each index (learners.pipe.PIPEConf;
-#: soccer.schema.pack builds it)
+# ---- evaluation parameters -------------------------------------------------------------------
+#: ``ep`` float64 (N_EP,): the learner.* settings (learners.pipe.PIPEConf; soccer.schema.pack
+#: builds the vector), read by name from its record view ``e = named(ep)``: ``e.exp_clip`` is
+#: ``learner.eval.exp_clip``.
 EP = Layout()
-EP_EXP_CLIP = EP.slot("eval.exp_clip")
-EP_DIV_EPS = EP.slot("eval.div_eps")
-EP_LOG_EPS = EP.slot("eval.log_eps")
-EP_BOUND = EP.slot("eval.value_bound")
-EP_INV_TEMP = EP.slot("inv_temp")      # the softmax's inverse temperature beta
-EP_ACTION = EP.slot("action")          # an ActionRule code
-EP_GREEDINESS = EP.slot("greediness")  # 1: a fifth tree G scales beta by |G(x)|
+EP.slot("eval.exp_clip")
+EP.slot("eval.div_eps")
+EP.slot("eval.log_eps")
+EP.slot("eval.value_bound")
+EP.slot("inv_temp")    # the softmax's inverse temperature beta
+EP.slot("action")      # an ActionRule code
+EP.slot("greediness")  # 1: a fifth tree G scales beta by |G(x)|
 N_EP = EP.size
+#: ``ep`` as one record of float64 fields (EP.names), the vector's own memory.
+EP_RECORD = EP.record
 
 
 class ActionRule(IntEnum):
@@ -113,6 +116,18 @@ def n_instructions(n_inputs: int) -> int:
     return N_FUNCTIONS + n_inputs + 1
 
 
+@njit(**SK.INLINE)
+def named(ep):
+    """The evaluation parameters float64 (N_EP,) by name: ``ep``'s record view (a numba record,
+    read at the cost of an index; under NUMBA_DISABLE_JIT a namedtuple of the same values, as
+    :func:`soccer._kernels.named`)."""
+    return ep.view(EP_RECORD)[0]
+
+
+if config.DISABLE_JIT:
+    named = EP.values  # noqa: F811
+
+
 @njit(**SK.NO_NRT)
 def _clamp(x, bound):
     if x > bound:
@@ -123,9 +138,10 @@ def _clamp(x, bound):
 
 
 @njit(**SK.NO_NRT)
-def apply_op(op, a, b, c, ep):
-    """The protected result of function ``op`` on arguments a, b, c (unused ones ignored)."""
-    bound = ep[EP_BOUND]
+def apply_op(op, a, b, c, e):
+    """The protected result of function ``op`` on arguments a, b, c (unused ones ignored); ``e``
+    the evaluation parameters (:func:`named`)."""
+    bound = e.value_bound
     if op == OP_ADD:
         return _clamp(a + b, bound)
     if op == OP_SUB:
@@ -133,7 +149,7 @@ def apply_op(op, a, b, c, ep):
     if op == OP_MUL:
         return _clamp(a * b, bound)
     if op == OP_DIV:
-        if abs(b) < ep[EP_DIV_EPS]:
+        if abs(b) < e.div_eps:
             return 1.0
         return _clamp(a / b, bound)
     if op == OP_SIN:
@@ -141,9 +157,9 @@ def apply_op(op, a, b, c, ep):
     if op == OP_COS:
         return math.cos(a)
     if op == OP_EXP:
-        return _clamp(math.exp(min(a, ep[EP_EXP_CLIP])), bound)
+        return _clamp(math.exp(min(a, e.exp_clip)), bound)
     if op == OP_LOG:
-        if abs(a) < ep[EP_LOG_EPS]:
+        if abs(a) < e.log_eps:
             return 0.0
         return math.log(abs(a))
     # OP_IFLTZ
@@ -153,10 +169,11 @@ def apply_op(op, a, b, c, ep):
 
 
 @njit(**SK.NO_NRT)
-def eval_tree(ops, consts, start, end, x, stack, ep):
+def eval_tree(ops, consts, start, end, x, stack, e):
     """Value of the prefix tree ``ops[start:end]`` on input x float64 (d,).
 
-    stack: float64 scratch of at least ``end - start`` entries. Returns a finite float64."""
+    stack: float64 scratch of at least ``end - start`` entries; ``e`` the evaluation parameters
+    (:func:`named`). Returns a finite float64."""
     r_op = FIRST_INPUT + x.shape[0]
     sp = 0
     for i in range(end - 1, start - 1, -1):
@@ -174,16 +191,16 @@ def eval_tree(ops, consts, start, end, x, stack, ep):
         b = stack[sp - 2] if ar >= 2 else 0.0
         c = stack[sp - 3] if ar >= 3 else 0.0
         sp -= ar
-        stack[sp] = apply_op(op, a, b, c, ep)
+        stack[sp] = apply_op(op, a, b, c, e)
         sp += 1
     return stack[0]
 
 
 @njit(**SK.NO_NRT)
-def eval_program(ops, consts, starts, x, stack, ep, out):
+def eval_program(ops, consts, starts, x, stack, e, out):
     """out float64 (A,) := the value of every tree of the team program on input x (d,)."""
     for a in range(starts.shape[0] - 1):
-        out[a] = eval_tree(ops, consts, starts[a], starts[a + 1], x, stack, ep)
+        out[a] = eval_tree(ops, consts, starts[a], starts[a + 1], x, stack, e)
 
 
 @njit(**SK.NO_NRT)
@@ -222,18 +239,18 @@ def argmax_pick(o, n):
 
 
 @njit(**SK.NO_NRT)
-def pick_action(o, u_pick, ep, pmax):
-    """The action of the trees' outputs o float64 (trees,) by the mapping of ``ep`` (module
+def pick_action(o, u_pick, e, pmax):
+    """The action of the trees' outputs o float64 (trees,) by the mapping of ``e`` (module
     docstring), with the uniform u_pick; adds its largest action probability to pmax[0] and 1
     to pmax[1]."""
     pmax[1] += 1.0
-    if ep[EP_ACTION] == ActionRule.argmax.value:  # (.value: numba compares a float with an int)
+    if e.action == ActionRule.argmax.value:  # (.value: numba compares a float with an int)
         pmax[0] += 1.0
         return argmax_pick(o, SK.N_ACTIONS)
-    beta = ep[EP_INV_TEMP]
-    if ep[EP_GREEDINESS] != 0.0:
+    beta = e.inv_temp
+    if e.greediness != 0.0:
         # |G| is bounded by value_bound; so is beta, so that beta * 0 is never inf * 0
-        beta = min(beta * abs(o[SK.N_ACTIONS]), ep[EP_BOUND])
+        beta = min(beta * abs(o[SK.N_ACTIONS]), e.value_bound)
     a, p = softmax_pick(o, SK.N_ACTIONS, beta, u_pick)
     pmax[0] += p
     return a
@@ -243,9 +260,10 @@ def pick_action(o, u_pick, ep, pmax):
 def program_actions(prog, ev, obs, first, ts, u, actions):
     """Evaluate the shared program on each learning player's observation (row i of obs
     float64 (n, d), i = first .. first + ts - 1) and draw its action into ``actions``."""
+    e = named(ev.ep)
     for i in range(first, first + ts):
-        eval_program(prog.ops, prog.consts, prog.starts, obs[i], ev.stack, ev.ep, ev.outs)
-        actions[i] = pick_action(ev.outs, u[i, SK.U_PICK], ev.ep, ev.pmax)
+        eval_program(prog.ops, prog.consts, prog.starts, obs[i], ev.stack, e, ev.outs)
+        actions[i] = pick_action(ev.outs, u[i, SK.U_PICK], e, ev.pmax)
 
 
 @njit(**SK.NO_NRT)

@@ -14,8 +14,9 @@ preallocated, ``n = 2 * team_size`` players, the west team first):
 * ``home`` float64 (n + 1, 3): initial x, y, orientation of every player, then the ball.
 * ``params`` float64 (N_PARAMS,): the rules (below).
 
-Every rule that the paper leaves open is read from the float64 parameter vector ``params``
-(indices ``P_*`` below), so a sweep over ``sim.*`` values never recompiles.
+Every rule that the paper leaves open is read from the float64 parameter vector ``params``,
+by name (``p = named(params)``, ``p.friction``; the layout ``PARAMS`` below), so a sweep over
+``sim.*`` values never recompiles.
 
 Randomness is never drawn here: the caller passes ``u``, float64 (n, 4) uniforms in [0, 1)
 per step (``U[t]`` of a (t_end, n, 4) block drawn from a ``numpy.random.Generator``):
@@ -49,7 +50,7 @@ import math
 from collections import namedtuple
 from enum import IntEnum
 
-from numba import njit
+from numba import config, njit
 
 from soccer._layout import Layout
 
@@ -66,28 +67,29 @@ Scratch = namedtuple("Scratch", ("actions", "order", "sd", "si", "obs"))
 #: frame_size) the recorded frames (replays).
 Game = namedtuple("Game", ("U", "kind", "pr", "side", "sense_from", "sense_to", "traj"))
 
-# ---- parameter vector layout ------------------------------------------------------------
-#: The step's parameters ``params`` float64 (N_PARAMS,): the ``sim.*`` setting at each index
-#: (soccer.config.SimConf; soccer.schema.pack builds the vector: a choice is its option's
-#: index, a flag 0 / 1), or the value derived from the settings.
+# ---- the parameters ------------------------------------------------------------------------
+#: The step's parameters ``params`` float64 (N_PARAMS,): the ``sim.*`` settings, or values
+#: derived from them (soccer.config.SimConf; soccer.schema.pack builds the vector: a choice is
+#: its option's index, a flag 0 / 1). A kernel reads them by name from the vector's record
+#: view, ``p = named(params)``: ``p.length`` is ``sim.field.length``.
 PARAMS = Layout()
-P_LENGTH = PARAMS.slot("field.length")
-P_WIDTH = PARAMS.slot("field.width")
-P_GOAL_WIDTH = PARAMS.slot("goal_width")
-P_PLAYER_R = PARAMS.slot("player_radius")
-P_BALL_R = PARAMS.slot("ball_radius")
-P_MOVE = PARAMS.slot("move_step")
-P_SHOT_SPEED = PARAMS.slot("shot_speed")
-P_FRICTION = PARAMS.slot("friction")
+PARAMS.slot("field.length")
+PARAMS.slot("field.width")
+PARAMS.slot("goal_width")
+PARAMS.slot("player_radius")
+PARAMS.slot("ball_radius")
+PARAMS.slot("move_step")
+PARAMS.slot("shot_speed")
+PARAMS.slot("friction")
 # half-width of the shot-angle noise, radians
-P_SHOT_NOISE = PARAMS.slot("shot_noise_deg", lambda sim: math.radians(sim.shot_noise_deg))
+PARAMS.slot("shot_noise", lambda sim: math.radians(sim.shot_noise_deg))
 # the good program's "facing" tolerance, radians
-P_FACING_TOL = PARAMS.slot("facing_tol_deg", lambda sim: math.radians(sim.facing_tol_deg))
-P_CATCH = PARAMS.slot("catch")  # a Catch code
-P_OWNED = PARAMS.slot("owned_ball")  # an OwnedBall code
-P_STEAL = PARAMS.slot("steal_on_touch")  # 0/1: an opponent touching an owned ball takes it
-P_MATES_BLOCK = PARAMS.slot("mates_block")  # 0/1: team-mates collide with each other
-P_T_END = PARAMS.slot("t_end")
+PARAMS.slot("facing_tol", lambda sim: math.radians(sim.facing_tol_deg))
+PARAMS.slot("catch")  # a Catch code
+PARAMS.slot("owned_ball")  # an OwnedBall code
+PARAMS.slot("steal_on_touch")  # 0/1: an opponent touching an owned ball takes it
+PARAMS.slot("mates_block")  # 0/1: team-mates collide with each other
+PARAMS.slot("t_end")
 
 
 # ---- the choices of sim.*: each option's name is the setting's value, its value the kernel's code
@@ -127,9 +129,11 @@ def distance_unit(sim) -> float:
     return sim.field.length
 
 
-P_DIST_SCALE = PARAMS.slot("dist_scale", distance_unit)
-P_SPEED_SCALE = PARAMS.slot("speed_scale", lambda sim: sim.shot_speed)  # ball speed is divided by this
+PARAMS.slot("dist_scale", distance_unit)
+PARAMS.slot("speed_scale", lambda sim: sim.shot_speed)  # ball speed is divided by this
 N_PARAMS = PARAMS.size
+#: ``params`` as one record of float64 fields (PARAMS.names), the vector's own memory.
+PARAMS_RECORD = PARAMS.record
 
 # ---- actions (docs/reading.md §1.3) -------------------------------------------------------
 GO_FORWARD = 0
@@ -174,6 +178,21 @@ INLINE = dict(cache=True, _nrt=False, forceinline=True)
 
 
 @njit(**INLINE)
+def named(params):
+    """The parameters float64 (N_PARAMS,) by name: ``params``' record view (a numba record:
+    ``p.friction`` is one load, as ``params[7]`` is). The per-step entry points still take the
+    vector, which numba's dispatcher types faster than a structured array (by about 0.15 us a
+    call from Python)."""
+    return params.view(PARAMS_RECORD)[0]
+
+
+if config.DISABLE_JIT:
+    # the readable reference reads the same numpy float64s from a namedtuple: a numpy.record's
+    # attribute costs about 3 us in Python, 15 times an index
+    named = PARAMS.values  # noqa: F811
+
+
+@njit(**INLINE)
 def wrap_2pi(a):
     """Angle in [0, 2*pi) (float64); guards the float case where ``a % 2pi == 2pi``.
 
@@ -210,17 +229,17 @@ def angle_diff(a, b):
 
 
 @njit(**INLINE)
-def goal_x(team, params):
+def goal_x(team, p):
     """x of the goal line that ``team`` (0 west, 1 east) attacks."""
     if team == 0:
-        return params[P_LENGTH]
+        return p.length
     return 0.0
 
 
 @njit(**INLINE)
-def in_mouth(y, params):
-    half_w = 0.5 * params[P_WIDTH]
-    return abs(y - half_w) <= 0.5 * params[P_GOAL_WIDTH]
+def in_mouth(y, p):
+    half_w = 0.5 * p.width
+    return abs(y - half_w) <= 0.5 * p.goal_width
 
 
 @njit(**INLINE)
@@ -248,12 +267,12 @@ def reset_game(pos, ori, ball, ist, home):
 
 
 @njit(**INLINE)
-def _goal_of_ball(ball, params):
+def _goal_of_ball(ball, p):
     """+1 if the ball's centre is past the east goal line inside the mouth (west scores),
     -1 past the west line (east scores), 0 otherwise."""
-    if not in_mouth(ball[1], params):
+    if not in_mouth(ball[1], p):
         return 0
-    if ball[0] > params[P_LENGTH]:
+    if ball[0] > p.length:
         return 1
     if ball[0] < 0.0:
         return -1
@@ -261,39 +280,39 @@ def _goal_of_ball(ball, params):
 
 
 @njit(**INLINE)
-def _place_owned_ball(pos, ori, ball, owner, params):
+def _place_owned_ball(pos, ori, ball, owner, p):
     """Put the owned ball where its owner carries it; return the goal code (+1/-1/0).
 
     A carried ball stays inside the field except through a goal mouth."""
-    if params[P_OWNED] == OwnedBall.centre.value:  # (.value: numba compares a float with an int, not an IntEnum)
+    if p.owned_ball == OwnedBall.centre.value:  # (.value: numba compares a float with an int, not an IntEnum)
         ball[0] = pos[owner, 0]
         ball[1] = pos[owner, 1]
     else:
-        reach = params[P_PLAYER_R] + params[P_BALL_R]
+        reach = p.player_radius + p.ball_radius
         ball[0] = pos[owner, 0] + reach * math.cos(ori[owner])
         ball[1] = pos[owner, 1] + reach * math.sin(ori[owner])
     ball[2] = ori[owner]
     ball[3] = 0.0
-    rb = params[P_BALL_R]
-    g = _goal_of_ball(ball, params)
+    rb = p.ball_radius
+    g = _goal_of_ball(ball, p)
     if g != 0:
         return g
-    if not in_mouth(ball[1], params):
-        ball[0] = min(max(ball[0], rb), params[P_LENGTH] - rb)
-    ball[1] = min(max(ball[1], rb), params[P_WIDTH] - rb)
+    if not in_mouth(ball[1], p):
+        ball[0] = min(max(ball[0], rb), p.length - rb)
+    ball[1] = min(max(ball[1], rb), p.width - rb)
     return 0
 
 
 @njit(**INLINE)
-def _touches_ball(pos, i, ball, params):
+def _touches_ball(pos, i, ball, p):
     dx = ball[0] - pos[i, 0]
     dy = ball[1] - pos[i, 1]
-    reach = params[P_PLAYER_R] + params[P_BALL_R]
+    reach = p.player_radius + p.ball_radius
     return dx * dx + dy * dy < reach * reach
 
 
 @njit(**INLINE)
-def _nearest_toucher(pos, ball, params, exclude, team_only):
+def _nearest_toucher(pos, ball, p, exclude, team_only):
     """Index of the player nearest the ball among those touching it, or -1.
 
     ``exclude`` is never chosen; ``team_only`` >= 0 restricts the choice to that team."""
@@ -301,7 +320,7 @@ def _nearest_toucher(pos, ball, params, exclude, team_only):
     ts = n // 2
     best = -1
     best_d2 = 0.0
-    reach = params[P_PLAYER_R] + params[P_BALL_R]
+    reach = p.player_radius + p.ball_radius
     for j in range(n):
         if j == exclude:
             continue
@@ -317,20 +336,20 @@ def _nearest_toucher(pos, ball, params, exclude, team_only):
 
 
 @njit(**INLINE)
-def _go_forward(pos, ori, ball, ist, i, params):
-    """Move player i by P_MOVE along its orientation; return the goal code of a carried ball."""
+def _go_forward(pos, ori, ball, ist, i, p):
+    """Move player i by p.move_step along its orientation; return the goal code of a carried ball."""
     n = pos.shape[0]
     ts = n // 2
-    rp = params[P_PLAYER_R]
-    nx = pos[i, 0] + params[P_MOVE] * math.cos(ori[i])
-    ny = pos[i, 1] + params[P_MOVE] * math.sin(ori[i])
-    nx = min(max(nx, rp), params[P_LENGTH] - rp)
-    ny = min(max(ny, rp), params[P_WIDTH] - rp)
+    rp = p.player_radius
+    nx = pos[i, 0] + p.move_step * math.cos(ori[i])
+    ny = pos[i, 1] + p.move_step * math.sin(ori[i])
+    nx = min(max(nx, rp), p.length - rp)
+    ny = min(max(ny, rp), p.width - rp)
     contact = 2.0 * rp
     for j in range(n):
         if j == i:
             continue
-        if params[P_MATES_BLOCK] == 0.0 and j // ts == i // ts:
+        if p.mates_block == 0.0 and j // ts == i // ts:
             continue
         dx = nx - pos[j, 0]
         dy = ny - pos[j, 1]
@@ -339,26 +358,26 @@ def _go_forward(pos, ori, ball, ist, i, params):
             owner = ist[I_OWNER]
             if owner == i:
                 ist[I_OWNER] = j
-                return _place_owned_ball(pos, ori, ball, j, params)
+                return _place_owned_ball(pos, ori, ball, j, p)
             if owner == j:
                 ist[I_OWNER] = i
-                return _place_owned_ball(pos, ori, ball, i, params)
+                return _place_owned_ball(pos, ori, ball, i, p)
             return 0
     pos[i, 0] = nx
     pos[i, 1] = ny
     if ist[I_OWNER] == i:
-        return _place_owned_ball(pos, ori, ball, i, params)
+        return _place_owned_ball(pos, ori, ball, i, p)
     return 0
 
 
 @njit(**INLINE)
-def _turn_to(pos, ori, ball, ist, i, tx, ty, params):
+def _turn_to(pos, ori, ball, ist, i, tx, ty, p):
     dx = tx - pos[i, 0]
     dy = ty - pos[i, 1]
     if dx != 0.0 or dy != 0.0:
         ori[i] = wrap_2pi(math.atan2(dy, dx))
     if ist[I_OWNER] == i:
-        return _place_owned_ball(pos, ori, ball, i, params)
+        return _place_owned_ball(pos, ori, ball, i, p)
     return 0
 
 
@@ -384,23 +403,23 @@ def _segment_hit(x0, y0, dx, dy, cx, cy, reach):
 
 
 @njit(**INLINE)
-def _move_free_ball(pos, ball, ist, params, shooter):
+def _move_free_ball(pos, ball, ist, p, shooter):
     """Move a free ball one step: swept catch (optional), goals, wall reflection, friction.
 
     Returns the goal code. On a swept catch the ball stops at the contact point."""
     speed = ball[3]
     if speed <= 0.0:
         return 0
-    L = params[P_LENGTH]
-    W = params[P_WIDTH]
-    rb = params[P_BALL_R]
+    L = p.length
+    W = p.width
+    rb = p.ball_radius
     dx = speed * math.cos(ball[2])
     dy = speed * math.sin(ball[2])
     x0 = ball[0]
     y0 = ball[1]
-    if params[P_CATCH] == Catch.swept.value:
+    if p.catch == Catch.swept.value:
         n = pos.shape[0]
-        reach = params[P_PLAYER_R] + rb
+        reach = p.player_radius + rb
         best = -1
         best_s = 2.0
         for j in range(n):
@@ -420,18 +439,18 @@ def _move_free_ball(pos, ball, ist, params, shooter):
     # Goal lines: the centre crosses x = 0 or x = L inside the mouth (y where it crosses).
     if x > L and x0 <= L:
         yc = y0 + (L - x0) / dx * dy
-        if in_mouth(yc, params):
+        if in_mouth(yc, p):
             ball[0] = x
             ball[1] = y
             return 1
     if x < 0.0 and x0 >= 0.0:
         yc = y0 + (0.0 - x0) / dx * dy
-        if in_mouth(yc, params):
+        if in_mouth(yc, p):
             ball[0] = x
             ball[1] = y
             return -1
     direction = ball[2]
-    if not in_mouth(y, params):
+    if not in_mouth(y, p):
         if x < rb:
             x = 2.0 * rb - x
             direction = math.pi - direction
@@ -447,7 +466,7 @@ def _move_free_ball(pos, ball, ist, params, shooter):
     ball[0] = x
     ball[1] = y
     ball[2] = wrap_2pi(direction)
-    ball[3] = max(speed - params[P_FRICTION], 0.0)
+    ball[3] = max(speed - p.friction, 0.0)
     return 0
 
 
@@ -485,6 +504,13 @@ def step(pos, ori, ball, ist, home, params, actions, u, order):
     team did, else 0. A goal ends the step (the remaining actions are not executed) and
     resets every player and the ball; t advances by one either way.
     """
+    return _step(pos, ori, ball, ist, home, named(params), actions, u, order)
+
+
+@njit(**NO_NRT)
+def _step(pos, ori, ball, ist, home, p, actions, u, order):
+    """:func:`step` with the parameters by name, ``p`` (:func:`named`): what the game step
+    calls."""
     n = pos.shape[0]
     ts = n // 2
     _sort_order(u, order)
@@ -495,19 +521,19 @@ def step(pos, ori, ball, ist, home, params, actions, u, order):
         a = actions[i]
         team = i // ts
         if a == GO_FORWARD:
-            g = _go_forward(pos, ori, ball, ist, i, params)
+            g = _go_forward(pos, ori, ball, ist, i, p)
         elif a == TURN_TO_BALL:
             if ist[I_OWNER] != i:
-                g = _turn_to(pos, ori, ball, ist, i, ball[0], ball[1], params)
+                g = _turn_to(pos, ori, ball, ist, i, ball[0], ball[1], p)
         elif a == TURN_TO_GOAL:
-            g = _turn_to(pos, ori, ball, ist, i, goal_x(team, params), 0.5 * params[P_WIDTH], params)
+            g = _turn_to(pos, ori, ball, ist, i, goal_x(team, p), 0.5 * p.width, p)
         elif a == SHOOT:
             if ist[I_OWNER] == i:
-                noise = (2.0 * u[i, U_NOISE] - 1.0) * params[P_SHOT_NOISE]
+                noise = (2.0 * u[i, U_NOISE] - 1.0) * p.shot_noise
                 ori[i] = wrap_2pi(ori[i] + noise)
                 ist[I_OWNER] = -1
                 ball[2] = ori[i]
-                ball[3] = params[P_SHOT_SPEED]
+                ball[3] = p.shot_speed
                 shooter = i
         if g != 0:
             _score(pos, ori, ball, ist, home, g)
@@ -516,28 +542,28 @@ def step(pos, ori, ball, ist, home, params, actions, u, order):
         owner = ist[I_OWNER]
         if owner < 0:
             # Positions only: the acting player picks up a free ball it touches.
-            if i != shooter and _touches_ball(pos, i, ball, params):
+            if i != shooter and _touches_ball(pos, i, ball, p):
                 ist[I_OWNER] = i
-                g = _place_owned_ball(pos, ori, ball, i, params)
-        elif params[P_STEAL] != 0.0 and team != owner // ts and _touches_ball(pos, i, ball, params):
+                g = _place_owned_ball(pos, ori, ball, i, p)
+        elif p.steal_on_touch != 0.0 and team != owner // ts and _touches_ball(pos, i, ball, p):
             # Like pick-up, only the acting player takes the ball: were every touching
             # opponent checked after every action, the old owner (left touching the ball now in
             # front of the thief) would take it straight back within the same step.
             ist[I_OWNER] = i
-            g = _place_owned_ball(pos, ori, ball, i, params)
+            g = _place_owned_ball(pos, ori, ball, i, p)
         if g != 0:
             _score(pos, ori, ball, ist, home, g)
             ist[I_T] += 1
             return g
     if ist[I_OWNER] < 0:
-        g = _move_free_ball(pos, ball, ist, params, shooter)
+        g = _move_free_ball(pos, ball, ist, p, shooter)
         if g == 0:
             if ist[I_OWNER] < 0:
-                j = _nearest_toucher(pos, ball, params, shooter, -1)
+                j = _nearest_toucher(pos, ball, p, shooter, -1)
                 if j >= 0:
                     ist[I_OWNER] = j
             if ist[I_OWNER] >= 0:
-                g = _place_owned_ball(pos, ori, ball, ist[I_OWNER], params)
+                g = _place_owned_ball(pos, ori, ball, ist[I_OWNER], p)
         if g != 0:
             _score(pos, ori, ball, ist, home, g)
     ist[I_T] += 1
@@ -559,7 +585,7 @@ def obs_dim(team_size):
 
 
 @njit(**INLINE)
-def _sense_into(pos, ori, ball, ist, params, i, out, scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e):
+def _sense_into(pos, ori, ball, ist, p, i, out, scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e):
     """``sense`` of player i, given the goals as seen from the ball: (dist_w, ang_w) for the
     west goal and (dist_e, ang_e) for the east one (the same for every player)."""
     n = pos.shape[0]
@@ -569,10 +595,10 @@ def _sense_into(pos, ori, ball, ist, params, i, out, scratch_d, scratch_i, dist_
     out[0] = 1.0 if owner == i else 0.0
     out[1] = 1.0 if (owner >= 0 and owner != i and owner // ts == team) else 0.0
     out[2] = 1.0 if (owner >= 0 and owner // ts != team) else 0.0
-    scale = params[P_DIST_SCALE]
-    cy = 0.5 * params[P_WIDTH]
-    own_x = goal_x(1 - team, params)
-    opp_x = goal_x(team, params)
+    scale = p.dist_scale
+    cy = 0.5 * p.width
+    own_x = goal_x(1 - team, p)
+    opp_x = goal_x(team, p)
     px = pos[i, 0]
     py = pos[i, 1]
     oi = ori[i]
@@ -589,7 +615,7 @@ def _sense_into(pos, ori, ball, ist, params, i, out, scratch_d, scratch_i, dist_
         out[10] = ang_e
         out[11] = dist_w
         out[12] = ang_w
-    out[13] = min(ball[3] / params[P_SPEED_SCALE], 1.0)
+    out[13] = min(ball[3] / p.speed_scale, 1.0)
     k = 14
     for grp in range(2):
         g_team = team if grp == 0 else 1 - team
@@ -620,43 +646,43 @@ def _sense_into(pos, ori, ball, ist, params, i, out, scratch_d, scratch_i, dist_
 
 
 @njit(**INLINE)
-def _ball_goal_polar(ball, params, gx):
+def _ball_goal_polar(ball, p, gx):
     """Distance and angle of the goal centre (gx, width / 2) seen from the ball, relative to
     the ball's direction of motion (what ``_polar`` computes)."""
     dx = gx - ball[0]
-    dy = 0.5 * params[P_WIDTH] - ball[1]
-    d = min(math.sqrt(dx * dx + dy * dy) / params[P_DIST_SCALE], 1.0)
+    dy = 0.5 * p.width - ball[1]
+    d = min(math.sqrt(dx * dx + dy * dy) / p.dist_scale, 1.0)
     return d, wrap_2pi(math.atan2(dy, dx) - ball[2])
 
 
 @njit(**INLINE)
-def _sense_players(pos, ori, ball, ist, params, obs, scratch_d, scratch_i, first, stop):
+def _sense_players(pos, ori, ball, ist, p, obs, scratch_d, scratch_i, first, stop):
     """Observations of the players first <= i < stop into obs[i] (obs float64 (n, obs_dim)).
     The goals as seen from the ball are the same for every player and computed once."""
     if first >= stop:
         return
-    dist_w, ang_w = _ball_goal_polar(ball, params, 0.0)
-    dist_e, ang_e = _ball_goal_polar(ball, params, params[P_LENGTH])
+    dist_w, ang_w = _ball_goal_polar(ball, p, 0.0)
+    dist_e, ang_e = _ball_goal_polar(ball, p, p.length)
     for i in range(first, stop):
-        _sense_into(pos, ori, ball, ist, params, i, obs[i], scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e)
+        _sense_into(pos, ori, ball, ist, p, i, obs[i], scratch_d, scratch_i, dist_w, ang_w, dist_e, ang_e)
 
 
 @njit(**NO_NRT)
 def sense_all(pos, ori, ball, ist, params, obs, scratch_d, scratch_i):
     """Observations of every player: obs float64 (n, obs_dim), in docs/reading.md §1.10 order.
     scratch_d float64 (n,), scratch_i int64 (n,): preallocated work arrays."""
-    _sense_players(pos, ori, ball, ist, params, obs, scratch_d, scratch_i, 0, pos.shape[0])
+    _sense_players(pos, ori, ball, ist, named(params), obs, scratch_d, scratch_i, 0, pos.shape[0])
 
 
 # ---- scripted policies ------------------------------------------------------------------
 @njit(**INLINE)
-def good_action(pos, ori, ball, ist, params, i):
+def good_action(pos, ori, ball, ist, p, i):
     """The paper's good program for player i (docs/reading.md §1.11)."""
     ts = pos.shape[0] // 2
-    tol = params[P_FACING_TOL]
+    tol = p.facing_tol
     if ist[I_OWNER] == i:
-        tx = goal_x(i // ts, params)
-        ty = 0.5 * params[P_WIDTH]
+        tx = goal_x(i // ts, p)
+        ty = 0.5 * p.width
         if angle_diff(math.atan2(ty - pos[i, 1], tx - pos[i, 0]), ori[i]) > tol:
             return TURN_TO_GOAL
         return SHOOT
@@ -670,11 +696,11 @@ def good_action(pos, ori, ball, ist, params, i):
 @njit(**NO_NRT)
 def scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
     """Fill ``actions`` of ``team``'s players with a scripted policy (SCRIPT_*)."""
-    _scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions)
+    _scripted_actions(pos, ori, ball, ist, named(params), team, kind, pr, u, actions)
 
 
 @njit(**INLINE)
-def _scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
+def _scripted_actions(pos, ori, ball, ist, p, team, kind, pr, u, actions):
     """:func:`scripted_actions`, inlined into the game step: as a call (with every array's
     pointer, shape and strides as arguments, twice a step) it cost a 1v1 scripted game about a
     fifth of its time."""
@@ -687,7 +713,7 @@ def _scripted_actions(pos, ori, ball, ist, params, team, kind, pr, u, actions):
         elif u[i, U_COIN] < pr:
             actions[i] = min(int(u[i, U_PICK] * N_ACTIONS), N_ACTIONS - 1)
         else:
-            actions[i] = good_action(pos, ori, ball, ist, params, i)
+            actions[i] = good_action(pos, ori, ball, ist, p, i)
 
 
 # ---- trajectories (replays) -------------------------------------------------------------
@@ -720,16 +746,17 @@ def record_frame(m, traj, t):
 
 # ---- the game step every game loop shares -----------------------------------------------
 @njit(**INLINE)
-def _sense_game(m, s, game):
-    """The observations of the players ``game`` senses, into s.obs."""
-    _sense_players(m.pos, m.ori, m.ball, m.ist, m.params, s.obs, s.sd, s.si, game.sense_from, game.sense_to)
+def _sense_game(m, s, game, p):
+    """The observations of the players ``game`` senses, into s.obs (``p``: the match's
+    parameters by name)."""
+    _sense_players(m.pos, m.ori, m.ball, m.ist, p, s.obs, s.sd, s.si, game.sense_from, game.sense_to)
 
 
 @njit(**INLINE)
 def begin_game(m, s, game):
     """Kick-off of a new game and the first observations of the players ``game`` senses."""
     reset_game(m.pos, m.ori, m.ball, m.ist, m.home)
-    _sense_game(m, s, game)
+    _sense_game(m, s, game, named(m.params))
 
 
 @njit(**INLINE)
@@ -742,20 +769,20 @@ def game_step(m, s, game, t):
     state into s.obs. Returns the step's reward of the team ``game.side``: +1.0 if it scored,
     -1.0 if it conceded, else 0.0 (so ``r != 0`` is a goal)."""
     u = game.U[t]
+    p = named(m.params)
     for team in range(2):
         if game.kind[team] != SCRIPT_NONE:
-            _scripted_actions(m.pos, m.ori, m.ball, m.ist, m.params, team, game.kind[team], game.pr[team], u,
-                              s.actions)
-    g = step(m.pos, m.ori, m.ball, m.ist, m.home, m.params, s.actions, u, s.order)
+            _scripted_actions(m.pos, m.ori, m.ball, m.ist, p, team, game.kind[team], game.pr[team], u, s.actions)
+    g = _step(m.pos, m.ori, m.ball, m.ist, m.home, p, s.actions, u, s.order)
     record_frame(m, game.traj, t)
-    _sense_game(m, s, game)
+    _sense_game(m, s, game, p)
     return float(g) if game.side == 0 else -float(g)
 
 
 @njit(**INLINE)
 def game_length(m):
     """Steps of a game (``sim.t_end``)."""
-    return int(m.params[P_T_END])
+    return int(named(m.params).t_end)
 
 
 @njit(**INLINE)

@@ -4,11 +4,12 @@ numba invalidates a cached function only when its own source file changes, not w
 it calls in another module does (the learners' game loops inline the simulator's step), nor when
 a module-level constant it reads from another module does (numba freezes globals into the
 machine code: the factor kinds ``FAC_*`` of the filter cells, the ``LP_*`` indices of the
-learner parameters, the simulator's ``P_*``). So the project's kernels live in a folder named
-after a hash of the files listed in :data:`KERNEL_SOURCES`: every module that compiles a kernel
-and every project module such a kernel takes a constant or a function from. Edit any of them and
-everything is recompiled once; otherwise every process (and every Ray worker of the same
-install) reuses the same cache, whatever else changes (a docstring, a learner's Python wrapper).
+learner parameters, the simulator's and PIPE's parameter records). So the project's kernels
+live in a folder named after a hash of the files listed in :data:`KERNEL_SOURCES`: every module
+that compiles a kernel and every project module such a kernel takes a constant or a function
+from. Edit any of them and everything is recompiled once; otherwise every process (and every
+Ray worker of the same install) reuses the same cache, whatever else changes (a docstring, a
+learner's Python wrapper).
 tests/soccer/test_numba_cache.py checks that the list is complete: every module that imports
 numba is in it, and so is every project module any of them imports.
 
@@ -36,7 +37,7 @@ PACKAGES = ("soccer", "learners")
 #: The files whose sources decide the cache folder (paths below :data:`ROOT`): the modules that
 #: compile kernels and every project module they import, in the order they are hashed.
 KERNEL_SOURCES = (
-    "soccer/_layout.py",  # the parameter vectors' layouts (the index constants P_*, LP_*)
+    "soccer/_layout.py",  # the parameter vectors' layouts (their records, the index constants LP_*)
     "soccer/_kernels.py",  # the simulator's step, sensing and opponents; the kernels' options
     "learners/_cmac_cells.py",  # filter cells and the factor kinds FAC_*
     "learners/_cmac_action.py",  # Q(x, a) and the Max-random rule

@@ -4,8 +4,9 @@ meaning beside its field (docs/reading.md §1, its switches §1.13), and the com
 :class:`SimConf` is the whole declaration: Hydra's ``sim=default`` is this schema with its
 defaults (stored in Hydra's ConfigStore by :mod:`orchestration.config`), the checks are
 :func:`soccer.schema.check`'s, and the kernels' float64 vector is packed from it by the layout
-:data:`soccer._kernels.PARAMS`. Paper values are marked "paper"; everything else is our declared
-default (docs/deviations.md). Every key is sweepable: ``-m sim.catch=end_of_step,swept``.
+:data:`soccer._kernels.PARAMS` (the kernels read it by name, ``p.friction``). Paper values are
+marked "paper"; everything else is our declared default (docs/deviations.md). Every key is
+sweepable: ``-m sim.catch=end_of_step,swept``.
 """
 
 from __future__ import annotations

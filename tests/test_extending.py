@@ -1,11 +1,13 @@
 """docs/extending.md's walk-through, run: a new sim.* switch and a new learner setting are each a
 schema field (its default, allowed values and doc in one line) and a slot of the kernel's
-parameter layout; the one check and the packing need nothing else."""
+parameter layout (the switch read by name from the vector's record, the learner setting by its
+index); the one check and the packing need nothing else."""
 
 from dataclasses import dataclass
 from enum import IntEnum
 
 import pytest
+from numba import njit
 
 from learners import _world_model as WM
 from learners.cmac_model import CMACModelConf
@@ -20,7 +22,15 @@ class WindySim(SimConf):
 
 
 WIND_PARAMS = Layout(K.PARAMS)
-P_WIND = WIND_PARAMS.slot("wind")  # place 2 (place 3: the kernel reading params[P_WIND])
+WIND_PARAMS.slot("wind")  # place 2 (place 3: the kernel reading p.wind)
+WIND_RECORD = WIND_PARAMS.record
+
+
+@njit
+def wind_of(params):
+    """A compiled kernel's read of the new switch: params float64 (N_PARAMS + 1,)."""
+    p = params.view(WIND_RECORD)[0]
+    return p.wind
 
 
 class Trace(IntEnum):  # (the kernel's module declares it)
@@ -42,9 +52,10 @@ LP_EAGER = TRACED_LP.slot("eager")
 def test_a_new_sim_switch_is_a_field_and_a_slot():
     sim = check(WindySim, {"wind": 0.25}, "sim.")
     params = pack(WIND_PARAMS, sim)
-    assert params[P_WIND] == 0.25 and P_WIND == K.N_PARAMS
+    assert wind_of(params) == 0.25 and WIND_PARAMS.values(params).wind == 0.25
+    assert params.size == K.N_PARAMS + 1
     assert params[:K.N_PARAMS].tolist() == sim_params({}).tolist()  # every other slot as before
-    assert pack(WIND_PARAMS, check(WindySim, {}))[P_WIND] == 0.0  # its default
+    assert wind_of(pack(WIND_PARAMS, check(WindySim, {}))) == 0.0  # its default
     with pytest.raises(ValueError, match=r"^sim\.wind: 2 is not allowed \(allowed: a number in \[0, 1\]\)$"):
         check(WindySim, {"wind": 2}, "sim.")
     with pytest.raises(ValueError, match=r"^sim\.wind: 'strong' is not allowed \(allowed: a number in \[0, 1\]\)$"):

@@ -75,8 +75,9 @@ def pipe_rule(lrn):
 
     def choose(x, u):
         out = np.zeros(lrn.setup.n_trees)
-        PK.eval_program(prog.ops, prog.consts, prog.starts, x, np.zeros(prog.size), lrn.ep, out)
-        return PK.pick_action(out, u[SK.U_PICK], lrn.ep, np.zeros(2))
+        e = PK.named(lrn.ep)
+        PK.eval_program(prog.ops, prog.consts, prog.starts, x, np.zeros(prog.size), e, out)
+        return PK.pick_action(out, u[SK.U_PICK], e, np.zeros(2))
     return choose
 
 

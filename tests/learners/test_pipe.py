@@ -300,7 +300,7 @@ EDGE = [0.0, -0.0, 1e-300, -1e-300, 1e-7, -1e-7, 1e-5, 1.0, -1.0, 20.0, 21.0, 70
 
 def test_compiled_evaluation_equals_python_tree_walk():
     c = cfg()
-    ep = P.eval_params(c)
+    ep = PK.named(P.eval_params(c))
     rng = np.random.default_rng(2)
     stack = np.zeros(256)
     n_checked = 0
@@ -323,7 +323,7 @@ def test_compiled_evaluation_equals_python_tree_walk():
 
 
 def test_protected_operators_on_edge_values():
-    ep = P.eval_params(cfg())
+    ep = PK.named(P.eval_params(cfg()))
     c = cfg().eval
     big = c.value_bound
     cases = [
@@ -370,7 +370,7 @@ def test_action_mappings_on_a_hand_computed_case():
     o = np.array([0.5, 1.0, 0.0, 1.0, -2.0])
 
     def ep(**over):
-        return P.eval_params(cfg(**over))
+        return PK.named(P.eval_params(cfg(**over)))
 
     # beta = 1: weights (e^-0.5, 1, e^-1, 1), total 2.974...; u = 0.2 -> cum 0.6065 > 0.595: action 0
     total = math.exp(-0.5) + 2 + math.exp(-1)

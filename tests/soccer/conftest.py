@@ -44,7 +44,8 @@ class Rig:
         x, y = self.m.pos[i]
         o = self.m.ori[i]
         if at == "front":
-            reach = self.m.params[K.P_PLAYER_R] + self.m.params[K.P_BALL_R]
+            p = K.named(self.m.params)
+            reach = p.player_radius + p.ball_radius
             self.m.ball[:] = (x + reach * math.cos(o), y + reach * math.sin(o), o, 0.0)
         else:
             self.m.ball[:] = (x, y, o, 0.0)

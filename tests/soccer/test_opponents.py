@@ -14,7 +14,7 @@ GO, TO_BALL, TO_GOAL, SHOOT = 0, 1, 2, 3
 
 # ---- the good program, decision by decision ---------------------------------------------
 def _good(r, i):
-    return K.good_action(r.m.pos, r.m.ori, r.m.ball, r.m.ist, r.m.params, i)
+    return K.good_action(r.m.pos, r.m.ori, r.m.ball, r.m.ist, K.named(r.m.params), i)
 
 
 def test_good_program_decisions(rig):
