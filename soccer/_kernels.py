@@ -504,7 +504,13 @@ def step(pos, ori, ball, ist, home, params, actions, u, order):
     team did, else 0. A goal ends the step (the remaining actions are not executed) and
     resets every player and the ball; t advances by one either way.
     """
-    p = named(params)
+    return _step(pos, ori, ball, ist, home, named(params), actions, u, order)
+
+
+@njit(**NO_NRT)
+def _step(pos, ori, ball, ist, home, p, actions, u, order):
+    """:func:`step` with the parameters by name, ``p`` (:func:`named`): what the game step
+    calls."""
     n = pos.shape[0]
     ts = n // 2
     _sort_order(u, order)
@@ -767,7 +773,7 @@ def game_step(m, s, game, t):
     for team in range(2):
         if game.kind[team] != SCRIPT_NONE:
             _scripted_actions(m.pos, m.ori, m.ball, m.ist, p, team, game.kind[team], game.pr[team], u, s.actions)
-    g = step(m.pos, m.ori, m.ball, m.ist, m.home, m.params, s.actions, u, s.order)
+    g = _step(m.pos, m.ori, m.ball, m.ist, m.home, p, s.actions, u, s.order)
     record_frame(m, game.traj, t)
     _sense_game(m, s, game, p)
     return float(g) if game.side == 0 else -float(g)
