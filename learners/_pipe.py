@@ -82,7 +82,7 @@ EP.slot("action")      # an ActionRule code
 EP.slot("greediness")  # 1: a fifth tree G scales beta by |G(x)|
 N_EP = EP.size
 #: ``ep`` as one record of float64 fields (EP.names), the vector's own memory.
-EP_RECORD = EP.record
+_as_record = EP.reader()
 
 
 class ActionRule(IntEnum):
@@ -121,7 +121,7 @@ def named(ep):
     """The evaluation parameters float64 (N_EP,) by name: ``ep``'s record view (a numba record,
     read at the cost of an index; under NUMBA_DISABLE_JIT a namedtuple of the same values, as
     :func:`soccer._kernels.named`)."""
-    return ep.view(EP_RECORD)[0]
+    return _as_record(ep)
 
 
 if config.DISABLE_JIT:

@@ -133,7 +133,7 @@ PARAMS.slot("dist_scale", distance_unit)
 PARAMS.slot("speed_scale", lambda sim: sim.shot_speed)  # ball speed is divided by this
 N_PARAMS = PARAMS.size
 #: ``params`` as one record of float64 fields (PARAMS.names), the vector's own memory.
-PARAMS_RECORD = PARAMS.record
+_as_record = PARAMS.reader()
 
 # ---- actions (docs/reading.md §1.3) -------------------------------------------------------
 GO_FORWARD = 0
@@ -180,15 +180,15 @@ INLINE = dict(cache=True, _nrt=False, forceinline=True)
 @njit(**INLINE)
 def named(params):
     """The parameters float64 (N_PARAMS,) by name: ``params``' record view (a numba record:
-    ``p.friction`` is one load, as ``params[7]`` is). The per-step entry points still take the
-    vector, which numba's dispatcher types faster than a structured array (by about 0.15 us a
-    call from Python)."""
-    return params.view(PARAMS_RECORD)[0]
+    ``p.friction`` is one load, as ``params[7]`` is; :meth:`~soccer._layout.Layout.reader`).
+    The per-step entry points still take the vector, which numba's dispatcher types faster than
+    a structured array (by about 0.15 us a call from Python)."""
+    return _as_record(params)
 
 
 if config.DISABLE_JIT:
-    # the readable reference reads the same numpy float64s from a namedtuple: a numpy.record's
-    # attribute costs about 3 us in Python, 15 times an index
+    # the readable reference reads the same values from a namedtuple (Layout.values): a
+    # numpy.record's attribute costs about 3 us in Python, 15 times an index
     named = PARAMS.values  # noqa: F811
 
 
@@ -504,13 +504,7 @@ def step(pos, ori, ball, ist, home, params, actions, u, order):
     team did, else 0. A goal ends the step (the remaining actions are not executed) and
     resets every player and the ball; t advances by one either way.
     """
-    return _step(pos, ori, ball, ist, home, named(params), actions, u, order)
-
-
-@njit(**NO_NRT)
-def _step(pos, ori, ball, ist, home, p, actions, u, order):
-    """:func:`step` with the parameters by name, ``p`` (:func:`named`): what the game step
-    calls."""
+    p = named(params)
     n = pos.shape[0]
     ts = n // 2
     _sort_order(u, order)
@@ -773,7 +767,7 @@ def game_step(m, s, game, t):
     for team in range(2):
         if game.kind[team] != SCRIPT_NONE:
             _scripted_actions(m.pos, m.ori, m.ball, m.ist, p, team, game.kind[team], game.pr[team], u, s.actions)
-    g = _step(m.pos, m.ori, m.ball, m.ist, m.home, p, s.actions, u, s.order)
+    g = step(m.pos, m.ori, m.ball, m.ist, m.home, m.params, s.actions, u, s.order)
     record_frame(m, game.traj, t)
     _sense_game(m, s, game, p)
     return float(g) if game.side == 0 else -float(g)

@@ -8,10 +8,10 @@ the index constants that come out of that declaration::
     LP_GAMMA = LP.slot("gamma")  # the discount factor: lp[LP_GAMMA]
 
 or by name, through the vector's :attr:`Layout.record` view (every field float64, in slot
-order, so the view is the vector's own memory)::
+order, so the view is the vector's own memory; :meth:`Layout.reader` gives it to a kernel)::
 
     PARAMS = Layout()
-    PARAMS.slot("field.length")  # p.length, p = params.view(PARAMS.record)[0]
+    PARAMS.slot("field.length")  # p.length, p = as_record(params), as_record = PARAMS.reader()
 
 :func:`soccer.schema.pack` builds the vector from the typed settings by the same declaration
 (a choice becomes its option's index, a flag 0 / 1, a per-team-size value the team's). It
@@ -21,7 +21,10 @@ sources (:data:`soccer._numba_cache.KERNEL_SOURCES`).
 
 from collections import namedtuple
 
+import numba
 import numpy as np
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array
 
 
 class Layout:
@@ -31,7 +34,7 @@ class Layout:
     def __init__(self, base: "Layout | None" = None):
         self.slots: list[tuple[str, object]] = list(base.slots) if base is not None else []
         self.names: list[str] = list(base.names) if base is not None else []
-        self._known: dict = {}  # values(): the namedtuple of each vector's bytes
+        self._tuple = None  # values(): the namedtuple class of the names
 
     def slot(self, key: str, of=None) -> int:
         """The next index, for the setting at the dotted field path ``key``; ``of``: a function of
@@ -42,7 +45,7 @@ class Layout:
             raise ValueError(f"{key}: a parameter named {name!r} is declared already")
         self.slots.append((key, of))
         self.names.append(name)
-        self._known.clear()
+        self._tuple = None
         return len(self.slots) - 1
 
     def index(self, key: str) -> int:
@@ -60,24 +63,34 @@ class Layout:
         as fast as a vector's entries, an unaligned one's slower (PIPE's games by about 8 %)."""
         return np.dtype((np.record, np.dtype([(name, np.float64) for name in self.names], align=True)))
 
+    def reader(self):
+        """A compiled function (a numba intrinsic) of a vector float64 (size,) C-contiguous: the
+        vector as one :attr:`record`, the vector's own memory (what ``vector.view(record)[0]``
+        gives), so that a field is one load, as an index is. The vector's data pointer, cast: no
+        check of the sizes (:func:`soccer.schema.pack` builds every vector of this size), where
+        numba's ``view`` checks them at each call with a branch raising ValueError; in a game
+        loop's step that cost PIPE's training games 10-15 % and CMAC-Q's about 5 %."""
+        record = numba.from_dtype(self.record)
+
+        @intrinsic
+        def as_record(typingctx, vector):
+            if not (isinstance(vector, numba.types.Array) and vector.dtype == numba.float64
+                    and vector.ndim == 1 and vector.layout == "C"):
+                return None
+
+            def codegen(context, builder, sig, args):
+                data = make_array(sig.args[0])(context, builder, args[0]).data
+                return builder.bitcast(data, context.get_value_type(record))
+
+            return record(vector), codegen
+
+        return as_record
+
     def values(self, vector):
-        """The slots of ``vector`` float64 (size,) as a namedtuple of its numpy float64s, field
-        by field as :attr:`record` names them: a reader of the same values at Python's speed
-        (a ``numpy.record``'s attribute costs about 3 us). Kept by the vector's bytes, since a
-        kernel run without the JIT asks for it several times a step."""
-        key = vector.tobytes()
-        known = self._known.get(key)
-        if known is None:
-            if len(self._known) >= 64:  # a sweep's few parameter sets; never grows without bound
-                self._known.clear()
-            known = self._known[key] = _named_tuple(tuple(self.names))._make(vector)
-        return known
-
-
-_TUPLES: dict = {}
-
-
-def _named_tuple(names: tuple):
-    if names not in _TUPLES:
-        _TUPLES[names] = namedtuple("Params", names)
-    return _TUPLES[names]
+        """The slots of ``vector`` float64 (size,) as a namedtuple of floats, field by field as
+        :attr:`record` names them: what a kernel run without the JIT reads (a ``numpy.record``'s
+        attribute costs about 3 us in Python, a namedtuple's a few dozen ns; made at each call,
+        as a list's floats, a 1v1 no-JIT game runs within about 2 % of index reads)."""
+        if self._tuple is None:
+            self._tuple = namedtuple("Params", self.names)
+        return self._tuple._make(vector.tolist())

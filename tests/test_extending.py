@@ -23,13 +23,13 @@ class WindySim(SimConf):
 
 WIND_PARAMS = Layout(K.PARAMS)
 WIND_PARAMS.slot("wind")  # place 2 (place 3: the kernel reading p.wind)
-WIND_RECORD = WIND_PARAMS.record
+wind_record = WIND_PARAMS.reader()
 
 
 @njit
 def wind_of(params):
     """A compiled kernel's read of the new switch: params float64 (N_PARAMS + 1,)."""
-    p = params.view(WIND_RECORD)[0]
+    p = wind_record(params)
     return p.wind
 
 
