@@ -147,8 +147,9 @@ def record_game(learner, match, game) -> tuple[list, int]:
     model, work, layout, ts = learner.model, learner.work, learner.filter_table, learner.team_size
     m, s = match.state, match.scratch
     lp = model.lp
-    rule = (lp[WM.LP_PMAX], lp[WM.LP_TIES] != 0.0, lp[WM.LP_COMBINE] != 0.0)
-    bootstrap_goals, last_rule = lp[WM.LP_GOAL] != 0.0, int(lp[WM.LP_LAST])
+    p = WM.LP.values(lp)
+    rule = (p.p_max, p.ties != 0.0, p.combine != 0.0)
+    bootstrap_goals, last_rule = p.goal != 0.0, int(p.last_step)
     cells, cells_next = work.cells, work.cells_next
     CL.begin_team_game(m, s, game, layout, cells)
     steps = int(SK.game_length(m))

@@ -18,8 +18,8 @@ assert SK.N_ACTIONS == 4  # q_values spells out one accumulator per action
 #: The parameters every CMAC learner's vector ``lp`` float64 begins with, at the same indices
 #: (each learner's layout extends it: learners._world_model.LP, learners._cmac_q.LP)
 CMAC_LP = Layout()
-LP_GAMMA = CMAC_LP.slot("gamma")  # gamma, the discount factor
-LP_PMAX = CMAC_LP.slot("p_max")  # P_max of the Max-random rule
+CMAC_LP.slot("gamma")  # gamma, the discount factor
+CMAC_LP.slot("p_max")  # P_max of the Max-random rule
 
 
 @njit(**SK.NO_NRT)

@@ -19,7 +19,7 @@ from numba import njit
 from learners._cmac_action import max_random_rule, q_values, q_values_tried
 from learners._cmac_cells import active_cells
 from learners._sweep import learn_transition
-from learners._world_model import LP_COMBINE, LP_GOAL, LP_LAST, LP_PMAX, LP_TIES, fits
+from learners._world_model import fits, named
 from soccer import _kernels as SK
 
 # ---- the CMAC model's choices (learner.*): each option's name is the setting's value, its value
@@ -122,7 +122,7 @@ def play_game(m, s, game, learn, layout, model, work, t0):
     The CMAC team's step (:func:`team_step`: Max-random actions from the active cells, the
     shared simulator step, the new active cells) plus, with ``learn``, every learning player's
     transition updating the filter models and running a prioritized sweep (goal transitions
-    are terminal; the game's last one by ``lp[LP_LAST]``).
+    are terminal; the game's last one by ``last_step``).
 
     Starts at step ``t0`` (0: the kick-off) and, when learning, stops before a step whose
     transitions might not fit the model (:func:`~learners._world_model.fits`): the caller grows
@@ -133,9 +133,10 @@ def play_game(m, s, game, learn, layout, model, work, t0):
     first = game.side * ts
     lp = model.lp
     # (.value: numba compares a float with an int, not with an IntEnum member)
-    rule = (lp[LP_PMAX], lp[LP_TIES] == Ties.first.value, lp[LP_COMBINE] == Combine.tried.value)
-    bootstrap_goals = lp[LP_GOAL] == Goal.bootstrap.value
-    last_rule = int(lp[LP_LAST])
+    p = named(lp)
+    rule = (p.p_max, p.ties == Ties.first.value, p.combine == Combine.tried.value)
+    bootstrap_goals = p.goal == Goal.bootstrap.value
+    last_rule = int(p.last_step)
     # step t reads its cells from work.cells when t is even (the loop swaps the two each step)
     cells = work.cells if t0 % 2 == 0 else work.cells_next
     cells_next = work.cells_next if t0 % 2 == 0 else work.cells

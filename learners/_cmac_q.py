@@ -49,9 +49,9 @@ Two implementations of the same update, on the same arrays:
   sums of size |Dl| that is multiplied by 1/phi_s, so its rounding error is about
   eps |Dl| / phi_s (measured on a game stream: 1e-14 for a threshold of 1e-4, 2e-11 for 1e-8,
   2e-3 for 1e-16; rescaling only near underflow would be useless). So when the next phi
-  would fall below ``LP_RESCALE`` (conf ``rescale_below``), every postponed update is applied
+  would fall below ``rescale_below``, every postponed update is applied
   (a flush of all FCAPs), ``E *= phi``, ``Dl = dl = 0`` and phi = 1: O(table) once per
-  log(LP_RESCALE) / log(gamma lambda) steps. A trace that would become subnormal is set to 0
+  log(rescale_below) / log(gamma lambda) steps. A trace that would become subnormal is set to 0
   (in both forms: it is below the smallest normal double, DBL_MIN).
 
 Multiple players (policy sharing): one shared Q, alpha and n; each player has its own traces
@@ -95,7 +95,7 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
-from learners._cmac_action import CMAC_LP, LP_GAMMA, LP_PMAX
+from learners._cmac_action import CMAC_LP
 from learners._cmac_loop import begin_team_game, team_step
 from soccer import _kernels as SK
 from soccer._layout import Layout
@@ -104,11 +104,13 @@ from soccer._layout import Layout
 # (learners.cmac_q.CMACQConf; soccer.schema.pack builds it), after the parameters every CMAC
 # kernel reads (CMAC_LP: gamma; P_max, set per game by the exploration schedule)
 LP = Layout(CMAC_LP)
-LP_LAMBDA = LP.slot("lambda")  # lambda of the team's size
-LP_ALPHA_C = LP.slot("alpha_c")
-LP_BETA = LP.slot("beta")
-LP_RESCALE = LP.slot("rescale_below")  # fast form: rescale when phi would fall below this
+LP.slot("lambda")  # lambda of the team's size (read as lambda_)
+LP.slot("alpha_c")
+LP.slot("beta")
+LP.slot("rescale_below")  # fast form: rescale when phi would fall below this
 N_LP = LP.size
+#: ``named(lp)``: the parameters float64 (N_LP,) as one record, a field one load (Layout.reader)
+named = LP.reader()
 
 # trace state (float64)
 TS_PHI = 0
@@ -205,18 +207,19 @@ def rescale(tab):
 def fast_step(cells, actions, r, cells_next, terminal, tab):
     """The lazy form of one step's transitions of all P players (in order within each filter).
 
-    Decays phi (rescaling first if it would fall below LP_RESCALE). Afterwards the Q-values
+    Decays phi (rescaling first if it would fall below rescale_below). Afterwards the Q-values
     of every player's new active cells are up to date, so action selection reads them as they
     are. A local update whose ``Dl - dl`` is 0 is skipped (it would add exactly 0)."""
     Q, alpha, nupd, E, dl, Dl = tab.Q, tab.alpha, tab.nupd, tab.E, tab.dl, tab.Dl
     atab, tstate, lp = tab.atab, tab.tstate, tab.lp
     P = cells.shape[0]
     z = cells.shape[1]
-    gamma = lp[LP_GAMMA]
-    alpha_c = lp[LP_ALPHA_C]
-    beta = lp[LP_BETA]
-    gl = gamma * lp[LP_LAMBDA]
-    if tstate[TS_PHI] * gl < lp[LP_RESCALE]:
+    par = named(lp)
+    gamma = par.gamma
+    alpha_c = par.alpha_c
+    beta = par.beta
+    gl = gamma * par.lambda_
+    if tstate[TS_PHI] * gl < par.rescale_below:
         rescale(tab)
     phi = tstate[TS_PHI] * gl
     tstate[TS_PHI] = phi
@@ -283,10 +286,11 @@ def plain_step(cells, actions, r, cells_next, terminal, tab):
     P = cells.shape[0]
     z = cells.shape[1]
     C = Q.shape[1]
-    gamma = lp[LP_GAMMA]
-    gl = gamma * lp[LP_LAMBDA]
-    alpha_c = lp[LP_ALPHA_C]
-    beta = lp[LP_BETA]
+    par = named(lp)
+    gamma = par.gamma
+    gl = gamma * par.lambda_
+    alpha_c = par.alpha_c
+    beta = par.beta
 
     for k in range(z):
         for p in range(P):
@@ -359,7 +363,7 @@ def play_game(m, s, game, learn, mode, layout, tab, work, rec):
     filters' :data:`~learners._cmac_cells.FilterTable` and :data:`~learners._cmac_loop.Work`).
 
     The CMAC team's step (:func:`learners._cmac_loop.team_step`: Max-random actions with P_max =
-    lp[LP_PMAX] from the active cells, whose Q-values are up to date (see :func:`fast_step`),
+    P_max (``p_max``) from the active cells, whose Q-values are up to date (see :func:`fast_step`),
     the shared simulator step, the new active cells) plus, with ``learn``, every player's
     transition (:func:`learn_step`; a goal ends the episode, and so does the end of the game).
     With a non-empty ``rec`` (a :data:`Record`) the stream is recorded into it. Returns
@@ -367,7 +371,7 @@ def play_game(m, s, game, learn, mode, layout, tab, work, rec):
     """
     ts = m.pos.shape[0] // 2
     first = game.side * ts
-    rule = (tab.lp[LP_PMAX], False, False)  # ties at random, Q(x, a) the mean over all filters
+    rule = (named(tab.lp).p_max, False, False)  # ties at random, Q(x, a) the mean over all filters
     record = rec.rewards.shape[0] > 0
     acts = s.actions[first:first + ts]  # the learning players' actions (a view)
     cells = work.cells

@@ -46,7 +46,7 @@ from collections import namedtuple
 from enum import IntEnum
 
 import numpy as np
-from numba import config, njit
+from numba import njit
 
 from soccer import _kernels as SK
 from soccer._layout import Layout
@@ -118,14 +118,9 @@ def n_instructions(n_inputs: int) -> int:
 
 @njit(**SK.INLINE)
 def named(ep):
-    """The evaluation parameters float64 (N_EP,) by name: ``ep``'s record view (a numba record,
-    read at the cost of an index; under NUMBA_DISABLE_JIT a namedtuple of the same values, as
-    :func:`soccer._kernels.named`)."""
+    """The evaluation parameters float64 (N_EP,) by name: ``ep``'s record (a numba record, read
+    at the cost of an index; :meth:`~soccer._layout.Layout.reader`), callable from Python too."""
     return _as_record(ep)
-
-
-if config.DISABLE_JIT:
-    named = EP.values  # noqa: F811
 
 
 @njit(**SK.NO_NRT)

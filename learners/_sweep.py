@@ -25,7 +25,7 @@ it has; and the non-pessimistic update's Wilson bound and adjusted probabilities
 are memoised per row, keyed on (n, position of the worst transition) (``wil``, ``lst[:, :,
 L_PADJ]``). :func:`sweep_reference` is the straightforward sweep (every row, every bound and
 probability computed), kept for tests (tests/learners/test_sweep_reference.py). With
-``learner.q_floor`` (:data:`~learners._world_model.LP_QFLOOR`, off by default) Q-values below it
+``learner.q_floor`` (the parameter ``q_floor``, off by default) Q-values below it
 are stored as 0, which keeps long runs' sweeps out of the (slow) subnormal floats.
 """
 
@@ -34,14 +34,13 @@ import math
 import numpy as np
 from numba import njit
 
-from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
-                                   LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, SET_BITS, W_BOUND, W_COUNT,
-                                   W_N, W_WORST, build_caches, cell_bit, model_add)
+from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, SET_BITS, W_BOUND,
+                                   W_COUNT, W_N, W_WORST, build_caches, cell_bit, model_add, named)
 from learners._lanes import (nonneg, vabs, vadd, vand, vandnot, vany, vclear, vdiv, veq, vgather, vge, vlane, vload,
                              vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
 from soccer import _kernels as SK
 
-# ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
+# ``learner.q_floor`` (``q_floor``; default 0: off, every result bit for bit the paper-exact
 # arithmetic's). Why a floor helps: the value of a cell that only rarely taken transitions connect
 # to a reward decays geometrically with every sweep that recomputes it, down through the
 # subnormal floats (below 2.2e-308), whose arithmetic takes a microcode assist per operation. In a
@@ -239,14 +238,14 @@ def _q_plain_cell(model, k, i, flags, gamma, q_floor):
 @njit(**SK.NO_NRT)
 def q_update(model, k, i, a):
     """Q_k(i, a) := sum_j P_k(j | i, a) (R_k(i, a, j) + gamma V_k(j)), with the
-    non-pessimistic probabilities of the appendix when ``lp[LP_NONPESS]``. Unvisited (i, a)
+    non-pessimistic probabilities of the appendix when ``non_pessimistic``. Unvisited (i, a)
     keep Q.
 
     The reference entry point on the model's counts alone (it rebuilds the derived row values
     first); the sweep runs ``_q_cell`` and ``_q_plain_cell`` on the values the model keeps."""
     build_caches(model)
-    lp = model.lp
-    _q_reference(model, k, i, a, lp[LP_GAMMA], lp[LP_NONPESS] != 0.0, lp[LP_Z], lp[LP_QFLOOR])
+    p = named(model.lp)
+    _q_reference(model, k, i, a, p.gamma, p.non_pessimistic != 0.0, p.z_alpha, p.q_floor)
 
 
 # ---- the priority queue: an indexed binary max-heap over items k * C + c --------------------
@@ -395,18 +394,18 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
 def _sweep(cells, model, fast):
     """"Our Prioritized Sweeping" (paper appendix) from the active cells ``cells`` int64 (z,);
     ``fast``: clean rows not recomputed, memoised bounds and probabilities (the same bits)."""
-    Q, V, Delta, lp = model.Q, model.V, model.Delta, model.lp
+    Q, V, Delta, p = model.Q, model.V, model.Delta, named(model.lp)
     pred, pred_n = model.pred, model.pred_n
     heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
     z = cells.shape[0]
     C = Q.shape[1]
-    gamma = lp[LP_GAMMA]
-    eps = lp[LP_EPS]
-    u_max = int(lp[LP_UMAX])
-    nonpess = lp[LP_NONPESS] != 0.0
-    z_alpha = lp[LP_Z]
-    tried_only = lp[LP_V_UNTRIED] != 0.0
-    q_floor = lp[LP_QFLOOR]
+    gamma = p.gamma
+    eps = p.epsilon
+    u_max = int(p.u_max)
+    nonpess = p.non_pessimistic != 0.0
+    z_alpha = p.z_alpha
+    tried_only = p.v_untried != 0.0
+    q_floor = p.q_floor
     for k in range(z):
         c = nonneg(cells[k])
         _update_cell(model, k, c, fast, gamma, nonpess, z_alpha, q_floor, tried_only)

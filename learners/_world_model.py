@@ -30,7 +30,7 @@ cell ``C - 1`` being the absorbing terminal cell of goal transitions, V = 0; ``A
 * the priority queue of the sweep: an indexed binary max-heap over (k, c) pairs, ``heap`` /
   ``hpos`` int64 (z * C,), ``hpri`` float64 (z * C,), ``hsize`` int64 (1,).
 
-All of them, the parameters ``lp`` float64 (N_LP,) (``LP_*``) and the sweep's scratch ``vbuf``
+All of them, the parameters ``lp`` float64 (N_LP,) (read by name: ``named``) and the sweep's scratch ``vbuf``
 float64 (S, A) are held in one :data:`Model`, the structure the kernels take. Code that writes Q or
 V itself (not through the sweep) must empty ``clean`` (:func:`clear_model` does).
 
@@ -48,7 +48,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from learners._cmac_action import CMAC_LP, LP_GAMMA, LP_PMAX  # noqa: F401  (the kernels' shared parameters)
+from learners._cmac_action import CMAC_LP
 from soccer import _kernels as SK
 from soccer._layout import Layout
 
@@ -58,22 +58,25 @@ from soccer._layout import Layout
 Model = namedtuple("Model", ("Q", "V", "Delta", "n_ia", "succ", "succ_n", "lst", "wil", "pred", "pred_n", "fill",
                              "heap", "hpos", "hpri", "hsize", "lp", "vbuf", "clean", "pset"))
 
-# the learner parameter vector ``lp`` (float64) of the CMAC model: the learner.* setting at
-# each index (learners.cmac_model.CMACModelConf; soccer.schema.pack builds it: a choice is its
-# option's index, a flag 0 / 1), after the parameters every CMAC kernel reads (CMAC_LP)
+# the learner parameter vector ``lp`` (float64) of the CMAC model: the learner.* settings
+# (learners.cmac_model.CMACModelConf; soccer.schema.pack builds it: a choice is its option's
+# index, a flag 0 / 1), after the parameters every CMAC kernel reads (CMAC_LP); a kernel reads
+# them by name, ``p = named(lp)``: ``p.u_max``
 LP = Layout(CMAC_LP)
-LP_EPS = LP.slot("epsilon")  # epsilon, the sweep's cutoff
-LP_UMAX = LP.slot("u_max")  # U_max, the updates per sweep
-LP_NONPESS = LP.slot("non_pessimistic")  # 1: non-pessimistic value functions
-LP_Z = LP.slot("z_alpha")  # z_alpha of the non-pessimistic update
+LP.slot("epsilon")  # epsilon, the sweep's cutoff
+LP.slot("u_max")  # U_max, the updates per sweep
+LP.slot("non_pessimistic")  # 1: non-pessimistic value functions
+LP.slot("z_alpha")  # z_alpha of the non-pessimistic update
 # readings the paper leaves open (the defaults, all 0, are the project's reading)
-LP_TIES = LP.slot("ties")  # 0: ties broken uniformly at random; 1: the first maximal action
-LP_COMBINE = LP.slot("combine")  # 0: Q(x, a) = mean over all filters; 1: mean over the filters that tried (f_k, a)
-LP_V_UNTRIED = LP.slot("v_untried")  # 0: V_k(c) = max over all actions (untried: Q = 0); 1: over tried actions only
-LP_GOAL = LP.slot("goal")  # 0: a goal is terminal; 1: bootstrapped from the kick-off state
-LP_LAST = LP.slot("last_step")  # the game's last transition: 0 stored like any other; 1 terminal; 2 not stored
-LP_QFLOOR = LP.slot("q_floor")  # a Q-value below this in magnitude is stored as 0 (0: none, the exact arithmetic)
+LP.slot("ties")  # 0: ties broken uniformly at random; 1: the first maximal action
+LP.slot("combine")  # 0: Q(x, a) = mean over all filters; 1: mean over the filters that tried (f_k, a)
+LP.slot("v_untried")  # 0: V_k(c) = max over all actions (untried: Q = 0); 1: over tried actions only
+LP.slot("goal")  # 0: a goal is terminal; 1: bootstrapped from the kick-off state
+LP.slot("last_step")  # the game's last transition: 0 stored like any other; 1 terminal; 2 not stored
+LP.slot("q_floor")  # a Q-value below this in magnitude is stored as 0 (0: none, the exact arithmetic)
 N_LP = LP.size
+#: ``named(lp)``: the parameters float64 (N_LP,) as one record, a field one load (Layout.reader)
+named = LP.reader()
 
 F_PRED = 0  # fill[F_PRED]: the longest predecessor list
 F_ROW = 1  # fill[F_ROW]: the longest successor row

@@ -136,7 +136,7 @@ class CMACQ(Learner):
         """One game in compiled code. Returns (goals for, goals against), plus with ``record``
         the stream dict ``cells`` int64 (t_end + 1, P, z), ``actions`` int64 (t_end, P),
         ``rewards`` float64 (t_end,), ``goals`` bool (t_end,)."""
-        self.lp[QK.LP_PMAX] = p_max
+        QK.LP.fields(self.lp).p_max = p_max
         rec = self._record(match.sim.t_end) if record else self._no_rec
         gf, ga = QK.play_game(match.state, match.scratch, match.game(self.side, opponent, U, traj), learn,
                               self.mode, self.filter_table, self.tables, self.work, rec)

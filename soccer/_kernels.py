@@ -50,7 +50,7 @@ import math
 from collections import namedtuple
 from enum import IntEnum
 
-from numba import config, njit
+from numba import njit
 
 from soccer._layout import Layout
 
@@ -184,12 +184,6 @@ def named(params):
     The per-step entry points still take the vector, which numba's dispatcher types faster than
     a structured array (by about 0.15 us a call from Python)."""
     return _as_record(params)
-
-
-if config.DISABLE_JIT:
-    # the readable reference reads the same values from a namedtuple (Layout.values): a
-    # numpy.record's attribute costs about 3 us in Python, 15 times an index
-    named = PARAMS.values  # noqa: F811
 
 
 @njit(**INLINE)

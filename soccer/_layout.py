@@ -1,17 +1,13 @@
 """The layout of a kernel's float64 parameter vector: which setting sits at which index, and the
 name a kernel reads it by.
 
-A kernel module declares its vector once, one line per parameter. A kernel reads it either by
-the index constants that come out of that declaration::
-
-    LP = Layout()
-    LP_GAMMA = LP.slot("gamma")  # the discount factor: lp[LP_GAMMA]
-
-or by name, through the vector's :attr:`Layout.record` view (every field float64, in slot
-order, so the view is the vector's own memory; :meth:`Layout.reader` gives it to a kernel)::
+A kernel module declares its vector once, one line per parameter, and reads it by name through
+the vector's :attr:`Layout.record` (every field float64, in slot order, so the record is the
+vector's own memory; :meth:`Layout.reader` gives it to a kernel)::
 
     PARAMS = Layout()
-    PARAMS.slot("field.length")  # p.length, p = as_record(params), as_record = PARAMS.reader()
+    PARAMS.slot("field.length")  # p.length, where p = named(params)
+    named = PARAMS.reader()
 
 :func:`soccer.schema.pack` builds the vector from the typed settings by the same declaration
 (a choice becomes its option's index, a flag 0 / 1, a per-team-size value the team's). It
@@ -19,6 +15,7 @@ imports nothing of the project: the kernel modules import it, so it is one of th
 sources (:data:`soccer._numba_cache.KERNEL_SOURCES`).
 """
 
+import keyword
 from collections import namedtuple
 
 import numba
@@ -39,8 +36,11 @@ class Layout:
     def slot(self, key: str, of=None) -> int:
         """The next index, for the setting at the dotted field path ``key``; ``of``: a function of
         the whole settings object giving the value instead (a derived parameter, ``key`` its
-        name). Its name in :attr:`record` is the key's last part."""
+        name). Its name in :attr:`record` is the key's last part (a Python keyword with a
+        trailing underscore: ``lambda_``)."""
         name = key.rsplit(".", 1)[-1]
+        if keyword.iskeyword(name):
+            name += "_"
         if name in self.names:
             raise ValueError(f"{key}: a parameter named {name!r} is declared already")
         self.slots.append((key, of))
@@ -69,7 +69,13 @@ class Layout:
         gives), so that a field is one load, as an index is. The vector's data pointer, cast: no
         check of the sizes (:func:`soccer.schema.pack` builds every vector of this size), where
         numba's ``view`` checks them at each call with a branch raising ValueError; in a game
-        loop's step that cost PIPE's training games 10-15 % and CMAC-Q's about 5 %."""
+        loop's step that cost PIPE's training games 10-15 % and CMAC-Q's about 5 %.
+
+        Without the JIT (``NUMBA_DISABLE_JIT=1``) it is :meth:`values`: the readable reference
+        reads the same values from a namedtuple (a ``numpy.record``'s attribute costs about 3 us
+        in Python, 15 times an index)."""
+        if numba.config.DISABLE_JIT:
+            return self.values
         record = numba.from_dtype(self.record)
 
         @intrinsic
@@ -85,6 +91,11 @@ class Layout:
             return record(vector), codegen
 
         return as_record
+
+    def fields(self, vector):
+        """``vector`` float64 (size,) as a ``numpy.record`` of its :attr:`record`: the Python side's
+        reader and writer by name (``fields(lp).gamma = 0.98`` writes the vector)."""
+        return vector.view(self.record)[0]
 
     def values(self, vector):
         """The slots of ``vector`` float64 (size,) as a namedtuple of floats, field by field as

@@ -45,8 +45,16 @@ class TracedModel(CMACModelConf):
 
 
 TRACED_LP = Layout(WM.LP)
-LP_TRACE = TRACED_LP.slot("trace")  # place 2 (place 3: the kernel reading lp[LP_TRACE])
-LP_EAGER = TRACED_LP.slot("eager")
+TRACED_LP.slot("trace")  # place 2 (place 3: the kernel reading named(lp).trace)
+TRACED_LP.slot("eager")
+traced_record = TRACED_LP.reader()
+
+
+@njit
+def traced_of(lp):
+    """The kernel's reads of the two new settings by name."""
+    p = traced_record(lp)
+    return p.trace, p.eager, p.non_pessimistic
 
 
 def test_a_new_sim_switch_is_a_field_and_a_slot():
@@ -66,8 +74,9 @@ def test_a_new_sim_switch_is_a_field_and_a_slot():
 def test_a_new_learner_setting_is_a_field_and_a_slot(team_size):
     cfg = TracedModel.typed({"name": "cmac_model", "trace": "on", "eager": True})
     lp = pack(TRACED_LP, cfg, team_size)
-    assert (lp[LP_TRACE], lp[LP_EAGER]) == (Trace.on.value, 1.0)  # a choice: its member's value; a flag: 0 / 1
+    trace, eager, non_pessimistic = traced_of(lp)
+    assert (trace, eager) == (Trace.on.value, 1.0)  # a choice: its member's value; a flag: 0 / 1
     assert lp[:WM.N_LP].tolist() == pack(WM.LP, CMACModelConf(), team_size).tolist()
-    assert lp[WM.LP_NONPESS] == float(team_size == 3)  # a per-team-size value: the team's
+    assert non_pessimistic == float(team_size == 3)  # a per-team-size value: the team's
     with pytest.raises(ValueError, match=r"^learner\.trace: 'maybe' is not allowed \(allowed: off \| on\)$"):
         TracedModel.typed({"name": "cmac_model", "trace": "maybe"})

@@ -58,7 +58,7 @@ def greedy_probe(lrn: CMACModel, steps: int = PROBE_STEPS, seed: int = 3):
 
 def parts(lrn: CMACModel, k: int, c: int, a: int) -> np.ndarray:
     """float64 (4,): immediate, self-loop, continuation and residual of Q_k(c, a)."""
-    gamma = float(lrn.lp[WM.LP_GAMMA])
+    gamma = WM.LP.values(lrn.lp).gamma
     js, counts, rewards = WM.successors(lrn.model, k, c, a)
     n = counts.sum()
     if n == 0:

@@ -21,8 +21,8 @@ def make_model(n_cells, gamma=GAMMA, eps=1e-10, u_max=100000, nonpess=False, z=1
     """Arrays of a one-filter model with ``n_cells`` cells plus the terminal cell (by name)."""
     C = n_cells + 1
     lp = np.zeros(WM.N_LP)
-    lp[WM.LP_GAMMA], lp[WM.LP_EPS], lp[WM.LP_UMAX], lp[WM.LP_NONPESS], lp[WM.LP_Z] = gamma, eps, u_max, nonpess, z
-    lp[WM.LP_QFLOOR] = q_floor
+    p = WM.LP.fields(lp)
+    p.gamma, p.epsilon, p.u_max, p.non_pessimistic, p.z_alpha, p.q_floor = gamma, eps, u_max, nonpess, z, q_floor
     return WM.new_model(1, C, lp)._asdict()
 
 
@@ -70,7 +70,7 @@ def test_sweep_reaches_dynamic_programming_fixed_point():
 
 def test_u_max_stops_the_sweep():
     m = chain()
-    m["lp"][WM.LP_UMAX] = 2
+    WM.LP.fields(m["lp"]).u_max = 2
     assert sweep(m, 2) == 2
     # update 1: cell 1 from V2 = 1; update 2: cell 0 from V1
     assert m["Q"][0, 1, 0] == pytest.approx(GAMMA)
@@ -81,7 +81,7 @@ def test_u_max_stops_the_sweep():
 
 def test_epsilon_stops_tiny_updates():
     m = chain()
-    m["lp"][WM.LP_EPS] = 0.5
+    WM.LP.fields(m["lp"]).epsilon = 0.5
     n = sweep(m, 2)
     # cell 1 changes by 0.98 > eps (queued); cell 0 then by 0.4802 <= eps: not queued again
     assert n == 2
@@ -164,7 +164,7 @@ def test_training_with_the_floor_never_stores_a_value_below_it():
     cfg = compose(["team.size=1", "learner.q_floor=1e-200"])
     m = Match(1)
     lrn = CMACModel(cfg.learner, m, 0, np.random.default_rng(0), 10)
-    assert lrn.lp[WM.LP_QFLOOR] == 1e-200
+    assert WM.LP.fields(lrn.lp).q_floor == 1e-200
     rng = np.random.default_rng(4)
     for _ in range(2):
         lrn.train_game(m, Opponent(1.0), m.uniforms(rng))
@@ -182,8 +182,8 @@ def learner(team_size=1, **over):
 
 
 def test_team_size_selects_non_pessimistic():
-    assert learner(1)[0].lp[WM.LP_NONPESS] == 0.0
-    assert learner(3)[0].lp[WM.LP_NONPESS] == 1.0
+    assert WM.LP.fields(learner(1)[0].lp).non_pessimistic == 0.0
+    assert WM.LP.fields(learner(3)[0].lp).non_pessimistic == 1.0
 
 
 class Scripted(CMACModel):
@@ -283,7 +283,7 @@ def test_v_untried_exclude_reading():
     for exclude, q1 in ((0, 0.0), (1, -GAMMA)):
         m = make_model(3)
         m["lp"] = np.concatenate([m["lp"], np.zeros(WM.N_LP - m["lp"].shape[0])])
-        m["lp"][WM.LP_V_UNTRIED] = exclude
+        WM.LP.fields(m["lp"]).v_untried = exclude
         add(m, 0, 0, 1, 0.0)
         add(m, 1, 0, 2, 0.0)
         add(m, 2, 0, 3, -1.0)

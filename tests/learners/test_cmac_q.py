@@ -42,9 +42,8 @@ def tables(n_cells, players=1, alpha_c=1.0, beta=0.3, lam=0.8, gamma=GAMMA, resc
              E=np.zeros((players, z, n_cells, A)), dl=np.zeros((players, z, n_cells)), Dl=np.zeros((players, z)),
              atab=np.zeros(table), tstate=np.array([1.0, 0.0, 0.0]), lp=np.zeros(QK.N_LP))
     QK.alpha_table(alpha_c, beta, t["atab"])
-    lp = t["lp"]
-    lp[QK.LP_GAMMA], lp[QK.LP_LAMBDA], lp[QK.LP_ALPHA_C], lp[QK.LP_BETA], lp[QK.LP_RESCALE] = \
-        gamma, lam, alpha_c, beta, rescale
+    p = QK.LP.fields(t["lp"])
+    p.gamma, p.lambda_, p.alpha_c, p.beta, p.rescale_below = gamma, lam, alpha_c, beta, rescale
     return t
 
 

@@ -45,15 +45,15 @@ class Dense:
         n = self.n_ia[k, i, a]
         if n == 0.0:
             return
-        gamma, z_alpha = self.lp[WM.LP_GAMMA], self.lp[WM.LP_Z]
+        gamma, z_alpha = WM.LP.fields(self.lp).gamma, WM.LP.fields(self.lp).z_alpha
         js = self.succ[k][i][a]
         cnt = [self.n_iaj[k, i, a, j] for j in js]
         rew = [self.r_iaj[k, i, a, j] for j in js]
-        if self.lp[WM.LP_NONPESS] == 0.0:
+        if WM.LP.fields(self.lp).non_pessimistic == 0.0:
             q = 0.0
             for j, c, r in zip(js, cnt, rew):
                 q += (r + gamma * c * self.V[k, j]) / n
-            self.Q[k, i, a] = q if abs(q) >= self.lp[WM.LP_QFLOOR] else 0.0
+            self.Q[k, i, a] = q if abs(q) >= WM.LP.fields(self.lp).q_floor else 0.0
             return
         vals = [r / c + gamma * self.V[k, j] for j, c, r in zip(js, cnt, rew)]
         worst = min(range(len(js)), key=lambda m: (vals[m], m))  # the first on ties
@@ -65,7 +65,7 @@ class Dense:
         for m in range(len(js)):
             if m != worst:
                 q += (cnt[m] / n - d_p * cnt[m] / rest) * vals[m]
-        self.Q[k, i, a] = q if abs(q) >= self.lp[WM.LP_QFLOOR] else 0.0
+        self.Q[k, i, a] = q if abs(q) >= WM.LP.fields(self.lp).q_floor else 0.0
 
     def refresh(self, k, i):
         self.V[k, i] = self.Q[k, i].max()
@@ -80,7 +80,7 @@ class Dense:
             self.refresh(k, cells[k])
             self.Delta[k, cells[k]] = np.inf
             SW.heap_push(self.heap, self.hpos, self.hpri, self.hsize, k * C + cells[k], np.inf)
-        n, u_max, eps = 0, int(self.lp[WM.LP_UMAX]), self.lp[WM.LP_EPS]
+        n, u_max, eps = 0, int(WM.LP.fields(self.lp).u_max), WM.LP.fields(self.lp).epsilon
         while n < u_max and self.hsize[0] > 0:
             item = SW.heap_pop(self.heap, self.hpos, self.hpri, self.hsize)
             k, c = divmod(int(item), C)
@@ -124,7 +124,8 @@ def test_sparse_model_equals_the_dense_one_on_a_recorded_stream(reading, nonpess
     filters = make_filters(1, 20, compose([f"reading={reading}"]).learner.filters)
     z, C = filters.z, filters.max_cells + 1
     lp = np.zeros(WM.N_LP)
-    lp[WM.LP_GAMMA], lp[WM.LP_EPS], lp[WM.LP_UMAX], lp[WM.LP_NONPESS], lp[WM.LP_Z] = 0.98, 0.01, 300, nonpess, 1.96
+    p = WM.LP.fields(lp)
+    p.gamma, p.epsilon, p.u_max, p.non_pessimistic, p.z_alpha = 0.98, 0.01, 300, nonpess, 1.96
     sparse = WM.new_model(z, C, lp, S=2, P=2)
     dense = Dense(z, C, lp)
     stream = recorded_stream(filters, 1500, seed=5)

@@ -84,7 +84,7 @@ def pipe_rule(lrn):
 #: the action rule of each learner (and of the scripted team that plays a Q-table), written out
 #: from its policy (its learner after training); a scripted team plays its own ``team()``
 RULES = {
-    "cmac_model": lambda lrn: cmac_rule(lrn, float(lrn.lp[WM.LP_PMAX])),
+    "cmac_model": lambda lrn: cmac_rule(lrn, float(WM.LP.fields(lrn.lp).p_max)),
     "cmac_q": lambda lrn: cmac_rule(lrn, lrn.test_p_max()),
     "pipe": pipe_rule,
     "handset": lambda lrn: cmac_rule(SimpleNamespace(Q=lrn.model.Q, filters=lrn.filters), 1.0),  # greedy

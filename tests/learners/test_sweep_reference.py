@@ -27,7 +27,7 @@ def _reference_replay(ref, rows, paths):
     "infinite": the latter, left by an active cell a sweep stopped by U_max did not pop), those
     that queued a predecessor ("queued") and of those the ones that U_max stopped ("capped")."""
     term = ref.Q.shape[1] - 1
-    u_max = int(ref.lp[WM.LP_UMAX])
+    u_max = int(WM.LP.fields(ref.lp).u_max)
     n = 0
     for cells_t, a, r, cells_next, terminal in rows:
         if not WM.fits(ref, 1):
@@ -55,7 +55,7 @@ def compare_on_games(team_size, games, t_end, seed, overrides=(), restart_after=
     match = Match(team_size, {"t_end": t_end})
     learner = CMACModel(cfg.learner, match, 0, np.random.default_rng(seed), games)
     for key, value in (lp or {}).items():
-        learner.lp[getattr(WM, key)] = value
+        setattr(WM.LP.fields(learner.lp), key, value)
     z, C = learner.filters.z, learner.filters.max_cells + 1
     ref = WM.new_model(z, C, learner.lp.copy())
     ref.Q[:], ref.V[:] = learner.Q, learner.model.V
@@ -84,16 +84,16 @@ def compare_on_games(team_size, games, t_end, seed, overrides=(), restart_after=
 CASES = {
     "1 player": dict(team_size=1, games=4, t_end=800, seed=0, restart_after=(1,)),
     "1 player, non-pessimistic": dict(team_size=1, games=4, t_end=800, seed=1, restart_after=(2,),
-                                      lp={"LP_NONPESS": 1.0}),
+                                      lp={"non_pessimistic": 1.0}),
     "3 players, non-pessimistic": dict(team_size=3, games=3, t_end=600, seed=2, restart_after=(0,)),
     "3 players, tried actions only, optimistic": dict(team_size=3, games=2, t_end=500, seed=3, restart_after=(0,),
                                           overrides=("learner.v_untried=exclude", "learner.q_init=0.5")),
     # sweeps whose queue orders the work: predecessors queued (a small epsilon), and sweeps
     # that U_max stops (a small U_max), leaving infinite Deltas behind
     "3 players, predecessors queued": dict(team_size=3, games=2, t_end=400, seed=4, restart_after=(0,),
-                                           overrides=("learner.q_init=0.5",), lp={"LP_EPS": 1e-9}),
+                                           overrides=("learner.q_init=0.5",), lp={"epsilon": 1e-9}),
     "1 player, U_max reached": dict(team_size=1, games=2, t_end=800, seed=5, restart_after=(0,),
-                                    overrides=("learner.q_init=0.5",), lp={"LP_UMAX": 80.0}),
+                                    overrides=("learner.q_init=0.5",), lp={"u_max": 80.0}),
 }
 #: the kinds of sweep each case must have had (the default: the active cells' predecessors, nothing queued)
 PATHS = {"3 players, predecessors queued": ("queued",),
@@ -118,7 +118,7 @@ def compare_without_jit() -> dict:
     return {"1": compare_on_games(1, 3, 150, 0, restart_after=(0,)),
             "3": compare_on_games(3, 2, 100, 2, restart_after=(0,)),
             "1, U_max": compare_on_games(1, 2, 150, 5, restart_after=(0,), overrides=("learner.q_init=0.5",),
-                                         lp={"LP_UMAX": 60.0})}
+                                         lp={"u_max": 60.0})}
 
 
 @pytest.mark.slow
