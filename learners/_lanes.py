@@ -36,6 +36,9 @@ if numba.config.DISABLE_JIT:
         """i (an index known not to be negative)."""
         return i
 
+    def fixed(arr, axis, n):
+        """Nothing (``arr.shape[axis]`` is n)."""
+
     def vload(arr, idx):
         """The four actions of ``arr[idx]`` (Python floats: stores to ``arr`` leave them as loaded)."""
         return tuple(arr[idx].tolist())
@@ -186,6 +189,26 @@ else:
             builder.call(fn, [builder.icmp_signed(">=", args[0], ir.Constant(args[0].type, 0))])
             return args[0]
         return i(i), codegen
+
+    @intrinsic
+    def fixed(typingctx, arr, axis, n):
+        """Tells LLVM that ``arr.shape[axis]`` is n (``llvm.assume``; axis a literal int, n a
+        constant): the address arithmetic of the accesses to arr that follows multiplies by a
+        constant, folded into shifts and addressing modes, instead of by a run-time extent. It
+        must be so."""
+        if not (isinstance(arr, types.Array) and isinstance(axis, types.IntegerLiteral)
+                and isinstance(n, types.Integer) and 0 <= axis.literal_value < arr.ndim):
+            return None
+
+        def codegen(context, builder, sig, args):
+            ary = context.make_array(sig.args[0])(context, builder, args[0])
+            extent = cgutils.unpack_tuple(builder, ary.shape)[sig.args[1].literal_value]
+            fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [ir.IntType(1)]),
+                                                "llvm.assume")
+            n = context.cast(builder, args[2], sig.args[2], types.intp)
+            builder.call(fn, [builder.icmp_signed("==", extent, n)])
+            return context.get_dummy_value()
+        return types.none(arr, axis, n), codegen
 
     def _first_action(context, builder, aryty, ary, idxty, idx):
         """A pointer to the first of the four actions of ``ary[idx]`` (``idx`` a tuple of ints)."""

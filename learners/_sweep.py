@@ -35,10 +35,10 @@ import numpy as np
 from numba import njit
 
 from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
-                                   LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, SET_BITS, W_BOUND, W_COUNT,
-                                   W_N, W_WORST, build_caches, cell_bit, model_add)
-from learners._lanes import (nonneg, vabs, vadd, vand, vandnot, vany, vclear, vdiv, veq, vgather, vge, vlane, vload,
-                             vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
+                                   LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, N_L, N_W, SET_BITS, W_BOUND,
+                                   W_COUNT, W_N, W_WORST, build_caches, cell_bit, model_add)
+from learners._lanes import (fixed, nonneg, vabs, vadd, vand, vandnot, vany, vclear, vdiv, veq, vgather, vge, vlane,
+                             vload, vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -441,6 +441,20 @@ def sweep(cells, model):
     bits it has).
 
     Returns the number of predecessor updates made (at most U_max)."""
+    # the extents that are constants (the actions, the fields of lst and wil), told to LLVM here
+    # (an assumption inside an inlined function is lost): the address arithmetic multiplies by
+    # constants, not by run-time extents
+    fixed(model.Q, 2, SK.N_ACTIONS)
+    fixed(model.n_ia, 2, SK.N_ACTIONS)
+    fixed(model.succ, 3, SK.N_ACTIONS)
+    fixed(model.succ_n, 2, SK.N_ACTIONS)
+    fixed(model.lst, 2, N_L)
+    fixed(model.lst, 4, SK.N_ACTIONS)
+    fixed(model.wil, 2, N_W)
+    fixed(model.wil, 3, SK.N_ACTIONS)
+    fixed(model.vbuf, 1, SK.N_ACTIONS)
+    fixed(model.clean, 2, SK.N_ACTIONS)
+    fixed(model.pset, 3, SK.N_ACTIONS)
     return _sweep(cells, model, True)
 
 
