@@ -106,9 +106,9 @@ if numba.config.DISABLE_JIT:
     def vne(x, y):
         return (x[0] != y[0], x[1] != y[1], x[2] != y[2], x[3] != y[3])
 
-    def vclear(flags):
-        """The mask of the lanes whose bit of the int ``flags`` is clear (lane a: bit a)."""
-        return tuple(not (int(flags) >> lane) & 1 for lane in range(A))
+    def vbits(arr, idx, bit):
+        """The mask of the lanes whose word of ``arr[idx]`` has a bit of ``bit`` set."""
+        return tuple(int(x) & int(bit) != 0 for x in arr[idx].tolist())
 
     def vand(x, y):
         return (x[0] and y[0], x[1] and y[1], x[2] and y[2], x[3] and y[3])
@@ -119,6 +119,9 @@ if numba.config.DISABLE_JIT:
 
     def vany(x):
         return x[0] or x[1] or x[2] or x[3]
+
+    def vall(x):
+        return x[0] and x[1] and x[2] and x[3]
 
     def vselect(mask, a, b):
         """a in the lanes of ``mask``, b elsewhere."""
@@ -359,16 +362,20 @@ else:
     vne = _compare("!=", "vne")
 
     @intrinsic
-    def vclear(typingctx, flags):
-        """The mask of the lanes whose bit of the int ``flags`` is clear (lane a: bit a)."""
-        if not isinstance(flags, types.Integer):
+    def vbits(typingctx, arr, idx, bit):
+        """The mask of the lanes whose word of ``arr[idx]`` (uint64, C-contiguous, last axis of 4;
+        one load) has a bit of ``bit`` (an int) set."""
+        if not (isinstance(arr, types.Array) and arr.dtype == types.uint64 and arr.layout == "C"
+                and isinstance(idx, types.BaseTuple) and len(idx) == arr.ndim - 1
+                and all(isinstance(t, types.Integer) for t in idx) and isinstance(bit, types.Integer)):
             return None
 
         def codegen(context, builder, sig, args):
-            f = _splat(builder, context.cast(builder, args[0], sig.args[0], types.int64), VI)
-            bits = builder.and_(f, ir.Constant(VI, [1 << lane for lane in range(A)]))
-            return builder.sext(builder.icmp_signed("==", bits, _ZERO), VI)
-        return M4(flags), codegen
+            ptr = _first_action(context, builder, sig.args[0], args[0], sig.args[1], args[1])
+            words = builder.load(builder.bitcast(ptr, VI.as_pointer()), align=8)
+            b = _splat(builder, context.cast(builder, args[2], sig.args[2], types.uint64), VI)
+            return builder.sext(builder.icmp_unsigned("!=", builder.and_(words, b), _ZERO), VI)
+        return M4(arr, idx, bit), codegen
 
     @intrinsic
     def vand(typingctx, x, y):
@@ -398,6 +405,17 @@ else:
         def codegen(context, builder, sig, args):
             bits = builder.bitcast(builder.icmp_signed("<", args[0], _ZERO), ir.IntType(A))
             return builder.icmp_unsigned("!=", bits, ir.Constant(ir.IntType(A), 0))
+        return types.boolean(x), codegen
+
+    @intrinsic
+    def vall(typingctx, x):
+        """Whether every lane of the mask is set."""
+        if x != M4:
+            return None
+
+        def codegen(context, builder, sig, args):
+            bits = builder.bitcast(builder.icmp_signed("<", args[0], _ZERO), ir.IntType(A))
+            return builder.icmp_unsigned("==", bits, ir.Constant(ir.IntType(A), (1 << A) - 1))
         return types.boolean(x), codegen
 
     @intrinsic

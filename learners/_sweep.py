@@ -34,11 +34,11 @@ import math
 import numpy as np
 from numba import njit
 
-from learners._world_model import (ALL_CLEAN, L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA,
-                                   LP_NONPESS, LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, N_L, N_W, SET_BITS, W_BOUND,
-                                   W_COUNT, W_N, W_WORST, build_caches, cell_bit, model_add)
-from learners._lanes import (fixed, nonneg, vabs, vadd, vand, vandnot, vany, vclear, vdiv, veq, vgather, vge, vlane,
-                             vload, vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
+from learners._world_model import (L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA, LP_NONPESS,
+                                   LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, N_L, N_W, SET_BITS, W_BOUND, W_COUNT, W_N,
+                                   W_WORST, build_caches, cell_bit, model_add)
+from learners._lanes import (fixed, nonneg, vabs, vadd, vall, vand, vandnot, vany, vbits, vdiv, veq, vgather, vge,
+                             vlane, vload, vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -132,28 +132,29 @@ def _wilson_lanes(p, n, z):
 
 
 @njit(**SK.INLINE)
-def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
+def _q_cell(model, k, i, clean, gamma, z_alpha, q_floor):
     """The non-pessimistic Q-update of the four rows of cell (k, i) at once, action a in lane a
-    (:mod:`learners._lanes`), on the rows whose bit of ``flags`` (the cell's clean-row flags) is
-    not set, on the Wilson memo and the adjusted probabilities the model keeps (``model.wil``,
-    ``lst[:, :, L_PADJ]``): each lane does that row's operations of :func:`_q_reference` in their
-    order, each bound and adjusted probability computed once per key (n, position of the worst
-    transition; the bound a pure function of (n, count of the worst), the probabilities of (n,
-    position): a hit is exact), so every Q gets the bits ``_q_reference`` gives it, and the other
-    rows (and rows never tried, n = 0) keep theirs. Entry m of the four rows is one vector per field (the world
-    model keeps the action last); a lane past its row's end (m >= succ_n) is masked off (its
-    entries are zeros or an earlier row's: valid cells); the successors' values V_k(j) are four
-    scalar loads (their cells differ by lane). ``model.vbuf`` float64 (S, A): the successors'
-    values, scratch. The four lanes are the four actions (``soccer._kernels.N_ACTIONS``)."""
+    (:mod:`learners._lanes`), on the rows not in the mask ``clean`` (the cell's clean rows), on
+    the Wilson memo and the adjusted probabilities the model keeps (``model.wil``, ``lst[:, :,
+    L_PADJ]``): each lane does that row's operations of :func:`_q_reference` in their order, each
+    bound and adjusted probability computed once per key (n, position of the worst transition;
+    the bound a pure function of (n, count of the worst), the probabilities of (n, position): a
+    hit is exact), so every Q gets the bits ``_q_reference`` gives it, and the other rows (and
+    rows never tried, n = 0) keep theirs. Entry m of the four rows is one vector per field (the
+    world model keeps the action last); a lane past its row's end (m >= succ_n) is masked off
+    (its entries are zeros or an earlier row's: valid cells); the successors' values V_k(j) are
+    four scalar loads (their cells differ by lane). ``model.vbuf`` float64 (S, A): the
+    successors' values, scratch. The four lanes are the four actions
+    (``soccer._kernels.N_ACTIONS``). Returns the cell's four Q-values as stored (a vector)."""
     Q, V, n_ia, succ, succ_n, lst, wil, vbuf = (model.Q, model.V, model.n_ia, model.succ, model.succ_n, model.lst,
                                                 model.wil, model.vbuf)
     m0, m1, m2, m3 = succ_n[k, i, 0], succ_n[k, i, 1], succ_n[k, i, 2], succ_n[k, i, 3]
     m_max = max(max(m0, m1), max(m2, m3))
     if m_max == 0:
-        return  # no row tried (n > 0 implies a successor)
+        return vload(Q, (k, i))  # no row tried (n > 0 implies a successor)
     mn = vpack(m0, m1, m2, m3)  # the rows' lengths, as floats (exact)
     n = vload(n_ia, (k, i))
-    active = vandnot(vclear(flags), veq(n, vsplat(0.0)))  # rows not clean, tried
+    active = vandnot(vne(n, vsplat(0.0)), clean)  # rows tried, not clean
     g = vsplat(gamma)
     # every successor's R / C + gamma V (into vbuf) and the worst transition, the first on ties
     wv = vadd(vload(lst, (k, i, L_MEAN_R, 0)), vmul(g, vgather(V, k, succ, (k, i, 0))))
@@ -205,24 +206,26 @@ def _q_cell(model, k, i, flags, gamma, z_alpha, q_floor):
             q = vselect(other, vadd(q, vmul(vload(lst, (k, i, L_PADJ, m)), vload(vbuf, (m,)))), q)
             fm = vadd(fm, one)
     q = vselect(vge(vabs(q), vsplat(q_floor)), q, vsplat(0.0))
-    vstore(Q, (k, i), vselect(active, q, vload(Q, (k, i))))
+    q = vselect(active, q, vload(Q, (k, i)))
+    vstore(Q, (k, i), q)
+    return q
 
 
 @njit(**SK.INLINE)
-def _q_plain_cell(model, k, i, flags, gamma, q_floor):
+def _q_plain_cell(model, k, i, clean, gamma, q_floor):
     """The plain Q-update (:func:`_plain_q`) of the four rows of cell (k, i) at once, action a in
-    lane a, on the rows whose bit of ``flags`` (the cell's clean-row flags) is not set: each
-    lane does its row's operations in their order (a lane past its row's end adds nothing), so
-    every Q gets the bits ``_plain_q`` gives it; the other rows (and rows never tried) keep
-    theirs."""
+    lane a, on the rows not in the mask ``clean`` (the cell's clean rows): each lane does its
+    row's operations in their order (a lane past its row's end adds nothing), so every Q gets
+    the bits ``_plain_q`` gives it; the other rows (and rows never tried) keep theirs. Returns
+    the cell's four Q-values as stored (a vector)."""
     Q, V, n_ia, succ, succ_n, lst = model.Q, model.V, model.n_ia, model.succ, model.succ_n, model.lst
     m0, m1, m2, m3 = succ_n[k, i, 0], succ_n[k, i, 1], succ_n[k, i, 2], succ_n[k, i, 3]
     m_max = max(max(m0, m1), max(m2, m3))
     if m_max == 0:
-        return  # no row tried
+        return vload(Q, (k, i))  # no row tried
     mn = vpack(m0, m1, m2, m3)
     n = vload(n_ia, (k, i))
-    active = vandnot(vclear(flags), veq(n, vsplat(0.0)))
+    active = vandnot(vne(n, vsplat(0.0)), clean)
     g = vsplat(gamma)
     one = vsplat(1.0)
     q = vsplat(0.0)
@@ -233,7 +236,9 @@ def _q_plain_cell(model, k, i, flags, gamma, q_floor):
         q = vselect(vlt(fm, mn), vadd(q, t), q)
         fm = vadd(fm, one)
     q = vselect(vge(vabs(q), vsplat(q_floor)), q, vsplat(0.0))
-    vstore(Q, (k, i), vselect(active, q, vload(Q, (k, i))))
+    q = vselect(active, q, vload(Q, (k, i)))
+    vstore(Q, (k, i), q)
+    return q
 
 
 @njit(**SK.NO_NRT)
@@ -343,20 +348,29 @@ def _refresh_v(Q, V, n_ia, k, i, tried_only):
 
 
 @njit(**SK.INLINE)
-def _same_bits(x, y):
-    """Whether the floats x and y have the same bits (NaN: never; 0.0 and -0.0 differ)."""
-    return x == y and (x != 0.0 or math.copysign(1.0, x) == math.copysign(1.0, y))
+def _max_lanes(q, n, tried_only):
+    """:func:`_refresh_v`'s V from the cell's four Q-values ``q`` and counts ``n`` (vectors, as
+    stored; the same comparisons in the same order): the maximum lane of q, with ``tried_only``
+    of the lanes whose n is positive (0 if none)."""
+    if not tried_only:
+        v = vlane(q, 0)
+        for a in range(1, SK.N_ACTIONS):  # a constant count: unrolled
+            if vlane(q, a) > v:
+                v = vlane(q, a)
+        return v
+    found = False
+    v = 0.0
+    for a in range(SK.N_ACTIONS):
+        if vlane(n, a) > 0.0 and (not found or vlane(q, a) > v):
+            v = vlane(q, a)
+            found = True
+    return v
 
 
 @njit(**SK.INLINE)
-def _clean_flags(clean, k, w, bit):
-    """The clean flags of the cell whose bit of word w is ``bit`` (uint64) in filter k's sets:
-    bit a set when its row a is clean (int)."""
-    flags = 0
-    for a in range(SK.N_ACTIONS):  # a constant count: unrolled
-        if clean[k, w, a] & bit:
-            flags |= 1 << a
-    return flags
+def _same_bits(x, y):
+    """Whether the floats x and y have the same bits (NaN: never; 0.0 and -0.0 differ)."""
+    return x == y and (x != 0.0 or math.copysign(1.0, x) == math.copysign(1.0, y))
 
 
 @njit(**SK.INLINE)
@@ -365,25 +379,28 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
     of V_k(i) makes every row it is a successor of unclean (one AND-NOT per word and action of
     the predecessor sets). ``fast``: only the actions whose row is not clean (a clean row's
     Q-update would give the bits it has), the four rows in vector lanes (``_q_cell``,
-    ``_q_plain_cell``); else every action by ``_q_reference``."""
+    ``_q_plain_cell``; V from the Q-values they return, in registers); else every action by
+    ``_q_reference``."""
     clean = model.clean
     w = i // SET_BITS
     bit = cell_bit(i)
-    flags = _clean_flags(clean, k, w, bit) if fast else 0
-    if flags == ALL_CLEAN:
-        return  # V_k(i) is the maximum of the Q-values it was refreshed from
-    if fast and nonpess:
-        _q_cell(model, k, i, flags, gamma, z_alpha, q_floor)
-    elif fast:
-        _q_plain_cell(model, k, i, flags, gamma, q_floor)
+    V = model.V
+    v_old = V[k, i]
+    if fast:
+        rows = vbits(clean, (k, w), bit)  # the cell's clean rows
+        if vall(rows):
+            return  # V_k(i) is the maximum of the Q-values it was refreshed from
+        if nonpess:
+            q = _q_cell(model, k, i, rows, gamma, z_alpha, q_floor)
+        else:
+            q = _q_plain_cell(model, k, i, rows, gamma, q_floor)
+        V[k, i] = _max_lanes(q, vload(model.n_ia, (k, i)), tried_only)
     else:
         for a in range(model.Q.shape[2]):
             _q_reference(model, k, i, a, gamma, nonpess, z_alpha, q_floor)
+        _refresh_v(model.Q, V, model.n_ia, k, i, tried_only)
     for a in range(SK.N_ACTIONS):
         clean[k, w, a] |= bit
-    V = model.V
-    v_old = V[k, i]
-    _refresh_v(model.Q, V, model.n_ia, k, i, tried_only)
     if not _same_bits(V[k, i], v_old):  # the rows it is a successor of are not clean
         pset = model.pset
         for u in range(clean.shape[1]):
@@ -482,6 +499,13 @@ def learn_transition(cells_t, a, r, cells_next, terminal, model):
     after, action a, reward r), then sweep from ``cells_t``. Returns the sweep's updates.
 
     ``terminal``: a goal ended the transition; every filter moves to its terminal cell."""
+    fixed(model.n_ia, 2, SK.N_ACTIONS)  # the constant extents model_add meets (as in sweep)
+    fixed(model.succ, 3, SK.N_ACTIONS)
+    fixed(model.succ_n, 2, SK.N_ACTIONS)
+    fixed(model.lst, 2, N_L)
+    fixed(model.lst, 4, SK.N_ACTIONS)
+    fixed(model.clean, 2, SK.N_ACTIONS)
+    fixed(model.pset, 3, SK.N_ACTIONS)
     z = cells_t.shape[0]
     term = model.Q.shape[1] - 1
     a = nonneg(a)  # indices (cells and actions are never negative)
