@@ -257,8 +257,8 @@ def q_update(model, k, i, a):
 # ---- the priority queue: an indexed binary max-heap over items k * C + c --------------------
 @njit(**SK.INLINE)
 def _heap_swap(heap, hpos, a, b):
-    ia = heap[a]
-    ib = heap[b]
+    ia = nonneg(heap[a])  # items and positions are never negative: told to LLVM (nonneg)
+    ib = nonneg(heap[b])
     heap[a] = ib
     heap[b] = ia
     hpos[ib] = a
@@ -268,15 +268,16 @@ def _heap_swap(heap, hpos, a, b):
 @njit(**SK.INLINE)
 def _sift_down(heap, hpos, hpri, n, p):
     """Move heap position p down until its children (among the first n) are not larger."""
+    p = nonneg(p)
     while True:
-        l = 2 * p + 1
+        l = nonneg(2 * p + 1)
         if l >= n:
             break
         best = l
         r = l + 1
-        if r < n and hpri[heap[r]] > hpri[heap[l]]:
+        if r < n and hpri[nonneg(heap[r])] > hpri[nonneg(heap[l])]:
             best = r
-        if hpri[heap[best]] <= hpri[heap[p]]:
+        if hpri[nonneg(heap[best])] <= hpri[nonneg(heap[p])]:
             break
         _heap_swap(heap, hpos, p, best)
         p = best
@@ -286,17 +287,19 @@ def _sift_down(heap, hpos, hpri, n, p):
 def heap_push(heap, hpos, hpri, hsize, item, pri):
     """Insert ``item`` at priority ``pri``, or move it there if it is queued already (``heap``,
     ``hpos`` int64 (n,), ``hpri`` float64 (n,), ``hsize`` int64 (1,): the model's queue)."""
+    item = nonneg(item)
     p = hpos[item]
     if p < 0:
-        p = hsize[0]
+        p = nonneg(hsize[0])
         heap[p] = item
         hpos[item] = p
         hsize[0] += 1
+    p = nonneg(p)
     hpri[item] = pri
     # sift up
     while p > 0:
-        parent = (p - 1) // 2
-        if hpri[heap[parent]] >= hpri[heap[p]]:
+        parent = nonneg((p - 1) // 2)
+        if hpri[nonneg(heap[parent])] >= hpri[nonneg(heap[p])]:
             break
         _heap_swap(heap, hpos, p, parent)
         p = parent
@@ -307,12 +310,12 @@ def heap_push(heap, hpos, hpri, hsize, item, pri):
 @njit(**SK.INLINE)
 def heap_pop(heap, hpos, hpri, hsize):
     """Remove and return the item of highest priority (the heap must not be empty)."""
-    top = heap[0]
-    n = hsize[0] - 1
+    top = nonneg(heap[0])
+    n = nonneg(hsize[0] - 1)
     hsize[0] = n
     hpos[top] = -1
     if n > 0:
-        last = heap[n]
+        last = nonneg(heap[n])
         heap[0] = last
         hpos[last] = 0
         _sift_down(heap, hpos, hpri, n, 0)
@@ -323,7 +326,7 @@ def heap_pop(heap, hpos, hpri, hsize):
 def heap_clear(heap, hpos, hsize):
     """Empty the queue (every queued item's ``hpos`` back to -1)."""
     for m in range(hsize[0]):
-        hpos[heap[m]] = -1
+        hpos[nonneg(heap[m])] = -1
     hsize[0] = 0
 
 
@@ -416,7 +419,7 @@ def _sweep(cells, model, fast):
     pred, pred_n = model.pred, model.pred_n
     heap, hpos, hpri, hsize = model.heap, model.hpos, model.hpri, model.hsize
     z = cells.shape[0]
-    C = Q.shape[1]
+    C = nonneg(Q.shape[1])
     gamma = lp[LP_GAMMA]
     eps = lp[LP_EPS]
     u_max = int(lp[LP_UMAX])
@@ -432,7 +435,7 @@ def _sweep(cells, model, fast):
     n = 0
     while n < u_max and hsize[0] > 0:
         item = heap_pop(heap, hpos, hpri, hsize)
-        k = nonneg(item // C)
+        k = nonneg(item // C)  # both non-negative: no floor fix-up
         c = nonneg(item - k * C)
         Delta[k, c] = 0.0
         for m in range(pred_n[k, c]):  # the predecessors of (k, c), in the order they became ones
