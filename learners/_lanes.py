@@ -106,6 +106,10 @@ if numba.config.DISABLE_JIT:
     def vne(x, y):
         return (x[0] != y[0], x[1] != y[1], x[2] != y[2], x[3] != y[3])
 
+    def wclear(arr, idx, sets, sidx):
+        """``arr[idx] &= ~sets[sidx]`` (four uint64 words)."""
+        arr[idx] &= ~sets[sidx]
+
     def vbits(arr, idx, bit):
         """The mask of the lanes whose word of ``arr[idx]`` has a bit of ``bit`` set."""
         return tuple(int(x) & int(bit) != 0 for x in arr[idx].tolist())
@@ -361,13 +365,33 @@ else:
     veq = _compare("==", "veq")
     vne = _compare("!=", "vne")
 
+    def _word_types(arr, idx):
+        return (isinstance(arr, types.Array) and arr.dtype == types.uint64 and arr.layout == "C"
+                and isinstance(idx, types.BaseTuple) and len(idx) == arr.ndim - 1
+                and all(isinstance(t, types.Integer) for t in idx))
+
+    @intrinsic
+    def wclear(typingctx, arr, idx, sets, sidx):
+        """``arr[idx] &= ~sets[sidx]``: the four uint64 words (C-contiguous, last axis of 4) of
+        ``arr[idx]`` without the bits of those of ``sets[sidx]`` (one load each, one store)."""
+        if not (_word_types(arr, idx) and _word_types(sets, sidx)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            dst = builder.bitcast(_first_action(context, builder, sig.args[0], args[0], sig.args[1], args[1]),
+                                  VI.as_pointer())
+            src = builder.bitcast(_first_action(context, builder, sig.args[2], args[2], sig.args[3], args[3]),
+                                  VI.as_pointer())
+            words = builder.and_(builder.load(dst, align=8), builder.not_(builder.load(src, align=8)))
+            builder.store(words, dst, align=8)
+            return context.get_dummy_value()
+        return types.none(arr, idx, sets, sidx), codegen
+
     @intrinsic
     def vbits(typingctx, arr, idx, bit):
         """The mask of the lanes whose word of ``arr[idx]`` (uint64, C-contiguous, last axis of 4;
         one load) has a bit of ``bit`` (an int) set."""
-        if not (isinstance(arr, types.Array) and arr.dtype == types.uint64 and arr.layout == "C"
-                and isinstance(idx, types.BaseTuple) and len(idx) == arr.ndim - 1
-                and all(isinstance(t, types.Integer) for t in idx) and isinstance(bit, types.Integer)):
+        if not (_word_types(arr, idx) and isinstance(bit, types.Integer)):
             return None
 
         def codegen(context, builder, sig, args):

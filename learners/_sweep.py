@@ -38,7 +38,7 @@ from learners._world_model import (L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, 
                                    LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, N_L, N_W, SET_BITS, W_BOUND, W_COUNT, W_N,
                                    W_WORST, build_caches, cell_bit, model_add)
 from learners._lanes import (fixed, nonneg, vabs, vadd, vall, vand, vandnot, vany, vbits, vdiv, veq, vgather, vge,
-                             vlane, vload, vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub)
+                             vlane, vload, vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub, wclear)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -379,8 +379,8 @@ def _same_bits(x, y):
 @njit(**SK.INLINE)
 def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only):
     """Q_k(i, a) for every action a, then V_k(i); every action of i becomes clean, and a change
-    of V_k(i) makes every row it is a successor of unclean (one AND-NOT per word and action of
-    the predecessor sets). ``fast``: only the actions whose row is not clean (a clean row's
+    of V_k(i) makes every row it is a successor of unclean (one AND-NOT per word of the
+    predecessor sets, the four actions' words at once). ``fast``: only the actions whose row is not clean (a clean row's
     Q-update would give the bits it has), the four rows in vector lanes (``_q_cell``,
     ``_q_plain_cell``; V from the Q-values they return, in registers); else every action by
     ``_q_reference``."""
@@ -407,8 +407,7 @@ def _update_cell(model, k, i, fast, gamma, nonpess, z_alpha, q_floor, tried_only
     if not _same_bits(V[k, i], v_old):  # the rows it is a successor of are not clean
         pset = model.pset
         for u in range(clean.shape[1]):
-            for a in range(SK.N_ACTIONS):
-                clean[k, u, a] &= ~pset[k, i, u, a]
+            wclear(clean, (k, u), pset, (k, i, u))  # the four actions' words at once
 
 
 @njit(**SK.INLINE)
