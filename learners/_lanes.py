@@ -51,6 +51,10 @@ if numba.config.DISABLE_JIT:
         """``arr[idx][:] = v``."""
         arr[idx] = v
 
+    def vcount(arr, idx):
+        """The four ints of ``arr[idx]`` as floats."""
+        return tuple(float(x) for x in arr[idx].tolist())
+
     def vpack(a, b, c, d):
         """The vector (a, b, c, d)."""
         return (float(a), float(b), float(c), float(d))
@@ -281,6 +285,27 @@ else:
             builder.store(args[2], _row_pointer(context, builder, sig.args[0], args[0], sig.args[1], args[1]), align=8)
             return context.get_dummy_value()
         return types.none(arr, idx, v), codegen
+
+    #: 2^52 as a float and its bits: or-ed into an integer 0 <= i < 2^52, the float 2^52 + i
+    _TWO52 = 4503599627370496.0
+    _TWO52_BITS = 0x4330000000000000
+
+    @intrinsic
+    def vcount(typingctx, arr, idx):
+        """The four ints of ``arr[idx]`` (int64, C-contiguous, last axis of 4; one load) as floats,
+        exact for 0 <= i < 2^52 (counts and lengths): (2^52 + i) - 2^52, the bits of 2^52 + i
+        being those of 2^52 or-ed with i (AVX2 has no vector int64-to-float conversion)."""
+        if not (isinstance(arr, types.Array) and arr.dtype == types.int64 and arr.layout == "C"
+                and isinstance(idx, types.BaseTuple) and len(idx) == arr.ndim - 1
+                and all(isinstance(t, types.Integer) for t in idx)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            ptr = builder.bitcast(_first_action(context, builder, sig.args[0], args[0], sig.args[1], args[1]),
+                                  VI.as_pointer())
+            big = builder.or_(builder.load(ptr, align=8), ir.Constant(VI, [_TWO52_BITS] * A))
+            return builder.fsub(builder.bitcast(big, VD), ir.Constant(VD, [_TWO52] * A))
+        return F4(arr, idx), codegen
 
     @intrinsic
     def vpack(typingctx, a, b, c, d):

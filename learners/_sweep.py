@@ -37,8 +37,8 @@ from numba import njit
 from learners._world_model import (L_COUNT, L_MEAN_R, L_PADJ, L_PROB, L_REWARD, LP_EPS, LP_GAMMA, LP_NONPESS,
                                    LP_QFLOOR, LP_UMAX, LP_V_UNTRIED, LP_Z, N_L, N_W, SET_BITS, W_BOUND, W_COUNT, W_N,
                                    W_WORST, build_caches, cell_bit, model_add)
-from learners._lanes import (fixed, nonneg, vabs, vadd, vall, vand, vandnot, vany, vbits, vdiv, veq, vgather, vge,
-                             vlane, vload, vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub, wclear)
+from learners._lanes import (fixed, nonneg, vabs, vadd, vall, vand, vandnot, vany, vbits, vcount, vdiv, veq, vgather,
+                             vge, vlane, vload, vlt, vmul, vne, vpack, vselect, vsplat, vsqrt, vstore, vsub, wclear)
 from soccer import _kernels as SK
 
 # ``learner.q_floor`` (LP_QFLOOR; default 0: off, every result bit for bit the paper-exact
@@ -152,7 +152,7 @@ def _q_cell(model, k, i, clean, gamma, z_alpha, q_floor):
     m_max = max(max(m0, m1), max(m2, m3))
     if m_max == 0:
         return vload(Q, (k, i))  # no row tried (n > 0 implies a successor)
-    mn = vpack(m0, m1, m2, m3)  # the rows' lengths, as floats (exact)
+    mn = vcount(succ_n, (k, i))  # the rows' lengths, as floats (exact)
     n = vload(n_ia, (k, i))
     active = vandnot(vne(n, vsplat(0.0)), clean)  # rows tried, not clean
     g = vsplat(gamma)
@@ -223,7 +223,7 @@ def _q_plain_cell(model, k, i, clean, gamma, q_floor):
     m_max = max(max(m0, m1), max(m2, m3))
     if m_max == 0:
         return vload(Q, (k, i))  # no row tried
-    mn = vpack(m0, m1, m2, m3)
+    mn = vcount(succ_n, (k, i))
     n = vload(n_ia, (k, i))
     active = vandnot(vne(n, vsplat(0.0)), clean)
     g = vsplat(gamma)
