@@ -36,6 +36,9 @@ if numba.config.DISABLE_JIT:
         """i (an index known not to be negative)."""
         return i
 
+    def fixed(arr, axis, n):
+        """Nothing (``arr.shape[axis]`` is n)."""
+
     def vload(arr, idx):
         """The four actions of ``arr[idx]`` (Python floats: stores to ``arr`` leave them as loaded)."""
         return tuple(arr[idx].tolist())
@@ -47,6 +50,10 @@ if numba.config.DISABLE_JIT:
     def vstore(arr, idx, v):
         """``arr[idx][:] = v``."""
         arr[idx] = v
+
+    def vcount(arr, idx):
+        """The four ints of ``arr[idx]`` as floats."""
+        return tuple(float(x) for x in arr[idx].tolist())
 
     def vpack(a, b, c, d):
         """The vector (a, b, c, d)."""
@@ -103,9 +110,13 @@ if numba.config.DISABLE_JIT:
     def vne(x, y):
         return (x[0] != y[0], x[1] != y[1], x[2] != y[2], x[3] != y[3])
 
-    def vclear(flags):
-        """The mask of the lanes whose bit of the int ``flags`` is clear (lane a: bit a)."""
-        return tuple(not (int(flags) >> lane) & 1 for lane in range(A))
+    def wclear(arr, idx, sets, sidx):
+        """``arr[idx] &= ~sets[sidx]`` (four uint64 words)."""
+        arr[idx] &= ~sets[sidx]
+
+    def vbits(arr, idx, bit):
+        """The mask of the lanes whose word of ``arr[idx]`` has a bit of ``bit`` set."""
+        return tuple(int(x) & int(bit) != 0 for x in arr[idx].tolist())
 
     def vand(x, y):
         return (x[0] and y[0], x[1] and y[1], x[2] and y[2], x[3] and y[3])
@@ -116,6 +127,9 @@ if numba.config.DISABLE_JIT:
 
     def vany(x):
         return x[0] or x[1] or x[2] or x[3]
+
+    def vall(x):
+        return x[0] and x[1] and x[2] and x[3]
 
     def vselect(mask, a, b):
         """a in the lanes of ``mask``, b elsewhere."""
@@ -187,6 +201,26 @@ else:
             return args[0]
         return i(i), codegen
 
+    @intrinsic
+    def fixed(typingctx, arr, axis, n):
+        """Tells LLVM that ``arr.shape[axis]`` is n (``llvm.assume``; axis a literal int, n a
+        constant): the address arithmetic of the accesses to arr that follows multiplies by a
+        constant, folded into shifts and addressing modes, instead of by a run-time extent. It
+        must be so."""
+        if not (isinstance(arr, types.Array) and isinstance(axis, types.IntegerLiteral)
+                and isinstance(n, types.Integer) and 0 <= axis.literal_value < arr.ndim):
+            return None
+
+        def codegen(context, builder, sig, args):
+            ary = context.make_array(sig.args[0])(context, builder, args[0])
+            extent = cgutils.unpack_tuple(builder, ary.shape)[sig.args[1].literal_value]
+            fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [ir.IntType(1)]),
+                                                "llvm.assume")
+            n = context.cast(builder, args[2], sig.args[2], types.intp)
+            builder.call(fn, [builder.icmp_signed("==", extent, n)])
+            return context.get_dummy_value()
+        return types.none(arr, axis, n), codegen
+
     def _first_action(context, builder, aryty, ary, idxty, idx):
         """A pointer to the first of the four actions of ``ary[idx]`` (``idx`` a tuple of ints)."""
         inds = [context.cast(builder, builder.extract_value(idx, d), idxty[d], types.intp)
@@ -251,6 +285,27 @@ else:
             builder.store(args[2], _row_pointer(context, builder, sig.args[0], args[0], sig.args[1], args[1]), align=8)
             return context.get_dummy_value()
         return types.none(arr, idx, v), codegen
+
+    #: 2^52 as a float and its bits: or-ed into an integer 0 <= i < 2^52, the float 2^52 + i
+    _TWO52 = 4503599627370496.0
+    _TWO52_BITS = 0x4330000000000000
+
+    @intrinsic
+    def vcount(typingctx, arr, idx):
+        """The four ints of ``arr[idx]`` (int64, C-contiguous, last axis of 4; one load) as floats,
+        exact for 0 <= i < 2^52 (counts and lengths): (2^52 + i) - 2^52, the bits of 2^52 + i
+        being those of 2^52 or-ed with i (AVX2 has no vector int64-to-float conversion)."""
+        if not (isinstance(arr, types.Array) and arr.dtype == types.int64 and arr.layout == "C"
+                and isinstance(idx, types.BaseTuple) and len(idx) == arr.ndim - 1
+                and all(isinstance(t, types.Integer) for t in idx)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            ptr = builder.bitcast(_first_action(context, builder, sig.args[0], args[0], sig.args[1], args[1]),
+                                  VI.as_pointer())
+            big = builder.or_(builder.load(ptr, align=8), ir.Constant(VI, [_TWO52_BITS] * A))
+            return builder.fsub(builder.bitcast(big, VD), ir.Constant(VD, [_TWO52] * A))
+        return F4(arr, idx), codegen
 
     @intrinsic
     def vpack(typingctx, a, b, c, d):
@@ -335,17 +390,41 @@ else:
     veq = _compare("==", "veq")
     vne = _compare("!=", "vne")
 
+    def _word_types(arr, idx):
+        return (isinstance(arr, types.Array) and arr.dtype == types.uint64 and arr.layout == "C"
+                and isinstance(idx, types.BaseTuple) and len(idx) == arr.ndim - 1
+                and all(isinstance(t, types.Integer) for t in idx))
+
     @intrinsic
-    def vclear(typingctx, flags):
-        """The mask of the lanes whose bit of the int ``flags`` is clear (lane a: bit a)."""
-        if not isinstance(flags, types.Integer):
+    def wclear(typingctx, arr, idx, sets, sidx):
+        """``arr[idx] &= ~sets[sidx]``: the four uint64 words (C-contiguous, last axis of 4) of
+        ``arr[idx]`` without the bits of those of ``sets[sidx]`` (one load each, one store)."""
+        if not (_word_types(arr, idx) and _word_types(sets, sidx)):
             return None
 
         def codegen(context, builder, sig, args):
-            f = _splat(builder, context.cast(builder, args[0], sig.args[0], types.int64), VI)
-            bits = builder.and_(f, ir.Constant(VI, [1 << lane for lane in range(A)]))
-            return builder.sext(builder.icmp_signed("==", bits, _ZERO), VI)
-        return M4(flags), codegen
+            dst = builder.bitcast(_first_action(context, builder, sig.args[0], args[0], sig.args[1], args[1]),
+                                  VI.as_pointer())
+            src = builder.bitcast(_first_action(context, builder, sig.args[2], args[2], sig.args[3], args[3]),
+                                  VI.as_pointer())
+            words = builder.and_(builder.load(dst, align=8), builder.not_(builder.load(src, align=8)))
+            builder.store(words, dst, align=8)
+            return context.get_dummy_value()
+        return types.none(arr, idx, sets, sidx), codegen
+
+    @intrinsic
+    def vbits(typingctx, arr, idx, bit):
+        """The mask of the lanes whose word of ``arr[idx]`` (uint64, C-contiguous, last axis of 4;
+        one load) has a bit of ``bit`` (an int) set."""
+        if not (_word_types(arr, idx) and isinstance(bit, types.Integer)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            ptr = _first_action(context, builder, sig.args[0], args[0], sig.args[1], args[1])
+            words = builder.load(builder.bitcast(ptr, VI.as_pointer()), align=8)
+            b = _splat(builder, context.cast(builder, args[2], sig.args[2], types.uint64), VI)
+            return builder.sext(builder.icmp_unsigned("!=", builder.and_(words, b), _ZERO), VI)
+        return M4(arr, idx, bit), codegen
 
     @intrinsic
     def vand(typingctx, x, y):
@@ -375,6 +454,17 @@ else:
         def codegen(context, builder, sig, args):
             bits = builder.bitcast(builder.icmp_signed("<", args[0], _ZERO), ir.IntType(A))
             return builder.icmp_unsigned("!=", bits, ir.Constant(ir.IntType(A), 0))
+        return types.boolean(x), codegen
+
+    @intrinsic
+    def vall(typingctx, x):
+        """Whether every lane of the mask is set."""
+        if x != M4:
+            return None
+
+        def codegen(context, builder, sig, args):
+            bits = builder.bitcast(builder.icmp_signed("<", args[0], _ZERO), ir.IntType(A))
+            return builder.icmp_unsigned("==", bits, ir.Constant(ir.IntType(A), (1 << A) - 1))
         return types.boolean(x), codegen
 
     @intrinsic
