@@ -97,6 +97,7 @@ from numba import njit
 
 from learners._cmac_action import CMAC_LP
 from learners._cmac_loop import begin_team_game, team_step
+from learners._lanes import vadd, vload, vmul, vsplat, vstore
 from soccer import _kernels as SK
 from soccer._layout import Layout
 
@@ -159,6 +160,14 @@ def _rate(n, atab, alpha_c, beta):
 
 
 @njit(**SK.INLINE)
+def _add_traced(Q, alpha, E, q, k, c, d):
+    """Q[k, c, :] += alpha[k, c, :] * (d * E[q, k, c, :]): the four actions in vector lanes
+    (:mod:`learners._lanes`), each lane the scalar operations in their order (LLVM does not
+    vectorize the four-action loop itself: it cannot rule out that Q, alpha and E overlap)."""
+    vstore(Q, (k, c), vadd(vload(Q, (k, c)), vmul(vload(alpha, (k, c)), vmul(vsplat(d), vload(E, (q, k, c))))))
+
+
+@njit(**SK.INLINE)
 def _vmax(Q, k, c):
     """V_k(c) = max_a Q_k(c, a)."""
     v = Q[k, c, 0]
@@ -179,8 +188,7 @@ def flush(tab):
             for c in range(C):
                 d = D - dl[q, k, c]
                 if d != 0.0:
-                    for a in range(A):
-                        Q[k, c, a] += alpha[k, c, a] * (d * E[q, k, c, a])
+                    _add_traced(Q, alpha, E, q, k, c, d)
                     dl[q, k, c] = D
 
 
@@ -229,8 +237,7 @@ def fast_step(cells, actions, r, cells_next, terminal, tab):
         D = Dl[q, k]
         d = D - dl[q, k, c]
         if d != 0.0:
-            for a in range(A):
-                Q[k, c, a] += alpha[k, c, a] * (d * E[q, k, c, a])
+            _add_traced(Q, alpha, E, q, k, c, d)
             dl[q, k, c] = D
 
     # Filters are independent, so the loop runs filter by filter (cache locality), players in
