@@ -445,27 +445,22 @@ else:
             return builder.and_(args[0], builder.not_(args[1]))
         return M4(x, y), codegen
 
-    @intrinsic
-    def vany(typingctx, x):
-        """Whether any lane of the mask is set."""
-        if x != M4:
-            return None
+    def _lanes_set(cmp, bits, name):
+        """The intrinsic ``name`` of a mask: whether its lanes' bits (lane a: bit a) compare
+        ``cmp`` with ``bits``."""
+        def f(typingctx, x):
+            if x != M4:
+                return None
 
-        def codegen(context, builder, sig, args):
-            bits = builder.bitcast(builder.icmp_signed("<", args[0], _ZERO), ir.IntType(A))
-            return builder.icmp_unsigned("!=", bits, ir.Constant(ir.IntType(A), 0))
-        return types.boolean(x), codegen
+            def codegen(context, builder, sig, args):
+                lanes = builder.bitcast(builder.icmp_signed("<", args[0], _ZERO), ir.IntType(A))
+                return builder.icmp_unsigned(cmp, lanes, ir.Constant(ir.IntType(A), bits))
+            return types.boolean(x), codegen
+        f.__name__ = name
+        return intrinsic(f)
 
-    @intrinsic
-    def vall(typingctx, x):
-        """Whether every lane of the mask is set."""
-        if x != M4:
-            return None
-
-        def codegen(context, builder, sig, args):
-            bits = builder.bitcast(builder.icmp_signed("<", args[0], _ZERO), ir.IntType(A))
-            return builder.icmp_unsigned("==", bits, ir.Constant(ir.IntType(A), (1 << A) - 1))
-        return types.boolean(x), codegen
+    vany = _lanes_set("!=", 0, "vany")  # whether any lane of the mask is set
+    vall = _lanes_set("==", (1 << A) - 1, "vall")  # whether every lane of the mask is set
 
     @intrinsic
     def vselect(typingctx, mask, a, b):

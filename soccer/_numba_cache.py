@@ -3,8 +3,8 @@
 numba invalidates a cached function only when its own source file changes, not when a kernel
 it calls in another module does (the learners' game loops inline the simulator's step), nor when
 a module-level constant it reads from another module does (numba freezes globals into the
-machine code: the factor kinds ``FAC_*`` of the filter cells, the ``LP_*`` indices of the
-learner parameters, the simulator's and PIPE's parameter records). So the project's kernels
+machine code: the factor kinds ``FAC_*`` of the filter cells, the records every kernel reads
+its parameters by). So the project's kernels
 live in a folder named after a hash of the files listed in :data:`KERNEL_SOURCES`: every module
 that compiles a kernel and every project module such a kernel takes a constant or a function
 from. Edit any of them and everything is recompiled once; otherwise every process (and every
@@ -37,11 +37,11 @@ PACKAGES = ("soccer", "learners")
 #: The files whose sources decide the cache folder (paths below :data:`ROOT`): the modules that
 #: compile kernels and every project module they import, in the order they are hashed.
 KERNEL_SOURCES = (
-    "soccer/_layout.py",  # the parameter vectors' layouts (their records, the index constants LP_*)
+    "soccer/_layout.py",  # the parameter vectors' layouts and the records kernels read them by
     "soccer/_kernels.py",  # the simulator's step, sensing and opponents; the kernels' options
     "learners/_cmac_cells.py",  # filter cells and the factor kinds FAC_*
     "learners/_cmac_action.py",  # Q(x, a) and the Max-random rule
-    "learners/_world_model.py",  # the CMAC model's world model and its LP_* parameters
+    "learners/_world_model.py",  # the CMAC model's world model and its parameters' layout
     "learners/_lanes.py",  # the four actions' vector lanes of the sweep
     "learners/_sweep.py",  # the Q-update and the prioritized sweep
     "learners/_cmac_loop.py",  # the CMAC team's step and the CMAC model's game
