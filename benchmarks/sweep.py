@@ -146,8 +146,7 @@ def record_game(learner, match, game) -> tuple[list, int]:
 
     model, work, layout, ts = learner.model, learner.work, learner.filter_table, learner.team_size
     m, s = match.state, match.scratch
-    lp = model.lp
-    p = WM.LP.values(lp)
+    p = WM.LP.values(model.lp)
     rule = (p.p_max, p.ties != 0.0, p.combine != 0.0)
     bootstrap_goals, last_rule = p.goal != 0.0, int(p.last_step)
     cells, cells_next = work.cells, work.cells_next
