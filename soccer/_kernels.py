@@ -171,10 +171,17 @@ TWO_PI = 2.0 * math.pi
 # step's time. The game loops allocate nothing (the Python wrappers own every array, scratch
 # included), so they run without NRT too. Small hot helpers are ``INLINE``: also marked for LLVM to inline
 # (``forceinline``; numba's own ``inline="always"`` does the same at its IR level but retypes
-# the body at every call site, which tripled the compile time of ``step``).
+# the body at every call site, which tripled the compile time of ``step``). They are not cached
+# on their own: a function loaded from numba's cache is object code, which a caller compiled in
+# another process links as a call and LLVM cannot inline, so whichever process compiled a helper
+# first (a test calling it, another farm worker) would decide whether later kernels inline it
+# (measured: 1.17x slower 1v1 games and 1.2x slower PIPE training games on a cache the test
+# suite had filled); uncached, a helper is compiled, with its IR, in the process that compiles
+# its caller, and the caller's cache entry holds it inlined. A cached entry point that compiled
+# loops also need has an ``INLINE`` body beside it (:func:`step` and :func:`_step`).
 # Neither option changes a result; NUMBA_DISABLE_JIT=1 ignores both.
 NO_NRT = dict(cache=True, _nrt=False)
-INLINE = dict(cache=True, _nrt=False, forceinline=True)
+INLINE = dict(cache=False, _nrt=False, forceinline=True)
 
 
 @njit(**INLINE)
@@ -497,7 +504,16 @@ def step(pos, ori, ball, ist, home, params, actions, u, order):
     order: int64 (n,) scratch. Returns +1 if the west team scored this step, -1 if the east
     team did, else 0. A goal ends the step (the remaining actions are not executed) and
     resets every player and the ball; t advances by one either way.
+
+    The entry point from Python; compiled game loops step with :func:`_step`, inlined.
     """
+    return _step(pos, ori, ball, ist, home, params, actions, u, order)
+
+
+@njit(**INLINE)
+def _step(pos, ori, ball, ist, home, params, actions, u, order):
+    """:func:`step`, inlined into the game loops (:func:`game_step`): a call to the cached
+    entry point would be a call into object code, which LLVM cannot inline (``INLINE``)."""
     p = named(params)
     n = pos.shape[0]
     ts = n // 2
@@ -761,7 +777,7 @@ def game_step(m, s, game, t):
     for team in range(2):
         if game.kind[team] != SCRIPT_NONE:
             _scripted_actions(m.pos, m.ori, m.ball, m.ist, p, team, game.kind[team], game.pr[team], u, s.actions)
-    g = step(m.pos, m.ori, m.ball, m.ist, m.home, m.params, s.actions, u, s.order)
+    g = _step(m.pos, m.ori, m.ball, m.ist, m.home, m.params, s.actions, u, s.order)
     record_frame(m, game.traj, t)
     _sense_game(m, s, game, p)
     return float(g) if game.side == 0 else -float(g)

@@ -169,6 +169,7 @@ def test_only_the_projects_kernels_go_to_its_folder(tmp_path):
             return 2 * x
     """))
     script = textwrap.dedent(f"""
+        import os
         import sys
         sys.path.insert(0, {str(tmp_path)!r})
         import numpy as np
@@ -181,23 +182,30 @@ def test_only_the_projects_kernels_go_to_its_folder(tmp_path):
         assert other_pkg.twice(21) == 42
         from soccer import _kernels as K
         from learners import _cmac_q
-        kernels = [f for f in (*vars(K).values(), *vars(_cmac_q).values()) if hasattr(f, "_cache")]
+        kernels = [f for f in (*vars(K).values(), *vars(_cmac_q).values())
+                   if hasattr(f, "_cache") and type(f._cache).__name__ != "NullCache"]  # the cached ones
         print(repr(numba.core.config.CACHE_DIR))
         print(_numba_cache.cache_dir())
         print(sorted({{f._cache._cache_path for f in kernels}}))
         print(other_pkg.twice._cache._cache_path)
+        print(sorted(os.listdir(K.play_scripted_game._cache._cache_path)))
     """)
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     res = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=env, capture_output=True, text=True,
                          timeout=600)
     assert res.returncode == 0, res.stderr
-    numba_setting, folder, kernel_paths, other_path = res.stdout.split("\n")[:4]
+    numba_setting, folder, kernel_paths, other_path, soccer_files = res.stdout.split("\n")[:5]
     assert numba_setting == "''"  # numba's process-wide cache setting untouched
     folder = Path(folder)
     assert folder.parent == REPO / ".numba_cache" and folder.name == NC.kernel_hash()
     kernel_paths = eval(kernel_paths)
     assert len(kernel_paths) == 2 and all(Path(p).parent == folder for p in kernel_paths)  # soccer/, learners/
     assert Path(other_path) == tmp_path / "__pycache__"
+    # the game loop is cached; the helpers it inlines are not cached on their own (a cached helper
+    # is object code, which a loop compiled in another process could only call, not inline)
+    soccer_files = eval(soccer_files)
+    assert any(f.startswith("_kernels.play_scripted_game-") for f in soccer_files)
+    assert not [f for f in soccer_files if f.startswith(("_kernels._step-", "_kernels.named-", "_kernels.game_step-"))]
     ours = {p.name.split(".")[0] for p in folder.rglob("*.nbi")}
     assert "_kernels" in ours and "other_pkg" not in ours
     assert list((tmp_path / "__pycache__").glob("other_pkg.twice-*.nbi"))  # numba's default place
