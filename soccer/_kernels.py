@@ -175,9 +175,9 @@ TWO_PI = 2.0 * math.pi
 # on their own: a function loaded from numba's cache is object code, which a caller compiled in
 # another process links as a call and LLVM cannot inline, so whichever process compiled a helper
 # first (a test calling it, another farm worker) would decide whether later kernels inline it
-# (measured: 1.17x slower 1v1 games and 1.2x slower PIPE training games on a cache the test
-# suite had filled); uncached, a helper is compiled, with its IR, in the process that compiles
-# its caller, and the caller's cache entry holds it inlined. A cached entry point that compiled
+# (measured: 1v1 games 1.17x slower on a cache the test suite had filled; docs/speed.md);
+# uncached, a helper is compiled, with its IR, in the process that compiles its caller, and the
+# caller's cache entry holds it inlined. A cached entry point that compiled
 # loops also need has an ``INLINE`` body beside it (:func:`step` and :func:`_step`).
 # Neither option changes a result; NUMBA_DISABLE_JIT=1 ignores both.
 NO_NRT = dict(cache=True, _nrt=False)

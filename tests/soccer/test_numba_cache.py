@@ -159,8 +159,9 @@ def test_folder_per_checkout_then_per_user(tmp_path):
 
 @pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="caches compiled code")
 def test_only_the_projects_kernels_go_to_its_folder(tmp_path):
-    """In a fresh process: the project's kernels are cached in cache_dir(); a function of another
-    package keeps numba's default place (its own __pycache__) and numba's CACHE_DIR is unset."""
+    """In a fresh process: the project's kernels are cached in cache_dir(), the helpers they inline
+    not on their own; a function of another package keeps numba's default place (its own
+    __pycache__) and numba's CACHE_DIR is unset."""
     (tmp_path / "other_pkg.py").write_text(textwrap.dedent("""
         from numba import njit
 
@@ -205,7 +206,8 @@ def test_only_the_projects_kernels_go_to_its_folder(tmp_path):
     # is object code, which a loop compiled in another process could only call, not inline)
     soccer_files = eval(soccer_files)
     assert any(f.startswith("_kernels.play_scripted_game-") for f in soccer_files)
-    assert not [f for f in soccer_files if f.startswith(("_kernels._step-", "_kernels.named-", "_kernels.game_step-"))]
+    helpers = ("_kernels._step-", "_kernels.named-", "_kernels.game_step-")
+    assert not [f for f in soccer_files if f.startswith(helpers)]
     ours = {p.name.split(".")[0] for p in folder.rglob("*.nbi")}
     assert "_kernels" in ours and "other_pkg" not in ours
     assert list((tmp_path / "__pycache__").glob("other_pkg.twice-*.nbi"))  # numba's default place
