@@ -168,6 +168,17 @@ def _add_traced(Q, alpha, E, q, k, c, d):
 
 
 @njit(**SK.INLINE)
+def _local_update(Q, alpha, E, dl, Dl, q, k, c):
+    """The postponed update of player q's traces on cell c of filter k, applied: nothing if
+    ``Dl - dl`` is 0 (it would add exactly 0), else :func:`_add_traced` and dl := Dl."""
+    D = Dl[q, k]
+    d = D - dl[q, k, c]
+    if d != 0.0:
+        _add_traced(Q, alpha, E, q, k, c, d)
+        dl[q, k, c] = D
+
+
+@njit(**SK.INLINE)
 def _vmax(Q, k, c):
     """V_k(c) = max_a Q_k(c, a)."""
     v = Q[k, c, 0]
@@ -184,12 +195,8 @@ def flush(tab):
     P, z, C, _ = E.shape
     for q in range(P):
         for k in range(z):
-            D = Dl[q, k]
             for c in range(C):
-                d = D - dl[q, k, c]
-                if d != 0.0:
-                    _add_traced(Q, alpha, E, q, k, c, d)
-                    dl[q, k, c] = D
+                _local_update(Q, alpha, E, dl, Dl, q, k, c)
 
 
 @njit(**SK.NO_NRT)
@@ -234,11 +241,7 @@ def fast_step(cells, actions, r, cells_next, terminal, tab):
     inv_phi = 1.0 / phi
 
     def lu(q, k, c):  # the local update of player q's traces on cell c of filter k
-        D = Dl[q, k]
-        d = D - dl[q, k, c]
-        if d != 0.0:
-            _add_traced(Q, alpha, E, q, k, c, d)
-            dl[q, k, c] = D
+        _local_update(Q, alpha, E, dl, Dl, q, k, c)
 
     # Filters are independent, so the loop runs filter by filter (cache locality), players in
     # order within each filter. Invariant at the start of a step: every player's active cells

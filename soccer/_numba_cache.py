@@ -4,10 +4,9 @@ numba invalidates a cached function only when its own source file changes, not w
 it calls in another module does (the learners' game loops inline the simulator's step), nor when
 a module-level constant it reads from another module does (numba freezes globals into the
 machine code: the factor kinds ``FAC_*`` of the filter cells, the records every kernel reads
-its parameters by). So the project's kernels
-live in a folder named after a hash of the files listed in :data:`KERNEL_SOURCES`: every module
-that compiles a kernel and every project module such a kernel takes a constant or a function
-from. Edit any of them and everything is recompiled once; otherwise every process (and every
+its parameters by). So the project's kernels live in a folder named after a hash of the files
+listed in :data:`KERNEL_SOURCES`: every module that compiles a kernel and every project module
+such a kernel takes a constant or a function from. Edit any of them and everything is recompiled once; otherwise every process (and every
 Ray worker of the same install) reuses the same cache, whatever else changes (a docstring, a
 learner's Python wrapper).
 tests/soccer/test_numba_cache.py checks that the list is complete: every module that imports
